@@ -67,4 +67,8 @@ pub trait Optimizer: Send {
     fn tell(&mut self, observation: Observation);
     /// Everything told so far, in order.
     fn observations(&self) -> &[Observation];
+    /// The optimizer's current best answer (at `context` for a contextual problem, including
+    /// contexts never trained): the model's best predicted point, or the best observed one
+    /// for model-free optimizers. For several objectives: the best of the first.
+    fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError>;
 }
