@@ -1,1 +1,465 @@
-//! (placeholder: cpg)
+//! The CPG controller: a 12-oscillator network (paper §IV-A, eq. 1–3) whose outputs are shaped
+//! into the hexapod's 12 motor set-points (§VI-A; the shaping is in [`shaping`]).
+//!
+//! Owns: the gait tables ([`gait`]), the network and its integrator ([`network`]), motor
+//! shaping ([`shaping`]), and traces for the CPG-output and gait-pattern figures ([`trace`]).
+//!
+//! # Parameters and how they enter the network
+//!
+//! The paper optimises θ = [ω, phase, X_l, X_r] and calls X_l, X_r "the amplitudes of the left
+//! and right side oscillators". Here [`CpgParams`] holds `freq` = ω (used directly as the
+//! phase rate in rad/s, as the original code did), `phase` (horizontal lags vertical by it),
+//! `amp_left`, `amp_right` (fractions 0..1 of each leg's travel) and the gait table.
+//! A side's travel `A = clamp(amp_side × side_bias, 0, 1)` sets both the amplitude and the
+//! offset set-point of all that side's oscillators: `Rᵢ = Xᵢ = A / 2`, so the raw output
+//! `xᵢ + rᵢ cos φᵢ` spans `[0, A]` — 0 retracted (spring rest), `A` extended — and the
+//! shaping uses exactly that envelope. Amplitude thus scales both the stride and the lift.
+//! `side_bias` defaults to the original code's 0.925 (left) / 1.0 (right), which corrected an
+//! imbalance of the original V-REP model; a symmetric model should set both to 1.
+//!
+//! # Integration
+//!
+//! Classical RK4 on a fixed grid of `dt` (default 5 ms; commands after 1 s agree with a 4×
+//! finer step to ~1e-6, see tests/cpg_network.rs). [`Cpg::advance`] steps the grid and
+//! evaluates the state between grid points with one partial RK4 step from the last grid
+//! point, so any `seconds` is exact to the integrator's order and the grid itself does not
+//! depend on how a caller slices time (up to rounding of the accumulated remainder).
+
+pub mod gait;
+pub mod network;
+pub mod shaping;
+
+use std::f64::consts::TAU;
+
+pub use gait::{builtin_gait, is_left, BUILTIN_GAITS, LEGS};
+use network::{Network, State, OSCILLATORS};
+
+/// Errors of invalid CPG parameters or configuration.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CpgError {
+    #[error("CPG parameter '{name}' is not finite ({value})")]
+    NonFinite { name: &'static str, value: f64 },
+    #[error("CPG setting '{name}' = {value} is out of range ({expected})")]
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+}
+
+/// The optimised parameters of one trial.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CpgParams {
+    /// Oscillator phase rate ω, rad/s (2π × stepping frequency in Hz).
+    pub freq: f64,
+    /// Horizontal oscillators lag their leg's vertical one by this, rad.
+    pub phase: f64,
+    /// Travel of the left legs (FL, ML, BL), 0..1 of the legs' travel.
+    pub amp_left: f64,
+    /// Travel of the right legs (BR, MR, FR), 0..1 of the legs' travel.
+    pub amp_right: f64,
+    /// Gait phase-bias table, rad, one per leg (see [`gait`] for its meaning).
+    pub leg_phases: [f64; LEGS],
+}
+
+impl CpgParams {
+    /// Parameters with one amplitude for both sides (the contextual experiments' variant).
+    pub fn symmetric(freq: f64, phase: f64, amp: f64, leg_phases: [f64; LEGS]) -> Self {
+        CpgParams {
+            freq,
+            phase,
+            amp_left: amp,
+            amp_right: amp,
+            leg_phases,
+        }
+    }
+
+    /// Checks that every value is finite (amplitudes outside 0..1 are clamped, not errors).
+    pub fn validate(&self) -> Result<(), CpgError> {
+        let named = [
+            ("freq", self.freq),
+            ("phase", self.phase),
+            ("amp_left", self.amp_left),
+            ("amp_right", self.amp_right),
+        ];
+        for (name, value) in named {
+            if !value.is_finite() {
+                return Err(CpgError::NonFinite { name, value });
+            }
+        }
+        for value in self.leg_phases {
+            if !value.is_finite() {
+                return Err(CpgError::NonFinite {
+                    name: "leg_phases",
+                    value,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Fixed settings of the controller (not optimised).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CpgConfig {
+    /// Coupling weight w of every connection (the original code's 20; the paper says 4).
+    pub coupling: f64,
+    /// Amplitude convergence gain a_r, 1/s (original code: 20).
+    pub a_r: f64,
+    /// Offset convergence gain a_x, 1/s (original code: 20).
+    pub a_x: f64,
+    /// Integration step, s (RK4).
+    pub dt: f64,
+    /// Seconds [`Cpg::warm_up`] integrates so a trial starts on the limit cycle.
+    pub warmup_seconds: f64,
+    /// Stance fraction of each leg's cycle, in (0, 1); walking needs ≥ 0.6 (design.md §3).
+    pub duty: f64,
+    /// Multiplies the left legs' amplitude (original code: 0.925, a model-imbalance fix).
+    pub left_bias: f64,
+    /// Multiplies the right legs' amplitude (original code: 1.0).
+    pub right_bias: f64,
+}
+
+impl Default for CpgConfig {
+    fn default() -> Self {
+        CpgConfig {
+            coupling: 20.0,
+            a_r: 20.0,
+            a_x: 20.0,
+            dt: 0.005,
+            warmup_seconds: 5.0,
+            duty: 0.6,
+            left_bias: 0.925,
+            right_bias: 1.0,
+        }
+    }
+}
+
+impl CpgConfig {
+    /// Checks every setting's range.
+    pub fn validate(&self) -> Result<(), CpgError> {
+        let checks: [(&'static str, f64, bool, &'static str); 8] = [
+            ("coupling", self.coupling, self.coupling >= 0.0, ">= 0"),
+            ("a_r", self.a_r, self.a_r > 0.0, "> 0"),
+            ("a_x", self.a_x, self.a_x > 0.0, "> 0"),
+            (
+                "dt",
+                self.dt,
+                self.dt > 0.0 && self.dt <= 0.05,
+                "0 < dt <= 0.05 s",
+            ),
+            (
+                "warmup_seconds",
+                self.warmup_seconds,
+                self.warmup_seconds >= 0.0,
+                ">= 0",
+            ),
+            (
+                "duty",
+                self.duty,
+                self.duty > 0.0 && self.duty < 1.0,
+                "0 < duty < 1",
+            ),
+            ("left_bias", self.left_bias, self.left_bias >= 0.0, ">= 0"),
+            (
+                "right_bias",
+                self.right_bias,
+                self.right_bias >= 0.0,
+                ">= 0",
+            ),
+        ];
+        for (name, value, ok, expected) in checks {
+            if !value.is_finite() {
+                return Err(CpgError::NonFinite { name, value });
+            }
+            if !ok {
+                return Err(CpgError::OutOfRange {
+                    name,
+                    value,
+                    expected,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One leg's motor set-points, fractions of travel: 0 retracted (spring rest), 1 fully
+/// extended. Vertical extension pushes the foot down (lifts the body); horizontal extension
+/// pushes the foot backward (propels the body forward).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LegCommand {
+    pub vertical: f64,
+    pub horizontal: f64,
+}
+
+/// The controller of one trial: network state plus shaping.
+#[derive(Clone, Debug)]
+pub struct Cpg {
+    params: CpgParams,
+    network: Network,
+    dt: f64,
+    duty: f64,
+    warmup_seconds: f64,
+    stroke: (f64, f64),
+    /// State on the integration grid.
+    grid: State,
+    grid_steps: u64,
+    /// Time since the last grid point, in `[0, dt)`.
+    remainder: f64,
+    /// State now (`grid` advanced by `remainder`).
+    now: State,
+}
+
+impl Cpg {
+    /// A controller for `params`. `initial_phases` (vertical 0..6, horizontal 6..12) default to
+    /// the gait's locked phases; amplitudes and offsets start at rest (0). Invalid values are
+    /// sanitised (non-finite parameters → 0, invalid settings → defaults); use
+    /// [`Cpg::try_new`] to have them reported instead.
+    pub fn new(
+        params: CpgParams,
+        config: &CpgConfig,
+        initial_phases: Option<[f64; OSCILLATORS]>,
+    ) -> Self {
+        let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+        let params = CpgParams {
+            freq: finite(params.freq),
+            phase: finite(params.phase),
+            amp_left: finite(params.amp_left),
+            amp_right: finite(params.amp_right),
+            leg_phases: params.leg_phases.map(finite),
+        };
+        let config = if config.validate().is_ok() {
+            config.clone()
+        } else {
+            CpgConfig::default()
+        };
+        let initial_phases = initial_phases.map(|p| p.map(finite));
+        Self::build(params, &config, initial_phases)
+    }
+
+    /// Like [`Cpg::new`] but rejects non-finite parameters and invalid settings.
+    pub fn try_new(
+        params: CpgParams,
+        config: &CpgConfig,
+        initial_phases: Option<[f64; OSCILLATORS]>,
+    ) -> Result<Self, CpgError> {
+        params.validate()?;
+        config.validate()?;
+        if let Some(phases) = &initial_phases {
+            if let Some(&value) = phases.iter().find(|v| !v.is_finite()) {
+                return Err(CpgError::NonFinite {
+                    name: "initial_phases",
+                    value,
+                });
+            }
+        }
+        Ok(Self::build(params, config, initial_phases))
+    }
+
+    fn build(
+        params: CpgParams,
+        config: &CpgConfig,
+        initial_phases: Option<[f64; OSCILLATORS]>,
+    ) -> Self {
+        let travel = |amp: f64, bias: f64| (amp * bias).clamp(0.0, 1.0);
+        let left = travel(params.amp_left, config.left_bias);
+        let right = travel(params.amp_right, config.right_bias);
+        let mut targets = [0.0; OSCILLATORS];
+        for (k, target) in targets.iter_mut().enumerate() {
+            *target = 0.5 * if is_left(k % LEGS) { left } else { right };
+        }
+        let network = Network::new(
+            params.freq,
+            config.coupling,
+            config.a_r,
+            config.a_x,
+            &params.leg_phases,
+            params.phase,
+            targets,
+            targets,
+        );
+        let phases = initial_phases.unwrap_or_else(|| locked_phases(&params));
+        let mut grid = Network::initial_state(&phases);
+        network::wrap_phases(&mut grid);
+        Cpg {
+            params,
+            network,
+            dt: config.dt,
+            duty: config.duty,
+            warmup_seconds: config.warmup_seconds,
+            stroke: shaping::horizontal_stroke(config.duty),
+            grid,
+            grid_steps: 0,
+            remainder: 0.0,
+            now: grid,
+        }
+    }
+
+    /// The (sanitised) parameters this controller runs.
+    pub fn params(&self) -> &CpgParams {
+        &self.params
+    }
+
+    /// Integrates the configured warm-up so the trial starts on the limit cycle.
+    pub fn warm_up(&mut self) {
+        self.advance(self.warmup_seconds);
+    }
+
+    /// Integrates `seconds` forward (fixed RK4 grid plus a partial step; deterministic).
+    /// Non-finite or negative durations do nothing.
+    pub fn advance(&mut self, seconds: f64) {
+        if !(seconds.is_finite() && seconds > 0.0) {
+            return;
+        }
+        let mut remainder = self.remainder + seconds;
+        let steps = (remainder / self.dt).floor();
+        remainder -= steps * self.dt;
+        let mut steps = steps as u64;
+        if remainder >= self.dt {
+            steps += 1;
+            remainder -= self.dt;
+        }
+        let remainder = remainder.max(0.0);
+        for _ in 0..steps {
+            self.grid = self.network.rk4_step(&self.grid, self.dt);
+            network::wrap_phases(&mut self.grid);
+        }
+        self.grid_steps += steps;
+        self.remainder = remainder;
+        self.now = if remainder > 0.0 {
+            let mut now = self.network.rk4_step(&self.grid, remainder);
+            network::wrap_phases(&mut now);
+            now
+        } else {
+            self.grid
+        };
+    }
+
+    /// Seconds integrated since construction (including warm-up).
+    pub fn elapsed(&self) -> f64 {
+        self.grid_steps as f64 * self.dt + self.remainder
+    }
+
+    /// The shaped motor set-points now, each in `[0, 1]`.
+    pub fn commands(&self) -> [LegCommand; LEGS] {
+        let phases = network::phases(&self.now);
+        let amps = network::amplitudes(&self.now);
+        let offsets = network::offsets(&self.now);
+        std::array::from_fn(|leg| {
+            let (v, h) = (leg, leg + LEGS);
+            let envelope = |k: usize| {
+                let lo = (offsets[k] - amps[k]).clamp(0.0, 1.0);
+                let hi = (offsets[k] + amps[k]).clamp(lo, 1.0);
+                (lo, hi)
+            };
+            let (v_lo, v_hi) = envelope(v);
+            let (h_lo, h_hi) = envelope(h);
+            let s_v = shaping::cycle_position(phases[v]);
+            let s_h = shaping::cycle_position(phases[h]);
+            LegCommand {
+                vertical: shaping::vertical(s_v, v_lo, v_hi, self.duty).clamp(0.0, 1.0),
+                horizontal: shaping::horizontal(s_h, h_lo, h_hi, self.duty, self.stroke)
+                    .clamp(0.0, 1.0),
+            }
+        })
+    }
+
+    /// Oscillator phases now, rad in `[0, 2π)` (vertical 0..6, horizontal 6..12).
+    pub fn phases(&self) -> [f64; OSCILLATORS] {
+        network::phases(&self.now)
+    }
+
+    /// Oscillator amplitudes rᵢ now.
+    pub fn amplitudes(&self) -> [f64; OSCILLATORS] {
+        network::amplitudes(&self.now)
+    }
+
+    /// Oscillator offsets xᵢ now.
+    pub fn offsets(&self) -> [f64; OSCILLATORS] {
+        network::offsets(&self.now)
+    }
+
+    /// Which legs are in stance now (from their vertical oscillator's cycle position).
+    pub fn in_stance(&self) -> [bool; LEGS] {
+        let phases = network::phases(&self.now);
+        std::array::from_fn(|leg| {
+            shaping::is_stance(shaping::cycle_position(phases[leg]), self.duty)
+        })
+    }
+
+    /// Largest deviation (rad) of the network from its locked state: vertical phase
+    /// differences against the gait table and each horizontal's lag against `phase`.
+    pub fn phase_lock_error(&self) -> f64 {
+        let phases = network::phases(&self.now);
+        let table = &self.params.leg_phases;
+        let mut worst: f64 = 0.0;
+        for i in 0..LEGS {
+            for j in 0..LEGS {
+                let want = table[i] - table[j];
+                worst = worst.max(angle_distance(phases[j] - phases[i], want));
+            }
+            worst = worst.max(angle_distance(
+                phases[i] - phases[i + LEGS],
+                self.params.phase,
+            ));
+        }
+        worst
+    }
+}
+
+/// The locked phases of a gait: verticals at `−table[i]`, horizontals `phase` behind.
+pub fn locked_phases(params: &CpgParams) -> [f64; OSCILLATORS] {
+    std::array::from_fn(|k| {
+        let vertical = -params.leg_phases[k % LEGS];
+        if k < LEGS {
+            vertical
+        } else {
+            vertical - params.phase
+        }
+    })
+}
+
+/// Distance between two angles on the circle, in `[0, π]`.
+pub fn angle_distance(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(TAU);
+    d.min(TAU - d)
+}
+
+/// One sample of a CPG trace.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceSample {
+    /// Seconds since the end of the warm-up.
+    pub t: f64,
+    pub commands: [LegCommand; LEGS],
+    pub stance: [bool; LEGS],
+}
+
+/// Warms a controller up and samples its commands and stance pattern every `sample_dt` for
+/// `seconds` (both ends included), for the CPG-output and gait-pattern figures. Empty if
+/// `sample_dt` is not positive or `seconds` is negative.
+pub fn trace(
+    params: &CpgParams,
+    config: &CpgConfig,
+    seconds: f64,
+    sample_dt: f64,
+) -> Vec<TraceSample> {
+    if !(sample_dt.is_finite() && sample_dt > 0.0 && seconds.is_finite() && seconds >= 0.0) {
+        return Vec::new();
+    }
+    let mut cpg = Cpg::new(*params, config, None);
+    cpg.warm_up();
+    let samples = (seconds / sample_dt + 1e-9).floor() as usize + 1;
+    let mut out = Vec::with_capacity(samples);
+    for n in 0..samples {
+        if n > 0 {
+            cpg.advance(sample_dt);
+        }
+        out.push(TraceSample {
+            t: n as f64 * sample_dt,
+            commands: cpg.commands(),
+            stance: cpg.in_stance(),
+        });
+    }
+    out
+}
