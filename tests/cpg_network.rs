@@ -47,18 +47,19 @@ fn lock_errors(cpg: &Cpg, p: &CpgParams) -> (f64, f64) {
 fn locks_to_every_builtin_gait_from_random_phases() {
     let config = CpgConfig::default();
     let mut worst: f64 = 0.0;
+    let mut longest: f64 = 0.0;
     for (g, gait) in BUILTIN_GAITS.iter().enumerate() {
-        for seed in 0..5u64 {
+        for seed in 0..25u64 {
             let mut rng = ChaCha8Rng::seed_from_u64(100 * g as u64 + seed);
             let p = params(
                 gait,
                 rng.random_range(1.0..8.0),
                 rng.random_range(0.0..TAU),
-                rng.random_range(0.2..1.0),
-                rng.random_range(0.2..1.0),
+                rng.random_range(0.05..1.0),
+                rng.random_range(0.05..1.0),
             );
             let mut cpg = Cpg::new(p, &config, Some(random_phases(&mut rng)));
-            cpg.warm_up();
+            longest = longest.max(cpg.warm_up());
             let (vertical, horizontal) = lock_errors(&cpg, &p);
             assert!(
                 vertical < 0.05 && horizontal < 0.05,
@@ -69,7 +70,7 @@ fn locks_to_every_builtin_gait_from_random_phases() {
             worst = worst.max(vertical).max(horizontal);
         }
     }
-    eprintln!("worst lock error after warm-up: {worst:.2e} rad");
+    eprintln!("worst lock error after warm-up: {worst:.2e} rad; longest warm-up {longest} s");
 }
 
 #[test]
@@ -108,7 +109,8 @@ fn amplitudes_and_offsets_converge_to_their_set_points() {
     let config = CpgConfig::default();
     let p = params("ripple", 3.0, 0.5, 0.8, 0.6);
     let mut cpg = Cpg::new(p, &config, None);
-    cpg.warm_up();
+    // From the default (locked) start the warm-up is exactly the configured minimum.
+    assert!((cpg.warm_up() - config.warmup_seconds).abs() < 1e-9);
     let (r, x) = (cpg.amplitudes(), cpg.offsets());
     for k in 0..12 {
         let leg = k % LEGS;

@@ -19,11 +19,20 @@
 //!
 //! # Integration
 //!
-//! Classical RK4 on a fixed grid of `dt` (default 5 ms; commands after 1 s agree with a 4×
-//! finer step to ~1e-6, see tests/cpg_network.rs). [`Cpg::advance`] steps the grid and
-//! evaluates the state between grid points with one partial RK4 step from the last grid
+//! Classical RK4 on a fixed grid of `dt` (default 5 ms; from random phases, commands and
+//! phases after 1 s agree with a 4× finer step within 6.2e-8, tests/cpg_network.rs).
+//! [`Cpg::advance`] steps the grid and evaluates the state between grid points with one partial RK4 step from the last grid
 //! point, so any `seconds` is exact to the integrator's order and the grid itself does not
 //! depend on how a caller slices time (up to rounding of the accumulated remainder).
+//!
+//! # Warm-up and locking
+//!
+//! By default a controller starts on the gait's locked phases with amplitudes and offsets at
+//! rest, and [`Cpg::warm_up`] integrates `warmup_seconds` (3 s) while they settle. From an
+//! arbitrary start it continues until the phases lock within `lock_tolerance` (1e-3 rad):
+//! from 100 random starts across the four gaits (amplitudes 0.05–1, 1–8 Hz) all locked,
+//! the slowest after 18.5 s. With an amplitude of exactly 0 a side's oscillators exert no
+//! coupling (eq. 1 weights it by rⱼ); its legs then do not move either.
 
 pub mod gait;
 pub mod network;
@@ -110,8 +119,15 @@ pub struct CpgConfig {
     pub a_x: f64,
     /// Integration step, s (RK4).
     pub dt: f64,
-    /// Seconds [`Cpg::warm_up`] integrates so a trial starts on the limit cycle.
+    /// Seconds [`Cpg::warm_up`] integrates at least, so amplitudes and offsets settle
+    /// (critically damped at rate a/2: after 3 s at a = 20 they are within 1e-11).
     pub warmup_seconds: f64,
+    /// [`Cpg::warm_up`] then continues until [`Cpg::phase_lock_error`] is below this, rad.
+    /// Locking from an arbitrary start slows as the amplitudes shrink (eq. 1 weights each
+    /// coupling by rⱼ), so a fixed warm-up would not be enough for every start.
+    pub lock_tolerance: f64,
+    /// ... but for no more than this many seconds in all.
+    pub max_warmup_seconds: f64,
     /// Stance fraction of each leg's cycle, in (0, 1); walking needs ≥ 0.6 (design.md §3).
     pub duty: f64,
     /// Multiplies the left legs' amplitude (original code: 0.925, a model-imbalance fix).
@@ -127,7 +143,9 @@ impl Default for CpgConfig {
             a_r: 20.0,
             a_x: 20.0,
             dt: 0.005,
-            warmup_seconds: 5.0,
+            warmup_seconds: 3.0,
+            lock_tolerance: 1e-3,
+            max_warmup_seconds: 60.0,
             duty: 0.6,
             left_bias: 0.925,
             right_bias: 1.0,
@@ -138,7 +156,7 @@ impl Default for CpgConfig {
 impl CpgConfig {
     /// Checks every setting's range.
     pub fn validate(&self) -> Result<(), CpgError> {
-        let checks: [(&'static str, f64, bool, &'static str); 8] = [
+        let checks: [(&'static str, f64, bool, &'static str); 10] = [
             ("coupling", self.coupling, self.coupling >= 0.0, ">= 0"),
             ("a_r", self.a_r, self.a_r > 0.0, "> 0"),
             ("a_x", self.a_x, self.a_x > 0.0, "> 0"),
@@ -153,6 +171,18 @@ impl CpgConfig {
                 self.warmup_seconds,
                 self.warmup_seconds >= 0.0,
                 ">= 0",
+            ),
+            (
+                "lock_tolerance",
+                self.lock_tolerance,
+                self.lock_tolerance > 0.0,
+                "> 0",
+            ),
+            (
+                "max_warmup_seconds",
+                self.max_warmup_seconds,
+                self.max_warmup_seconds >= self.warmup_seconds,
+                ">= warmup_seconds",
             ),
             (
                 "duty",
@@ -201,6 +231,8 @@ pub struct Cpg {
     dt: f64,
     duty: f64,
     warmup_seconds: f64,
+    lock_tolerance: f64,
+    max_warmup_seconds: f64,
     stroke: (f64, f64),
     /// State on the integration grid.
     grid: State,
@@ -288,6 +320,8 @@ impl Cpg {
             dt: config.dt,
             duty: config.duty,
             warmup_seconds: config.warmup_seconds,
+            lock_tolerance: config.lock_tolerance,
+            max_warmup_seconds: config.max_warmup_seconds,
             stroke: shaping::horizontal_stroke(config.duty),
             grid,
             grid_steps: 0,
@@ -301,9 +335,22 @@ impl Cpg {
         &self.params
     }
 
-    /// Integrates the configured warm-up so the trial starts on the limit cycle.
-    pub fn warm_up(&mut self) {
+    /// Integrates the warm-up so the trial starts on the limit cycle: `warmup_seconds`, then
+    /// half-second chunks until the phases are locked within `lock_tolerance` or
+    /// `max_warmup_seconds` have passed. Deterministic; from the default (locked) start it
+    /// is exactly `warmup_seconds`. Returns the seconds integrated.
+    pub fn warm_up(&mut self) -> f64 {
+        const CHUNK: f64 = 0.5;
+        let start = self.elapsed();
         self.advance(self.warmup_seconds);
+        let mut spent = self.warmup_seconds;
+        while self.phase_lock_error() > self.lock_tolerance
+            && spent + CHUNK <= self.max_warmup_seconds
+        {
+            self.advance(CHUNK);
+            spent += CHUNK;
+        }
+        self.elapsed() - start
     }
 
     /// Integrates `seconds` forward (fixed RK4 grid plus a partial step; deterministic).
