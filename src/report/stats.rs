@@ -1,0 +1,184 @@
+//! Statistics for figures: best-so-far curves, percentiles, central bands, aggregation of
+//! repeats into one curve, 2-D Pareto fronts, and rounding for snapshots.
+//!
+//! Conventions, once for the whole module:
+//! - A non-finite value (NaN, ±inf) is a failed or missing trial: it is skipped, never averaged.
+//! - Percentiles use linear interpolation between closest ranks (NumPy's default `linear`
+//!   method): for sorted finite values `v[0..n]`, the p-th percentile sits at rank
+//!   `h = p/100 · (n−1)` and is `v[⌊h⌋] + (h−⌊h⌋)·(v[⌊h⌋+1] − v[⌊h⌋])`.
+//! - A band of central coverage `c` (e.g. 0.65 for the paper's "65th percentile") runs from the
+//!   `50·(1−c)`-th to the `50·(1+c)`-th percentile, so p65 is the 17.5th..82.5th percentiles:
+//!   the middle 65 % of the repeats.
+
+use crate::spec::Sense;
+use serde::{Deserialize, Serialize};
+
+use super::figure::CurveSeries;
+
+/// The running best of `values` under `sense`, one entry per trial.
+///
+/// Non-finite values (failed trials) are skipped: the previous best is carried. Entries before
+/// the first finite value are `None` (no successful trial yet).
+pub fn best_so_far(values: &[f64], sense: Sense) -> Vec<Option<f64>> {
+    let mut best: Option<f64> = None;
+    values
+        .iter()
+        .map(|&v| {
+            if v.is_finite() {
+                best = Some(match (best, sense) {
+                    (None, _) => v,
+                    (Some(b), Sense::Maximize) => b.max(v),
+                    (Some(b), Sense::Minimize) => b.min(v),
+                });
+            }
+            best
+        })
+        .collect()
+}
+
+fn sorted_finite(values: &[f64]) -> Vec<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+fn percentile_of_sorted(sorted: &[f64], p: f64) -> Option<f64> {
+    let n = sorted.len();
+    if n == 0 || !p.is_finite() {
+        return None;
+    }
+    let h = (p.clamp(0.0, 100.0) / 100.0) * (n - 1) as f64;
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(n - 1);
+    let frac = h - lo as f64;
+    Some(sorted[lo] + frac * (sorted[hi] - sorted[lo]))
+}
+
+/// The `p`-th percentile (`p` in 0..=100, clamped) of the finite values, linearly
+/// interpolated between closest ranks. `None` when no value is finite or `p` is NaN.
+pub fn percentile(values: &[f64], p: f64) -> Option<f64> {
+    percentile_of_sorted(&sorted_finite(values), p)
+}
+
+/// The median of the finite values (the 50th percentile), `None` when there are none.
+pub fn median(values: &[f64]) -> Option<f64> {
+    percentile(values, 50.0)
+}
+
+/// A centre value with a lower and upper edge.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Band {
+    pub lo: f64,
+    pub center: f64,
+    pub hi: f64,
+}
+
+/// Median and the band of central coverage `coverage` (0..=1, clamped) of the finite values:
+/// `lo` = percentile `50·(1−coverage)`, `hi` = percentile `50·(1+coverage)`.
+pub fn band(values: &[f64], coverage: f64) -> Option<Band> {
+    let sorted = sorted_finite(values);
+    let c = if coverage.is_finite() {
+        coverage.clamp(0.0, 1.0)
+    } else {
+        return None;
+    };
+    Some(Band {
+        lo: percentile_of_sorted(&sorted, 50.0 * (1.0 - c))?,
+        center: percentile_of_sorted(&sorted, 50.0)?,
+        hi: percentile_of_sorted(&sorted, 50.0 * (1.0 + c))?,
+    })
+}
+
+/// Per-iteration median and band over several repeats.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AggregateCurve {
+    /// Trial number, counted from 1.
+    pub x: Vec<f64>,
+    pub center: Vec<f64>,
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    /// How many repeats had a value at that trial.
+    pub count: Vec<usize>,
+}
+
+impl AggregateCurve {
+    /// The curve as a labelled figure series.
+    pub fn into_series(self, label: impl Into<String>) -> CurveSeries {
+        CurveSeries {
+            label: label.into(),
+            x: self.x,
+            center: self.center,
+            lo: self.lo,
+            hi: self.hi,
+        }
+    }
+}
+
+/// Aggregates repeats (each a per-trial curve, e.g. from [`best_so_far`]) into one curve: at
+/// trial `i` (x = i+1) the median and `coverage` band over the repeats that have a value there.
+/// Repeats may have different lengths; a trial at which no repeat has a value is left out.
+pub fn aggregate_curves(runs: &[Vec<Option<f64>>], coverage: f64) -> AggregateCurve {
+    let len = runs.iter().map(Vec::len).max().unwrap_or(0);
+    let mut out = AggregateCurve {
+        x: Vec::new(),
+        center: Vec::new(),
+        lo: Vec::new(),
+        hi: Vec::new(),
+        count: Vec::new(),
+    };
+    for i in 0..len {
+        let column: Vec<f64> = runs
+            .iter()
+            .filter_map(|r| r.get(i).copied().flatten())
+            .filter(|v| v.is_finite())
+            .collect();
+        if let Some(b) = band(&column, coverage) {
+            out.x.push((i + 1) as f64);
+            out.center.push(b.center);
+            out.lo.push(b.lo);
+            out.hi.push(b.hi);
+            out.count.push(column.len());
+        }
+    }
+    out
+}
+
+/// The non-dominated points of a 2-objective set, sorted by x ascending. Non-finite points are
+/// dropped; duplicates are kept once.
+pub fn pareto_front_2d(points: &[(f64, f64)], senses: (Sense, Sense)) -> Vec<(f64, f64)> {
+    let better_eq = |a: f64, b: f64, s: Sense| match s {
+        Sense::Maximize => a >= b,
+        Sense::Minimize => a <= b,
+    };
+    let finite: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect();
+    let mut front: Vec<(f64, f64)> = finite
+        .iter()
+        .copied()
+        .filter(|&p| {
+            !finite
+                .iter()
+                .any(|&q| q != p && better_eq(q.0, p.0, senses.0) && better_eq(q.1, p.1, senses.1))
+        })
+        .collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    front.dedup();
+    front
+}
+
+/// `x` rounded to `digits` significant digits (for snapshots and CSV). Non-finite and zero
+/// values are returned unchanged.
+pub fn round_sig(x: f64, digits: u32) -> f64 {
+    if !x.is_finite() || x == 0.0 || digits == 0 {
+        return x;
+    }
+    // Formatting in scientific notation rounds the decimal digits exactly (round-half-even on
+    // the binary value); parsing back gives the double nearest that decimal, e.g. 0.3 and not
+    // 0.30000000000000004.
+    format!("{:.*e}", (digits - 1) as usize, x)
+        .parse()
+        .unwrap_or(x)
+}
