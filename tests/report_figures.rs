@@ -7,8 +7,8 @@ use flik::report::stats::{
 };
 use flik::report::{
     csv_string, json_string, render_svg, render_svg_string, write_csv, write_json, ContextCurve,
-    CpgTrace, CurveSeries, Figure, GaitPattern, HeatmapPanel, Heatmaps, LearningCurves, MazeFigure,
-    ParetoFronts, PlannedPoint, PointSet, ReportError,
+    CpgTrace, CurveSeries, Figure, GaitPattern, GaitPatterns, HeatmapPanel, Heatmaps,
+    LearningCurves, MazeFigure, ParetoFronts, PlannedPoint, PointSet, ReportError,
 };
 use flik::spec::Sense;
 
@@ -227,6 +227,50 @@ fn gait() -> Figure {
     })
 }
 
+/// Four gaits by leg phase offset (fraction of a cycle) and duty factor.
+fn gaits() -> Figure {
+    let legs: Vec<String> = flik::spec::LEG_NAMES
+        .iter()
+        .map(|s| s.replace('_', " "))
+        .collect();
+    let t: Vec<f64> = (0..96).map(|k| k as f64 / 48.0).collect();
+    let specs: [(&str, [f64; 6], f64); 4] = [
+        ("tripod", [0.0, 0.5, 0.0, 0.5, 0.0, 0.5], 0.5),
+        (
+            "ripple",
+            [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0 / 6.0, 0.5, 5.0 / 6.0],
+            2.0 / 3.0,
+        ),
+        (
+            "wave",
+            [0.0, 1.0 / 6.0, 2.0 / 6.0, 3.0 / 6.0, 4.0 / 6.0, 5.0 / 6.0],
+            5.0 / 6.0,
+        ),
+        (
+            "four-two",
+            [0.0, 1.0 / 3.0, 2.0 / 3.0, 0.0, 1.0 / 3.0, 2.0 / 3.0],
+            2.0 / 3.0,
+        ),
+    ];
+    let panels = specs
+        .iter()
+        .map(|(name, offs, duty)| GaitPattern {
+            title: name.to_string(),
+            x_label: "gait cycle".into(),
+            legs: legs.clone(),
+            t: t.clone(),
+            stance: offs
+                .iter()
+                .map(|o| t.iter().map(|&s| (s + o).rem_euclid(1.0) < *duty).collect())
+                .collect(),
+        })
+        .collect();
+    Figure::GaitPatterns(GaitPatterns {
+        title: "contact/swing patterns".into(),
+        panels,
+    })
+}
+
 fn all_samples() -> Vec<(&'static str, Figure)> {
     vec![
         ("learning_curves", learning_curves()),
@@ -236,6 +280,7 @@ fn all_samples() -> Vec<(&'static str, Figure)> {
         ("maze", maze()),
         ("cpg_trace", cpg()),
         ("gait_pattern", gait()),
+        ("gait_patterns", gaits()),
     ]
 }
 
@@ -307,6 +352,17 @@ fn aggregate_curves_takes_median_and_band_per_trial() {
     assert_eq!(a.lo, vec![2.0, 1.0, 3.0]);
     assert_eq!(a.hi, vec![4.0, 6.0, 4.0]);
     assert_eq!(a.count, vec![2, 3, 2]);
+    let s = flik::report::best_so_far_series(
+        "bo",
+        &[vec![1.0, f64::NAN, 3.0], vec![2.0, 5.0, 4.0]],
+        Sense::Maximize,
+        1.0,
+    );
+    assert_eq!(
+        (s.label.as_str(), s.center.clone()),
+        ("bo", vec![1.5, 3.0, 4.0])
+    );
+    assert_eq!((s.lo, s.hi), (vec![1.0, 1.0, 3.0], vec![2.0, 5.0, 5.0]));
     let empty = aggregate_curves(&[vec![None, None]], 0.65);
     assert!(empty.x.is_empty());
 }
@@ -375,6 +431,7 @@ fn every_renderer_writes_title_axis_labels_and_embedded_font_family() {
             Figure::Maze(f) => vec![&f.x_label, &f.y_label],
             Figure::CpgTrace(f) => vec![&f.x_label, &f.y_label],
             Figure::GaitPattern(f) => vec![&f.x_label],
+            Figure::GaitPatterns(f) => f.panels.iter().map(|p| p.title.as_str()).collect(),
         };
         for l in labels {
             assert_text(&svg, l);

@@ -184,6 +184,24 @@ pub fn csv_string(figure: &Figure) -> Result<String, ReportError> {
                 row(&mut out, &cells);
             }
         }
+        Figure::GaitPatterns(f) => {
+            row(&mut out, &["gait", "leg", "t", "stance"].map(String::from));
+            for p in &f.panels {
+                for (leg, r) in p.legs.iter().zip(&p.stance) {
+                    for (t, &on) in p.t.iter().zip(r) {
+                        row(
+                            &mut out,
+                            &[
+                                field(&p.title),
+                                field(leg),
+                                num(*t),
+                                u8::from(on).to_string(),
+                            ],
+                        );
+                    }
+                }
+            }
+        }
     }
     Ok(out)
 }

@@ -19,9 +19,24 @@ pub enum Figure {
     Maze(MazeFigure),
     CpgTrace(CpgTrace),
     GaitPattern(GaitPattern),
+    GaitPatterns(GaitPatterns),
 }
 
 impl Figure {
+    /// The serde tag of this kind, e.g. `"learning_curves"` (handy for file names).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Figure::LearningCurves(_) => "learning_curves",
+            Figure::ParetoFronts(_) => "pareto_fronts",
+            Figure::ContextCurve(_) => "context_curve",
+            Figure::Heatmaps(_) => "heatmaps",
+            Figure::Maze(_) => "maze",
+            Figure::CpgTrace(_) => "cpg_trace",
+            Figure::GaitPattern(_) => "gait_pattern",
+            Figure::GaitPatterns(_) => "gait_patterns",
+        }
+    }
+
     pub fn title(&self) -> &str {
         match self {
             Figure::LearningCurves(f) => &f.title,
@@ -31,6 +46,7 @@ impl Figure {
             Figure::Maze(f) => &f.title,
             Figure::CpgTrace(f) => &f.title,
             Figure::GaitPattern(f) => &f.title,
+            Figure::GaitPatterns(f) => &f.title,
         }
     }
 
@@ -49,12 +65,8 @@ impl Figure {
                 "CPG trace",
                 &[f.t.len(), f.vertical.len(), f.horizontal.len()],
             ),
-            Figure::GaitPattern(f) => {
-                same_len("gait pattern legs", &[f.legs.len(), f.stance.len()])?;
-                f.stance.iter().try_for_each(|row| {
-                    same_len("gait pattern stance row vs t", &[row.len(), f.t.len()])
-                })
-            }
+            Figure::GaitPattern(f) => f.validate(),
+            Figure::GaitPatterns(f) => f.panels.iter().try_for_each(GaitPattern::validate),
         }
     }
 }
@@ -244,4 +256,27 @@ pub struct GaitPattern {
     pub legs: Vec<String>,
     pub t: Vec<f64>,
     pub stance: Vec<Vec<bool>>,
+}
+
+impl GaitPattern {
+    fn validate(&self) -> Result<(), ReportError> {
+        same_len(
+            &format!("gait pattern '{}' legs vs stance rows", self.title),
+            &[self.legs.len(), self.stance.len()],
+        )?;
+        self.stance.iter().try_for_each(|row| {
+            same_len(
+                &format!("gait pattern '{}' stance row vs t", self.title),
+                &[row.len(), self.t.len()],
+            )
+        })
+    }
+}
+
+/// Several gaits' contact/swing patterns in a grid of panels (two columns), like the paper's
+/// gait figure; each panel's title names its gait.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GaitPatterns {
+    pub title: String,
+    pub panels: Vec<GaitPattern>,
 }

@@ -22,12 +22,12 @@ use serde::Serialize;
 
 pub use csv::{csv_string, write_csv};
 pub use figure::{
-    ContextCurve, CpgTrace, CurveSeries, Figure, GaitPattern, HeatmapPanel, Heatmaps,
+    ContextCurve, CpgTrace, CurveSeries, Figure, GaitPattern, GaitPatterns, HeatmapPanel, Heatmaps,
     LearningCurves, MazeFigure, ParetoFronts, PlannedPoint, PointSet,
 };
 pub use stats::{
-    aggregate_curves, band, best_so_far, median, pareto_front_2d, percentile, round_sig,
-    AggregateCurve, Band,
+    aggregate_curves, band, best_so_far, best_so_far_series, median, pareto_front_2d, percentile,
+    round_sig, AggregateCurve, Band,
 };
 pub use svg::{render_svg, render_svg_string};
 

@@ -143,6 +143,19 @@ pub fn aggregate_curves(runs: &[Vec<Option<f64>>], coverage: f64) -> AggregateCu
     out
 }
 
+/// The paper's learning curve for one study: each repeat's raw objective values (in trial
+/// order, non-finite = failed) become a best-so-far curve, aggregated into the median and the
+/// `coverage` band per trial.
+pub fn best_so_far_series(
+    label: impl Into<String>,
+    repeats: &[Vec<f64>],
+    sense: Sense,
+    coverage: f64,
+) -> CurveSeries {
+    let runs: Vec<Vec<Option<f64>>> = repeats.iter().map(|r| best_so_far(r, sense)).collect();
+    aggregate_curves(&runs, coverage).into_series(label)
+}
+
 /// The non-dominated points of a 2-objective set, sorted by x ascending. Non-finite points are
 /// dropped; duplicates are kept once.
 pub fn pareto_front_2d(points: &[(f64, f64)], senses: (Sense, Sense)) -> Vec<(f64, f64)> {

@@ -1,6 +1,6 @@
 //! The look shared by every figure: canvas size, the embedded font, the colour-blind-safe
-//! palette (Okabe–Ito), the viridis colour map, and small layout helpers (axis ranges, legend
-//! corner, equal aspect).
+//! palette (Okabe–Ito), the viridis colour map, and small layout helpers (axis ranges,
+//! polyline sampling).
 //!
 //! Fonts: plotters' SVG backend writes text as `<text>` elements but needs a font to measure
 //! text for layout (label areas, legend boxes, centring). flik embeds DejaVu Sans
@@ -152,40 +152,4 @@ pub fn densify(points: &[(f64, f64)], per_segment: usize) -> Vec<(f64, f64)> {
         out.push(last);
     }
     out
-}
-
-/// The plot corner holding the fewest data points, for the legend box. Ties prefer upper
-/// right, upper left, lower right, lower left.
-pub fn legend_corner(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
-    let (bw, bh) = (0.4, 0.45);
-    let count = |left: bool, top: bool| {
-        points
-            .iter()
-            .filter(|(px, py)| {
-                let u = (px - x.0) / (x.1 - x.0);
-                let v = (py - y.0) / (y.1 - y.0);
-                let in_x = if left { u <= bw } else { u >= 1.0 - bw };
-                let in_y = if top { v >= 1.0 - bh } else { v <= bh };
-                in_x && in_y
-            })
-            .count()
-    };
-    let candidates = [
-        (SeriesLabelPosition::UpperRight, count(false, true)),
-        (SeriesLabelPosition::UpperLeft, count(true, true)),
-        (SeriesLabelPosition::LowerRight, count(false, false)),
-        (SeriesLabelPosition::LowerLeft, count(true, false)),
-    ];
-    let mut best = 0;
-    for (i, c) in candidates.iter().enumerate() {
-        if c.1 < candidates[best].1 {
-            best = i;
-        }
-    }
-    match best {
-        0 => SeriesLabelPosition::UpperRight,
-        1 => SeriesLabelPosition::UpperLeft,
-        2 => SeriesLabelPosition::LowerRight,
-        _ => SeriesLabelPosition::LowerLeft,
-    }
 }

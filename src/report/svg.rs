@@ -10,14 +10,13 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::figure::{
-    ContextCurve, CpgTrace, CurveSeries, Figure, GaitPattern, Heatmaps, LearningCurves, MazeFigure,
-    ParetoFronts,
+    ContextCurve, CpgTrace, CurveSeries, Figure, GaitPattern, GaitPatterns, Heatmaps,
+    LearningCurves, MazeFigure, ParetoFronts,
 };
 use super::stats::round_sig;
 use super::style::{
-    densify, ensure_font, finite_extent, legend_corner, padded, series_color, text, text_right,
-    viridis, AXIS, AXIS_DESC_PX, GRID_BOLD, GRID_LIGHT, INK, LEGEND_PX, MISSING, SIZE, TICK_PX,
-    TITLE_PX,
+    densify, ensure_font, finite_extent, padded, series_color, text, text_right, viridis, AXIS,
+    AXIS_DESC_PX, GRID_BOLD, GRID_LIGHT, INK, LEGEND_PX, MISSING, SIZE, TICK_PX, TITLE_PX,
 };
 use super::{write_text, ReportError};
 use crate::spec::Sense;
@@ -45,6 +44,7 @@ pub fn render_svg_string(figure: &Figure) -> Result<String, ReportError> {
             Figure::Maze(f) => maze(&root, f)?,
             Figure::CpgTrace(f) => cpg_trace(&root, f)?,
             Figure::GaitPattern(f) => gait_pattern(&root, f)?,
+            Figure::GaitPatterns(f) => gait_patterns(&root, f)?,
         }
         root.present().map_err(draw_err)?;
     }
@@ -107,31 +107,42 @@ fn tick_label(v: f64) -> String {
     }
 }
 
-/// Where the legend goes: the emptiest corner if one is free of data, otherwise the top right
-/// after raising the y range's top so a band of `rows` legend rows stays clear of the data.
+/// Where the legend goes: a corner whose legend box would cover no data, preferring upper
+/// right, upper left, lower right, lower left; if none is free, the top right after raising the
+/// y range's top so the box clears the data. Box size is estimated from the labels for a plot
+/// area of about 690 × 390 px.
 fn fit_legend(
     probe: &[(f64, f64)],
     x: (f64, f64),
     y: (f64, f64),
-    rows: usize,
+    labels: &[&str],
 ) -> (SeriesLabelPosition, (f64, f64)) {
-    let corner = legend_corner(probe, x, y);
-    let inside = |p: &(f64, f64)| {
-        let u = (p.0 - x.0) / (x.1 - x.0);
-        let v = (p.1 - y.0) / (y.1 - y.0);
-        let (in_x, in_y) = match corner {
-            SeriesLabelPosition::UpperLeft => (u <= 0.4, v >= 0.55),
-            SeriesLabelPosition::LowerRight => (u >= 0.6, v <= 0.45),
-            SeriesLabelPosition::LowerLeft => (u <= 0.4, v <= 0.45),
-            _ => (u >= 0.6, v >= 0.55),
-        };
-        in_x && in_y
+    const PLOT_W: f64 = 690.0;
+    const PLOT_H: f64 = 390.0;
+    let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
+    let box_w = (20.0 + 26.0 + 8.6 * chars + 10.0) / PLOT_W;
+    let box_h = (labels.len() as f64 * 22.0 + 24.0) / PLOT_H;
+    let covered = |left: bool, top: bool| {
+        probe.iter().any(|p| {
+            let u = (p.0 - x.0) / (x.1 - x.0);
+            let v = (p.1 - y.0) / (y.1 - y.0);
+            let in_x = if left { u <= box_w } else { u >= 1.0 - box_w };
+            let in_y = if top { v >= 1.0 - box_h } else { v <= box_h };
+            in_x && in_y
+        })
     };
-    if !probe.iter().any(inside) {
-        return (corner, y);
+    let corners = [
+        (false, true, SeriesLabelPosition::UpperRight),
+        (true, true, SeriesLabelPosition::UpperLeft),
+        (false, false, SeriesLabelPosition::LowerRight),
+        (true, false, SeriesLabelPosition::LowerLeft),
+    ];
+    for (left, top, pos) in corners {
+        if !covered(left, top) {
+            return (pos, y);
+        }
     }
-    // About 390 px of plot height; each legend row takes 26 px plus the box's margins.
-    let f = ((rows as f64 * 26.0 + 30.0) / 390.0).min(0.6);
+    let f = box_h.min(0.6);
     let span = y.1 - y.0;
     (
         SeriesLabelPosition::UpperRight,
@@ -240,7 +251,8 @@ fn learning_curves(root: &Area<'_>, f: &LearningCurves) -> Result<(), ReportErro
     );
     let probe: Vec<(f64, f64)> = f.series.iter().flat_map(band_probe).collect();
     let (x, y) = (padded(xs, 0.02), padded(ys, 0.06));
-    let (position, y) = fit_legend(&probe, x, y, f.series.len());
+    let labels: Vec<&str> = f.series.iter().map(|s| s.label.as_str()).collect();
+    let (position, y) = fit_legend(&probe, x, y, &labels);
     let axes = Axes {
         title: &f.title,
         x_label: &f.x_label,
@@ -296,7 +308,8 @@ fn pareto_fronts(root: &Area<'_>, f: &ParetoFronts) -> Result<(), ReportError> {
     }
     let x = padded(finite_extent(all.iter().map(|p| p.0)), 0.05);
     let y = padded(finite_extent(all.iter().map(|p| p.1)), 0.06);
-    let (position, y) = fit_legend(&probe, x, y, f.sets.len());
+    let labels: Vec<&str> = f.sets.iter().map(|s| s.label.as_str()).collect();
+    let (position, y) = fit_legend(&probe, x, y, &labels);
     let axes = Axes {
         title: &f.title,
         x_label: &f.x_label,
@@ -363,8 +376,12 @@ fn context_curve(root: &Area<'_>, f: &ContextCurve) -> Result<(), ReportError> {
         hi: f.hi.clone(),
     };
     let (x, y) = (padded(xs, 0.02), padded(ys, 0.08));
-    let rows = if f.train_x.is_empty() { 1 } else { 2 };
-    let (position, y) = fit_legend(&band_probe(&series), x, y, rows);
+    let labels: &[&str] = if f.train_x.is_empty() {
+        &["policy (median, band)"]
+    } else {
+        &["policy (median, band)", "trained contexts"]
+    };
+    let (position, y) = fit_legend(&band_probe(&series), x, y, labels);
     let axes = Axes {
         title: &f.title,
         x_label: &f.x_label,
@@ -789,7 +806,7 @@ fn cpg_trace(root: &Area<'_>, f: &CpgTrace) -> Result<(), ReportError> {
         .collect();
     let probe: Vec<(f64, f64)> = pairs.iter().flat_map(|p| densify(p, 3)).collect();
     let (x, y) = (padded(xs, 0.0), padded(ys, 0.08));
-    let (position, y) = fit_legend(&probe, x, y, 2);
+    let (position, y) = fit_legend(&probe, x, y, &["horizontal motor", "vertical motor"]);
     let axes = Axes {
         title: &f.title,
         x_label: &f.x_label,
@@ -820,53 +837,81 @@ fn cpg_trace(root: &Area<'_>, f: &CpgTrace) -> Result<(), ReportError> {
 }
 
 fn gait_pattern(root: &Area<'_>, f: &GaitPattern) -> Result<(), ReportError> {
+    gait_panel(root, f, false)?;
+    Ok(())
+}
+
+fn gait_patterns(root: &Area<'_>, f: &GaitPatterns) -> Result<(), ReportError> {
+    let body = root.titled(&f.title, text(TITLE_PX)).map_err(draw_err)?;
+    let cols = if f.panels.len() > 1 { 2 } else { 1 };
+    let rows = f.panels.len().div_ceil(cols).max(1);
+    let cells = body.split_evenly((rows, cols));
+    for (panel, area) in f.panels.iter().zip(cells.iter()) {
+        gait_panel(area, panel, true)?;
+    }
+    let (w, _) = root.dim_in_pixel();
+    draw_stance_key(root, (w as i32 - 190, 16))
+}
+
+/// Draws the "what a filled bar means" key on `area`, anchored at its left middle.
+fn draw_stance_key(area: &Area<'_>, at: (i32, i32)) -> Result<(), ReportError> {
+    let key = EmptyElement::at(at)
+        + Rectangle::new([(0, -6), (22, 6)], INK.filled())
+        + Text::new(
+            "stance (foot on ground)",
+            (28, 0),
+            text(TICK_PX).pos(Pos::new(HPos::Left, VPos::Center)),
+        );
+    area.draw(&key).map_err(draw_err)
+}
+
+/// One gait's contact bars; `compact` for a panel in a grid (smaller type, no key).
+fn gait_panel(area: &Area<'_>, f: &GaitPattern, compact: bool) -> Result<(), ReportError> {
     let n = f.legs.len().max(1);
-    let xs = finite_extent(f.t.iter().copied());
-    let x = padded(xs, 0.0);
+    let x = padded(finite_extent(f.t.iter().copied()), 0.0);
     // Sample i holds until the next sample; the last one for the mean step.
     let step = if f.t.len() >= 2 {
         (x.1 - x.0) / (f.t.len() - 1) as f64
     } else {
         1.0
     };
-    let axes = Axes {
-        title: &f.title,
-        x_label: &f.x_label,
-        y_label: "",
-        x: (x.0, x.1 + if f.t.len() >= 2 { step } else { 0.0 }),
-        y: (0.0, n as f64),
+    let x = (x.0, x.1 + if f.t.len() >= 2 { step } else { 0.0 });
+    let (title_px, leg_px, x_area, y_area) = if compact {
+        (LEGEND_PX + 2.0, TICK_PX - 1.0, 40, 84)
+    } else {
+        (TITLE_PX, LEGEND_PX, 52, 110)
     };
-    let mut builder = ChartBuilder::on(root);
+    let mut builder = ChartBuilder::on(area);
     builder
-        .margin(12)
-        .margin_right(24)
-        .x_label_area_size(52)
-        .y_label_area_size(110)
-        .caption(&f.title, text(TITLE_PX));
+        .margin(if compact { 6 } else { 12 })
+        .margin_right(if compact { 14 } else { 24 })
+        .x_label_area_size(x_area)
+        .y_label_area_size(y_area)
+        .caption(&f.title, text(title_px));
     let mut c = builder
-        .build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1)
+        .build_cartesian_2d(x.0..x.1, 0.0..n as f64)
         .map_err(draw_err)?;
     c.configure_mesh()
         .disable_y_mesh()
         .max_light_lines(0)
         .x_label_formatter(&|v| tick_label(*v))
         .y_labels(0)
-        .x_desc(axes.x_label)
-        .axis_desc_style(text(AXIS_DESC_PX))
-        .label_style(text(TICK_PX))
+        .x_desc(f.x_label.as_str())
+        .axis_desc_style(text(if compact { TICK_PX } else { AXIS_DESC_PX }))
+        .label_style(text(if compact { TICK_PX - 1.0 } else { TICK_PX }))
         .bold_line_style(GRID_BOLD)
         .light_line_style(GRID_LIGHT)
         .axis_style(AXIS)
-        .x_labels(8)
+        .x_labels(if compact { 5 } else { 8 })
         .draw()
         .map_err(draw_err)?;
-    let stance = INK;
+    let (bx, by) = area.get_base_pixel();
     for (leg, row) in f.stance.iter().enumerate() {
         // Row 0 on top.
         let top = (n - leg) as f64 - 0.12;
         let bottom = (n - leg - 1) as f64 + 0.12;
         c.draw_series(std::iter::once(Rectangle::new(
-            [(axes.x.0, bottom), (axes.x.1, top)],
+            [(x.0, bottom), (x.1, top)],
             GRID_LIGHT.filled(),
         )))
         .map_err(draw_err)?;
@@ -878,29 +923,20 @@ fn gait_pattern(root: &Area<'_>, f: &GaitPattern) -> Result<(), ReportError> {
                     .copied()
                     .filter(|v| v.is_finite())
                     .unwrap_or(f.t[r.end - 1] + step);
-            bars.push(Rectangle::new(
-                [(start, bottom), (end, top)],
-                stance.filled(),
-            ));
+            bars.push(Rectangle::new([(start, bottom), (end, top)], INK.filled()));
         }
         c.draw_series(bars).map_err(draw_err)?;
-        let (px, py) = c.backend_coord(&(axes.x.0, (top + bottom) / 2.0));
-        root.draw(&Text::new(
+        let (px, py) = c.backend_coord(&(x.0, (top + bottom) / 2.0));
+        area.draw(&Text::new(
             f.legs[leg].clone(),
-            (px - 10, py),
-            text_right(LEGEND_PX),
+            (px - bx - 8, py - by),
+            text_right(leg_px),
         ))
         .map_err(draw_err)?;
     }
-    // Key: what a filled bar means, under the plot's right edge.
-    let (kx, ky) = c.backend_coord(&(axes.x.1, axes.y.0));
-    let key = EmptyElement::at((kx - 200, ky + 36))
-        + Rectangle::new([(0, -6), (22, 6)], stance.filled())
-        + Text::new(
-            "stance (foot on ground)",
-            (28, 0),
-            text(TICK_PX).pos(Pos::new(HPos::Left, VPos::Center)),
-        );
-    root.draw(&key).map_err(draw_err)?;
+    if !compact {
+        let (kx, ky) = c.backend_coord(&(x.1, 0.0));
+        draw_stance_key(area, (kx - bx - 200, ky - by + 36))?;
+    }
     Ok(())
 }
