@@ -95,11 +95,12 @@ fn context() -> Figure {
 }
 
 fn heatmaps() -> Figure {
-    let x: Vec<f64> = (0..9).map(|i| -40.0 + 10.0 * i as f64).collect();
-    let y: Vec<f64> = (0..5).map(|i| 10.0 * i as f64).collect();
+    // The front quadrant: targets at 40 mm from -45° to 45°, a 5-mm grid around them.
+    let x: Vec<f64> = (0..11).map(|i| 5.0 * i as f64).collect();
+    let y: Vec<f64> = (0..17).map(|i| -40.0 + 5.0 * i as f64).collect();
     let targets: Vec<(f64, f64)> = (0..5)
         .map(|k| {
-            let a = std::f64::consts::FRAC_PI_2 * k as f64 / 4.0;
+            let a = std::f64::consts::FRAC_PI_2 * (k as f64 / 4.0 - 0.5);
             (40.0 * a.cos(), 40.0 * a.sin())
         })
         .collect();
@@ -521,9 +522,9 @@ fn heatmaps_draw_every_cell_in_each_panel_and_a_colour_bar() {
     let svg = render_svg_string(&heatmaps()).unwrap();
     assert_text(&svg, "cBO policy");
     assert_text(&svg, "learned model g");
-    // 2 panels × 45 cells + 64 colour-bar steps + backgrounds.
+    // 2 panels × 187 cells + 64 colour-bar steps + backgrounds.
     let cells = count(&svg, "<rect");
-    assert!(cells >= 2 * 45 + 64, "{cells}");
+    assert!(cells >= 2 * 187 + 64, "{cells}");
     // A NaN cell is drawn grey.
     assert!(svg.contains("#C8C8C8"));
 }
@@ -773,4 +774,29 @@ fn json_has_sorted_keys_pretty_and_null_for_nan() {
         std::fs::read_to_string(dir.path().join("s.json")).unwrap(),
         text
     );
+}
+
+#[test]
+fn long_titles_shrink_to_fit_the_canvas() {
+    let Figure::LearningCurves(mut f) = learning_curves() else {
+        unreachable!()
+    };
+    let title_size = |svg: &str, title: &str| -> f64 {
+        let line = svg.lines().position(|l| l == title).unwrap();
+        let tag = svg.lines().nth(line - 1).unwrap();
+        tag.split("font-size=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let short = render_svg_string(&Figure::LearningCurves(f.clone())).unwrap();
+    assert_eq!(title_size(&short, &f.title), 21.0);
+    f.title = "a very long title that names the experiment, the statistic, the band and the number of repeats".into();
+    let long = render_svg_string(&Figure::LearningCurves(f.clone())).unwrap();
+    let size = title_size(&long, &f.title);
+    assert!(size < 21.0 && size >= 12.6, "{size}");
 }

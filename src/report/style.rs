@@ -49,6 +49,20 @@ pub fn text(size: f64) -> TextStyle<'static> {
     TextStyle::from((FontFamily::Name(FONT_FAMILY), size * 1.24)).color(&INK)
 }
 
+/// The largest size up to `size` (down to 60 % of it) at which `s` is at most `max_px` wide,
+/// so long titles and labels shrink instead of running off the canvas.
+pub fn fitted(s: &str, size: f64, max_px: u32) -> TextStyle<'static> {
+    let mut k = size;
+    while k > 0.6 * size {
+        match text(k).font.box_size(s) {
+            Ok((w, _)) if w <= max_px => break,
+            Ok(_) => k -= 0.5,
+            Err(_) => break,
+        }
+    }
+    text(k)
+}
+
 /// Text anchored at its right edge, vertically centred.
 pub fn text_right(size: f64) -> TextStyle<'static> {
     text(size).pos(Pos::new(HPos::Right, VPos::Center))

@@ -15,8 +15,8 @@ use super::figure::{
 };
 use super::stats::round_sig;
 use super::style::{
-    densify, ensure_font, finite_extent, padded, series_color, text, text_right, viridis, AXIS,
-    AXIS_DESC_PX, GRID_BOLD, GRID_LIGHT, INK, LEGEND_PX, MISSING, SIZE, TICK_PX, TITLE_PX,
+    densify, ensure_font, finite_extent, fitted, padded, series_color, text, text_right, viridis,
+    AXIS, AXIS_DESC_PX, GRID_BOLD, GRID_LIGHT, INK, LEGEND_PX, MISSING, SIZE, TICK_PX, TITLE_PX,
 };
 use super::{write_text, ReportError};
 use crate::spec::Sense;
@@ -72,8 +72,12 @@ fn chart<'a, 'b>(area: &'a Area<'b>, axes: &Axes<'_>) -> Result<Chart<'a, 'b>, R
         .margin_right(24)
         .x_label_area_size(52)
         .y_label_area_size(76);
+    let (w, h) = area.dim_in_pixel();
     if !axes.title.is_empty() {
-        builder.caption(axes.title, text(TITLE_PX));
+        builder.caption(
+            axes.title,
+            fitted(axes.title, TITLE_PX, w.saturating_sub(24)),
+        );
     }
     let mut chart = builder
         .build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1)
@@ -82,7 +86,11 @@ fn chart<'a, 'b>(area: &'a Area<'b>, axes: &Axes<'_>) -> Result<Chart<'a, 'b>, R
         .configure_mesh()
         .x_desc(axes.x_label)
         .y_desc(axes.y_label)
-        .axis_desc_style(text(AXIS_DESC_PX))
+        .axis_desc_style(fitted(
+            longer(axes.x_label, axes.y_label),
+            AXIS_DESC_PX,
+            (w.min(h)).saturating_sub(110),
+        ))
         .label_style(text(TICK_PX))
         .bold_line_style(GRID_BOLD)
         .light_line_style(GRID_LIGHT)
@@ -95,6 +103,14 @@ fn chart<'a, 'b>(area: &'a Area<'b>, axes: &Axes<'_>) -> Result<Chart<'a, 'b>, R
         .draw()
         .map_err(draw_err)?;
     Ok(chart)
+}
+
+fn longer<'s>(a: &'s str, b: &'s str) -> &'s str {
+    if a.chars().count() >= b.chars().count() {
+        a
+    } else {
+        b
+    }
 }
 
 /// A tick value without float noise or a needless ".0": 10 → "10", 0.30000000000000004 → "0.3".
@@ -440,7 +456,10 @@ fn cell_edges(centres: &[f64]) -> Vec<f64> {
 }
 
 fn heatmaps(root: &Area<'_>, f: &Heatmaps) -> Result<(), ReportError> {
-    let body = root.titled(&f.title, text(TITLE_PX)).map_err(draw_err)?;
+    // Leave room on the right for the stance key.
+    let body = root
+        .titled(&f.title, fitted(&f.title, TITLE_PX, SIZE.0 - 420))
+        .map_err(draw_err)?;
     let (w, _) = body.dim_in_pixel();
     let (panels_area, bar_area) = body.split_horizontally(w.saturating_sub(110));
     let xe = cell_edges(&f.x);
@@ -842,7 +861,10 @@ fn gait_pattern(root: &Area<'_>, f: &GaitPattern) -> Result<(), ReportError> {
 }
 
 fn gait_patterns(root: &Area<'_>, f: &GaitPatterns) -> Result<(), ReportError> {
-    let body = root.titled(&f.title, text(TITLE_PX)).map_err(draw_err)?;
+    // Leave room on the right for the stance key.
+    let body = root
+        .titled(&f.title, fitted(&f.title, TITLE_PX, SIZE.0 - 420))
+        .map_err(draw_err)?;
     let cols = if f.panels.len() > 1 { 2 } else { 1 };
     let rows = f.panels.len().div_ceil(cols).max(1);
     let cells = body.split_evenly((rows, cols));
