@@ -798,5 +798,5 @@ fn long_titles_shrink_to_fit_the_canvas() {
     f.title = "a very long title that names the experiment, the statistic, the band and the number of repeats".into();
     let long = render_svg_string(&Figure::LearningCurves(f.clone())).unwrap();
     let size = title_size(&long, &f.title);
-    assert!(size < 21.0 && size >= 12.6, "{size}");
+    assert!((12.6..21.0).contains(&size), "{size}");
 }
