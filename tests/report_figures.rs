@@ -800,3 +800,83 @@ fn long_titles_shrink_to_fit_the_canvas() {
     let size = title_size(&long, &f.title);
     assert!((12.6..21.0).contains(&size), "{size}");
 }
+
+#[test]
+fn non_finite_data_is_skipped_not_drawn_and_never_panics() {
+    let nan = f64::NAN;
+    let figs = [
+        Figure::LearningCurves(LearningCurves {
+            title: "nan".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series: vec![
+                CurveSeries {
+                    label: "all nan".into(),
+                    x: vec![1.0, 2.0],
+                    center: vec![nan, nan],
+                    lo: vec![nan, nan],
+                    hi: vec![nan, nan],
+                },
+                CurveSeries {
+                    label: "gap".into(),
+                    x: vec![1.0, 2.0, 3.0, 4.0],
+                    center: vec![1.0, nan, 2.0, 3.0],
+                    lo: vec![0.5, 0.5, 1.5, 2.5],
+                    hi: vec![1.5, 1.5, f64::INFINITY, 3.5],
+                },
+            ],
+        }),
+        Figure::ContextCurve(ContextCurve {
+            title: "nan".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            x: vec![nan, 1.0],
+            center: vec![1.0, nan],
+            lo: vec![nan, nan],
+            hi: vec![1.0, 2.0],
+            train_x: vec![nan, 5.0],
+        }),
+        Figure::Maze(MazeFigure {
+            title: "nan".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            walls: vec![((nan, 0.0), (1.0, 1.0))],
+            goal_center: (nan, nan),
+            goal_radius: nan,
+            start: (nan, 0.0, 0.0),
+            planned: vec![PlannedPoint {
+                x: nan,
+                y: 1.0,
+                sd_x: nan,
+                sd_y: -1.0,
+            }],
+            executed: vec![(nan, nan)],
+            step_ends: vec![],
+        }),
+        Figure::Heatmaps(Heatmaps {
+            title: "nan".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            value_label: "v".into(),
+            x: vec![0.0],
+            y: vec![0.0],
+            panels: vec![HeatmapPanel {
+                title: "p".into(),
+                values: vec![vec![nan]],
+            }],
+            targets: vec![(nan, 1.0)],
+        }),
+    ];
+    for f in &figs {
+        let svg = render_svg_string(f).unwrap();
+        assert!(
+            !svg.contains("NaN") && !svg.contains("inf"),
+            "{}",
+            f.title()
+        );
+        csv_string(f).unwrap();
+    }
+    // The gap splits the second series' line in two: 2 runs, the first a single point.
+    let svg = render_svg_string(&figs[0]).unwrap();
+    assert_eq!(count(&svg, r#"<polygon"#), 2);
+}

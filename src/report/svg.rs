@@ -708,18 +708,16 @@ fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
     let mut c = chart(root, &axes)?;
 
     let goal = series_color(2);
-    c.draw_series(std::iter::once(Polygon::new(
-        ellipse(
-            f.goal_center.0,
-            f.goal_center.1,
-            f.goal_radius,
-            f.goal_radius,
-        ),
-        goal.mix(0.25).filled(),
-    )))
-    .map_err(draw_err)?
-    .label("goal")
-    .legend(move |(x, y)| Circle::new((x + 11, y), 7, goal.mix(0.4).filled()));
+    let (gx, gy, gr) = (f.goal_center.0, f.goal_center.1, f.goal_radius);
+    if gx.is_finite() && gy.is_finite() && gr.is_finite() && gr > 0.0 {
+        c.draw_series(std::iter::once(Polygon::new(
+            ellipse(gx, gy, gr, gr),
+            goal.mix(0.25).filled(),
+        )))
+        .map_err(draw_err)?
+        .label("goal")
+        .legend(move |(x, y)| Circle::new((x + 11, y), 7, goal.mix(0.4).filled()));
+    }
 
     let planned = series_color(0);
     let ellipses: Vec<Polygon<(f64, f64)>> = f
