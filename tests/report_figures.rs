@@ -79,6 +79,35 @@ fn pareto() -> Figure {
     })
 }
 
+/// The discovery figure: the free gait's front against the four gaits' best points.
+fn discovery() -> Figure {
+    let free: Vec<(f64, f64)> = (0..60)
+        .map(|k| {
+            let s = 0.1 + 0.03 * k as f64;
+            (s, 3.0 + 2.5 * s * s + ((k * 5) % 7) as f64 / 3.0)
+        })
+        .collect();
+    let nature = vec![(0.3, 2.5), (0.6, 3.2), (1.1, 5.0), (1.2, 5.6)];
+    Figure::ParetoFronts(ParetoFronts {
+        title: "discovery: free gait front vs nature-inspired gaits".into(),
+        x_label: "speed (cm/s)".into(),
+        y_label: "cost of transport".into(),
+        senses: (Sense::Maximize, Sense::Minimize),
+        sets: vec![
+            PointSet {
+                label: "discovered".into(),
+                front: pareto_front_2d(&free, (Sense::Maximize, Sense::Minimize)),
+                points: free,
+            },
+            PointSet {
+                label: "nature-inspired (best)".into(),
+                points: nature,
+                front: vec![],
+            },
+        ],
+    })
+}
+
 fn context() -> Figure {
     let x: Vec<f64> = (0..=30).map(f64::from).collect();
     let center: Vec<f64> = x.iter().map(|s| 1.0 - 0.025 * s).collect();
@@ -276,6 +305,7 @@ fn all_samples() -> Vec<(&'static str, Figure)> {
     vec![
         ("learning_curves", learning_curves()),
         ("pareto_fronts", pareto()),
+        ("discovery", discovery()),
         ("context_curve", context()),
         ("heatmaps", heatmaps()),
         ("maze", maze()),

@@ -334,29 +334,46 @@ fn pareto_fronts(root: &Area<'_>, f: &ParetoFronts) -> Result<(), ReportError> {
         y,
     };
     let mut c = chart(root, &axes)?;
+    // Scatters under every front, then fronts; legend entries afterwards, in set order.
     for (i, s) in f.sets.iter().enumerate() {
         let color = series_color(i);
         let pts = s.points.iter().copied().filter(finite);
-        c.draw_series(pts.map(|p| Circle::new(p, 3, color.mix(0.35).filled())))
+        // A set without a front is a plain scatter of solid dots.
+        let (alpha, radius) = if s.front.is_empty() {
+            (0.9, 4)
+        } else {
+            (0.35, 3)
+        };
+        c.draw_series(pts.map(|p| Circle::new(p, radius, color.mix(alpha).filled())))
             .map_err(draw_err)?;
     }
-    for (i, (s, (front, steps))) in f.sets.iter().zip(fronts.iter().zip(stairs)).enumerate() {
+    for (i, (front, steps)) in fronts.iter().zip(stairs).enumerate() {
         let color = series_color(i);
-        let anno = c
-            .draw_series(LineSeries::new(steps, color.stroke_width(3)))
+        c.draw_series(LineSeries::new(steps, color.stroke_width(3)))
             .map_err(draw_err)?;
-        anno.label(s.label.clone()).legend(move |(x, y)| {
-            EmptyElement::at((x, y))
-                + PathElement::new(vec![(0, 0), (22, 0)], color.stroke_width(3))
-                + Circle::new((11, 0), 4, WHITE.filled())
-                + Circle::new((11, 0), 4, color.stroke_width(2))
-        });
         c.draw_series(front.iter().map(|&p| {
             EmptyElement::at(p)
                 + Circle::new((0, 0), 4, WHITE.filled())
                 + Circle::new((0, 0), 4, color.stroke_width(2))
         }))
         .map_err(draw_err)?;
+    }
+    for (i, s) in f.sets.iter().enumerate() {
+        let color = series_color(i);
+        let anno = c
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(draw_err)?;
+        if s.front.is_empty() {
+            anno.label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 11, y), 4, color.mix(0.9).filled()));
+        } else {
+            anno.label(s.label.clone()).legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (22, 0)], color.stroke_width(3))
+                    + Circle::new((11, 0), 4, WHITE.filled())
+                    + Circle::new((11, 0), 4, color.stroke_width(2))
+            });
+        }
     }
     if !f.sets.is_empty() {
         draw_legend(&mut c, position)?;
