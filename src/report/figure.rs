@@ -246,7 +246,8 @@ pub struct CpgTrace {
 }
 
 /// Contact/swing bars per leg over time (the paper's gait figure). `stance[leg][i]` is true
-/// when that leg is on the ground at `t[i]`; a sample's state holds until the next sample.
+/// when that leg is on the ground at `t[i]`; a sample's state holds until the next sample, and
+/// the last sample ends the time axis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaitPattern {
     pub title: String,

@@ -906,13 +906,10 @@ fn draw_stance_key(area: &Area<'_>, at: (i32, i32)) -> Result<(), ReportError> {
 fn gait_panel(area: &Area<'_>, f: &GaitPattern, compact: bool) -> Result<(), ReportError> {
     let n = f.legs.len().max(1);
     let x = padded(finite_extent(f.t.iter().copied()), 0.0);
-    // Sample i holds until the next sample; the last one for the mean step.
-    let step = if f.t.len() >= 2 {
-        (x.1 - x.0) / (f.t.len() - 1) as f64
-    } else {
-        1.0
-    };
-    let x = (x.0, x.1 + if f.t.len() >= 2 { step } else { 0.0 });
+    // Sample i holds until sample i+1; the last sample closes the time axis. A single sample
+    // gets a unit-wide bar.
+    let step = if f.t.len() >= 2 { 0.0 } else { 1.0 };
+    let x = if f.t.len() >= 2 { x } else { (x.0, x.1 + step) };
     let (title_px, leg_px, x_area, y_area) = if compact {
         (LEGEND_PX + 2.0, TICK_PX - 1.0, 40, 84)
     } else {
