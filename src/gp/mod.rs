@@ -1,1 +1,706 @@
-//! (placeholder: gp)
+//! Gaussian-process regression on nalgebra (design.md §5, issue 4): Matérn 5/2 and SE kernels
+//! with ARD, inputs scaled to the unit cube, outputs standardised, noise learned, and
+//! hyperparameters by maximum log marginal likelihood (analytic gradients, multi-start
+//! L-BFGS in a bounded log-space). Predictions come with gradients in the original input
+//! coordinates for acquisition maximisation; [`MultiGp`] is one GP per output (learned motor
+//! primitives). Owns everything under `src/gp/`.
+
+mod kernel;
+mod lbfgs;
+
+use crate::spec::KernelKind;
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Why a GP could not be fitted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GpError {
+    #[error("no training points")]
+    Empty,
+    #[error("a training input or output is not finite")]
+    NonFinite,
+    #[error("dimension mismatch: expected {expected}, got {got}")]
+    DimensionMismatch { expected: usize, got: usize },
+    #[error("bound {index} is not a finite interval lo < hi")]
+    BadBounds { index: usize },
+    #[error("invalid GP configuration: {0}")]
+    BadConfig(String),
+    #[error("the kernel matrix is not positive definite even with jitter")]
+    NotPositiveDefinite,
+}
+
+/// Kernel hyperparameters. Lengthscales are in unit-cube coordinates; variances in
+/// standardised output units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hyperparameters {
+    pub lengthscales: Vec<f64>,
+    pub signal_variance: f64,
+    pub noise_variance: f64,
+}
+
+/// How to fit a GP.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpConfig {
+    pub kernel: KernelKind,
+    /// Random starts of the likelihood maximisation, in addition to the first start
+    /// (`initial`, or a default guess).
+    pub restarts: usize,
+    /// Noise variance bounds, standardised units.
+    pub noise_bounds: (f64, f64),
+    /// Lengthscale bounds, unit-cube units.
+    pub lengthscale_bounds: (f64, f64),
+    /// Signal variance bounds, standardised units.
+    pub signal_bounds: (f64, f64),
+    /// L-BFGS iterations per start.
+    pub max_iterations: usize,
+    pub seed: u64,
+    /// Warm start (e.g. the previous fit's hyperparameters); clamped into the bounds.
+    pub initial: Option<Hyperparameters>,
+}
+
+impl Default for GpConfig {
+    fn default() -> Self {
+        Self {
+            kernel: KernelKind::Matern52,
+            restarts: 2,
+            noise_bounds: (1e-6, 0.5),
+            lengthscale_bounds: (0.01, 10.0),
+            signal_bounds: (0.05, 20.0),
+            max_iterations: 50,
+            seed: 0,
+            initial: None,
+        }
+    }
+}
+
+/// Posterior at one point, original output units. `variance` is that of the latent `f`
+/// (no observation noise); `noise` is the learned observation-noise variance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prediction {
+    pub mean: f64,
+    pub variance: f64,
+    pub noise: f64,
+}
+
+/// [`Prediction`] plus gradients with respect to the ORIGINAL input coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PredictionGradient {
+    pub mean: f64,
+    pub variance: f64,
+    pub noise: f64,
+    pub d_mean: Vec<f64>,
+    pub d_variance: Vec<f64>,
+}
+
+/// A fitted GP.
+#[derive(Debug, Clone)]
+pub struct Gp {
+    kind: KernelKind,
+    hyper: Hyperparameters,
+    /// Per-dimension `(lo, hi - lo)` of the scaling box.
+    scale: Vec<(f64, f64)>,
+    /// Training inputs in the unit cube, row-major `n × d`.
+    inputs: Vec<f64>,
+    n: usize,
+    d: usize,
+    y_mean: f64,
+    y_std: f64,
+    /// `1 / ℓ_j²`.
+    inv_l2: Vec<f64>,
+    /// `(K + σ_n² I + jitter)⁻¹ y`, standardised.
+    alpha: DVector<f64>,
+    /// Inverse of the lower Cholesky factor (predictive variances by matrix products).
+    chol_inv: DMatrix<f64>,
+    lml: f64,
+}
+
+/// The fixed data of one fit: scaled inputs, standardised outputs, pairwise squared
+/// differences per dimension (upper triangle, pair-major).
+struct Training {
+    kind: KernelKind,
+    n: usize,
+    d: usize,
+    y: DVector<f64>,
+    sqdiff: Vec<f64>,
+}
+
+/// One likelihood evaluation at log-hyperparameters `θ = [ln ℓ.., ln σ_f², ln σ_n²]`.
+struct Evaluation {
+    lml: f64,
+    gradient: Vec<f64>,
+}
+
+const JITTERS: [f64; 7] = [0.0, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-4];
+
+/// Cholesky of `k` with increasing diagonal jitter (relative to `signal`).
+fn cholesky_with_jitter(k: &DMatrix<f64>, signal: f64) -> Option<(Cholesky<f64, Dyn>, f64)> {
+    for jitter in JITTERS {
+        let mut m = k.clone();
+        if jitter > 0.0 {
+            for i in 0..m.nrows() {
+                m[(i, i)] += jitter * signal;
+            }
+        }
+        if let Some(c) = Cholesky::new(m) {
+            return Some((c, jitter * signal));
+        }
+    }
+    None
+}
+
+impl Training {
+    fn pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        (0..self.n).flat_map(move |b| (0..b).map(move |a| (a, b)))
+    }
+
+    /// Kernel matrix with noise, the per-pair kernel values and slopes `dk/d(r²)`.
+    fn kernel_matrix(&self, theta: &[f64]) -> (DMatrix<f64>, Vec<f64>, Vec<f64>) {
+        let d = self.d;
+        let inv_l2: Vec<f64> = theta[..d].iter().map(|t| (-2.0 * t).exp()).collect();
+        let signal = theta[d].exp();
+        let noise = theta[d + 1].exp();
+        let n = self.n;
+        let pairs = n * (n.saturating_sub(1)) / 2;
+        let mut values = Vec::with_capacity(pairs);
+        let mut slopes = Vec::with_capacity(pairs);
+        let mut k = DMatrix::zeros(n, n);
+        for (p, (a, b)) in self.pairs().enumerate() {
+            let sq = &self.sqdiff[p * d..(p + 1) * d];
+            let r2: f64 = sq.iter().zip(&inv_l2).map(|(s, w)| s * w).sum();
+            let (v, s) = kernel::value_and_slope(self.kind, r2);
+            values.push(v);
+            slopes.push(s);
+            k[(a, b)] = signal * v;
+            k[(b, a)] = signal * v;
+        }
+        for i in 0..n {
+            k[(i, i)] = signal + noise;
+        }
+        (k, values, slopes)
+    }
+
+    /// Log marginal likelihood and its gradient in `θ`; `None` when no jitter helps.
+    fn evaluate(&self, theta: &[f64]) -> Option<Evaluation> {
+        let (n, d) = (self.n, self.d);
+        let signal = theta[d].exp();
+        let noise = theta[d + 1].exp();
+        let (k, values, slopes) = self.kernel_matrix(theta);
+        let (chol, _) = cholesky_with_jitter(&k, signal)?;
+        let alpha = chol.solve(&self.y);
+        let l = chol.l_dirty();
+        let log_det_half: f64 = (0..n).map(|i| l[(i, i)].ln()).sum();
+        let lml = -0.5 * self.y.dot(&alpha)
+            - log_det_half
+            - 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln();
+        // W = α αᵀ − K⁻¹; dLML/dθ = ½ tr(W dK/dθ).
+        let k_inv = chol.inverse();
+        let inv_l2: Vec<f64> = theta[..d].iter().map(|t| (-2.0 * t).exp()).collect();
+        let mut gradient = vec![0.0; d + 2];
+        let mut signal_sum = 0.0;
+        for (p, (a, b)) in self.pairs().enumerate() {
+            let w = alpha[a] * alpha[b] - k_inv[(a, b)];
+            // Off-diagonal pairs count twice in the trace; the ½ cancels one.
+            signal_sum += w * values[p];
+            let ws = w * slopes[p] * signal;
+            let sq = &self.sqdiff[p * d..(p + 1) * d];
+            for j in 0..d {
+                gradient[j] += ws * (-2.0 * sq[j] * inv_l2[j]);
+            }
+        }
+        let trace_w: f64 = (0..n).map(|i| alpha[i] * alpha[i] - k_inv[(i, i)]).sum();
+        gradient[d] = signal * (signal_sum + 0.5 * trace_w);
+        gradient[d + 1] = 0.5 * noise * trace_w;
+        Some(Evaluation { lml, gradient })
+    }
+}
+
+/// Box bounds of the log-hyperparameters, mapped to unconstrained `z` by a logistic.
+struct LogBounds {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl LogBounds {
+    fn theta(&self, z: &[f64]) -> Vec<f64> {
+        z.iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .map(|(z, (lo, hi))| lo + (hi - lo) * sigmoid(*z))
+            .collect()
+    }
+    /// `dθ/dz` per coordinate.
+    fn jacobian(&self, z: &[f64]) -> Vec<f64> {
+        z.iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .map(|(z, (lo, hi))| {
+                let s = sigmoid(*z);
+                (hi - lo) * s * (1.0 - s)
+            })
+            .collect()
+    }
+    fn z(&self, theta: &[f64]) -> Vec<f64> {
+        theta
+            .iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .map(|(t, (lo, hi))| {
+                let u = ((t - lo) / (hi - lo)).clamp(1e-6, 1.0 - 1e-6);
+                (u / (1.0 - u)).ln()
+            })
+            .collect()
+    }
+}
+
+fn sigmoid(z: f64) -> f64 {
+    1.0 / (1.0 + (-z).exp())
+}
+
+fn check_interval(b: (f64, f64), what: &str) -> Result<(), GpError> {
+    if b.0.is_finite() && b.1.is_finite() && b.0 > 0.0 && b.0 < b.1 {
+        Ok(())
+    } else {
+        Err(GpError::BadConfig(format!(
+            "{what} bounds must satisfy 0 < lo < hi"
+        )))
+    }
+}
+
+impl Gp {
+    /// Fits a GP. `x`: n points of dimension d in ORIGINAL coordinates; `bounds`: the box
+    /// used to scale inputs to the unit cube; `y`: n finite values (standardised internally).
+    pub fn fit(
+        x: &[Vec<f64>],
+        y: &[f64],
+        bounds: &[(f64, f64)],
+        config: &GpConfig,
+    ) -> Result<Gp, GpError> {
+        let n = x.len();
+        if n == 0 {
+            return Err(GpError::Empty);
+        }
+        if y.len() != n {
+            return Err(GpError::DimensionMismatch {
+                expected: n,
+                got: y.len(),
+            });
+        }
+        let d = bounds.len();
+        for (index, &(lo, hi)) in bounds.iter().enumerate() {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(GpError::BadBounds { index });
+            }
+        }
+        for point in x {
+            if point.len() != d {
+                return Err(GpError::DimensionMismatch {
+                    expected: d,
+                    got: point.len(),
+                });
+            }
+            if point.iter().any(|v| !v.is_finite()) {
+                return Err(GpError::NonFinite);
+            }
+        }
+        if y.iter().any(|v| !v.is_finite()) {
+            return Err(GpError::NonFinite);
+        }
+        check_interval(config.noise_bounds, "noise")?;
+        check_interval(config.lengthscale_bounds, "lengthscale")?;
+        check_interval(config.signal_bounds, "signal")?;
+        if let Some(h) = &config.initial {
+            if h.lengthscales.len() != d {
+                return Err(GpError::DimensionMismatch {
+                    expected: d,
+                    got: h.lengthscales.len(),
+                });
+            }
+        }
+
+        let scale: Vec<(f64, f64)> = bounds.iter().map(|&(lo, hi)| (lo, hi - lo)).collect();
+        let inputs: Vec<f64> = x
+            .iter()
+            .flat_map(|p| p.iter().zip(&scale).map(|(v, (lo, w))| (v - lo) / w))
+            .collect();
+        let y_mean = y.iter().sum::<f64>() / n as f64;
+        let var = if n > 1 {
+            y.iter().map(|v| (v - y_mean).powi(2)).sum::<f64>() / (n - 1) as f64
+        } else {
+            0.0
+        };
+        let y_std = if var.sqrt() > 1e-12 * y_mean.abs().max(1e-300) && var > 0.0 {
+            var.sqrt()
+        } else {
+            1.0
+        };
+        let ys = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_std));
+        let mut sqdiff = Vec::with_capacity(n * n.saturating_sub(1) / 2 * d);
+        for b in 0..n {
+            for a in 0..b {
+                for j in 0..d {
+                    let diff = inputs[a * d + j] - inputs[b * d + j];
+                    sqdiff.push(diff * diff);
+                }
+            }
+        }
+        let training = Training {
+            kind: config.kernel,
+            n,
+            d,
+            y: ys,
+            sqdiff,
+        };
+
+        let (ll, lh) = config.lengthscale_bounds;
+        let (sl, sh) = config.signal_bounds;
+        let (nl, nh) = config.noise_bounds;
+        let mut lo = vec![ll.ln(); d];
+        let mut hi = vec![lh.ln(); d];
+        lo.extend([sl.ln(), nl.ln()]);
+        hi.extend([sh.ln(), nh.ln()]);
+        let log_bounds = LogBounds { lo, hi };
+
+        let first: Vec<f64> = match &config.initial {
+            Some(h) => h
+                .lengthscales
+                .iter()
+                .map(|l| l.ln())
+                .chain([h.signal_variance.ln(), h.noise_variance.ln()])
+                .collect(),
+            None => {
+                let mut t = vec![(0.5f64 * (d as f64).sqrt().max(1.0) * 0.5).ln(); d];
+                t.extend([1.0f64.ln(), 1e-3f64.ln()]);
+                t
+            }
+        };
+        let mut starts = vec![first];
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        for _ in 0..config.restarts {
+            let mut t: Vec<f64> = (0..d)
+                .map(|_| rng.random_range(0.05f64.ln().max(ll.ln())..2.0f64.ln().min(lh.ln())))
+                .collect();
+            t.push(rng.random_range(0.3f64.ln().max(sl.ln())..3.0f64.ln().min(sh.ln())));
+            t.push(rng.random_range(nl.ln()..0.1f64.ln().min(nh.ln())));
+            starts.push(t);
+        }
+
+        let options = lbfgs::LbfgsOptions {
+            max_iterations: config.max_iterations,
+            ..lbfgs::LbfgsOptions::default()
+        };
+        let objective = |z: &[f64], g: &mut [f64]| {
+            let theta = log_bounds.theta(z);
+            let e = training.evaluate(&theta)?;
+            let jac = log_bounds.jacobian(z);
+            for ((gi, ei), ji) in g.iter_mut().zip(&e.gradient).zip(&jac) {
+                *gi = -ei * ji;
+            }
+            Some(-e.lml)
+        };
+        let mut best: Option<lbfgs::Minimum> = None;
+        for start in starts {
+            let z0 = log_bounds.z(&start);
+            if let Some(m) = lbfgs::minimize(objective, z0, options) {
+                if best.as_ref().is_none_or(|b| m.value < b.value) {
+                    best = Some(m);
+                }
+            }
+        }
+        let best = best.ok_or(GpError::NotPositiveDefinite)?;
+        let theta = log_bounds.theta(&best.x);
+        Self::assemble(training, theta, scale, inputs, y_mean, y_std)
+    }
+
+    fn assemble(
+        training: Training,
+        theta: Vec<f64>,
+        scale: Vec<(f64, f64)>,
+        inputs: Vec<f64>,
+        y_mean: f64,
+        y_std: f64,
+    ) -> Result<Gp, GpError> {
+        let (n, d) = (training.n, training.d);
+        let signal = theta[d].exp();
+        let (k, _, _) = training.kernel_matrix(&theta);
+        let (chol, _) = cholesky_with_jitter(&k, signal).ok_or(GpError::NotPositiveDefinite)?;
+        let alpha = chol.solve(&training.y);
+        let l = chol.l();
+        let log_det_half: f64 = (0..n).map(|i| l[(i, i)].ln()).sum();
+        let lml = -0.5 * training.y.dot(&alpha)
+            - log_det_half
+            - 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln();
+        let chol_inv = l
+            .solve_lower_triangular(&DMatrix::identity(n, n))
+            .ok_or(GpError::NotPositiveDefinite)?;
+        let hyper = Hyperparameters {
+            lengthscales: theta[..d].iter().map(|t| t.exp()).collect(),
+            signal_variance: signal,
+            noise_variance: theta[d + 1].exp(),
+        };
+        let inv_l2 = hyper.lengthscales.iter().map(|l| 1.0 / (l * l)).collect();
+        Ok(Gp {
+            kind: training.kind,
+            hyper,
+            scale,
+            inputs,
+            n,
+            d,
+            y_mean,
+            y_std,
+            inv_l2,
+            alpha,
+            chol_inv,
+            lml,
+        })
+    }
+
+    fn to_unit(&self, x: &[f64]) -> Vec<f64> {
+        debug_assert_eq!(x.len(), self.d, "prediction point has the wrong dimension");
+        self.scale
+            .iter()
+            .enumerate()
+            .map(|(j, (lo, w))| (x.get(j).copied().unwrap_or(lo + 0.5 * w) - lo) / w)
+            .collect()
+    }
+
+    /// `k(u, u_i)` for all training points, with the per-point kernel slope when asked.
+    fn cross_kernel(&self, u: &[f64], slopes: Option<&mut Vec<f64>>) -> DVector<f64> {
+        let d = self.d;
+        let s = self.hyper.signal_variance;
+        let mut k = DVector::zeros(self.n);
+        let mut slope_out = slopes;
+        if let Some(sv) = slope_out.as_deref_mut() {
+            sv.clear();
+        }
+        for i in 0..self.n {
+            let row = &self.inputs[i * d..(i + 1) * d];
+            let r2: f64 = (0..d)
+                .map(|j| (u[j] - row[j]).powi(2) * self.inv_l2[j])
+                .sum();
+            let (v, sl) = kernel::value_and_slope(self.kind, r2);
+            k[i] = s * v;
+            if let Some(sv) = slope_out.as_deref_mut() {
+                sv.push(s * sl);
+            }
+        }
+        k
+    }
+
+    /// Posterior mean and latent variance at `x` (original coordinates, `dim()` values).
+    pub fn predict(&self, x: &[f64]) -> Prediction {
+        let u = self.to_unit(x);
+        let k = self.cross_kernel(&u, None);
+        let mean_s = k.dot(&self.alpha);
+        let v = &self.chol_inv * &k;
+        let var_s = (self.hyper.signal_variance - v.norm_squared()).max(0.0);
+        self.unstandardise(mean_s, var_s)
+    }
+
+    fn unstandardise(&self, mean_s: f64, var_s: f64) -> Prediction {
+        Prediction {
+            mean: self.y_mean + self.y_std * mean_s,
+            variance: self.y_std * self.y_std * var_s,
+            noise: self.y_std * self.y_std * self.hyper.noise_variance,
+        }
+    }
+
+    /// Mean, variance and their gradients w.r.t. the ORIGINAL coordinates of `x`.
+    pub fn predict_with_gradient(&self, x: &[f64]) -> PredictionGradient {
+        let d = self.d;
+        let u = self.to_unit(x);
+        let mut slopes = Vec::with_capacity(self.n);
+        let k = self.cross_kernel(&u, Some(&mut slopes));
+        let mean_s = k.dot(&self.alpha);
+        let v = &self.chol_inv * &k;
+        let var_s = self.hyper.signal_variance - v.norm_squared();
+        // K⁻¹ k = L⁻ᵀ v.
+        let w = self.chol_inv.tr_mul(&v);
+        let mut d_mean = vec![0.0; d];
+        let mut d_variance = vec![0.0; d];
+        for i in 0..self.n {
+            let row = &self.inputs[i * d..(i + 1) * d];
+            // dk/du_j = dk/d(r²) · 2 (u_j − u_ij) / ℓ_j².
+            let a = slopes[i] * self.alpha[i];
+            let b = slopes[i] * w[i];
+            for j in 0..d {
+                let dr2 = 2.0 * (u[j] - row[j]) * self.inv_l2[j];
+                d_mean[j] += a * dr2;
+                d_variance[j] -= 2.0 * b * dr2;
+            }
+        }
+        let clamped = var_s <= 0.0;
+        let ys2 = self.y_std * self.y_std;
+        for j in 0..d {
+            let du = 1.0 / self.scale[j].1;
+            d_mean[j] *= self.y_std * du;
+            d_variance[j] = if clamped {
+                0.0
+            } else {
+                d_variance[j] * ys2 * du
+            };
+        }
+        let p = self.unstandardise(mean_s, var_s.max(0.0));
+        PredictionGradient {
+            mean: p.mean,
+            variance: p.variance,
+            noise: p.noise,
+            d_mean,
+            d_variance,
+        }
+    }
+
+    /// [`Gp::predict`] for many points: one matrix product per block of candidates.
+    pub fn predict_batch(&self, xs: &[Vec<f64>]) -> Vec<Prediction> {
+        const BLOCK: usize = 512;
+        let mut out = Vec::with_capacity(xs.len());
+        let d = self.d;
+        let s = self.hyper.signal_variance;
+        for chunk in xs.chunks(BLOCK) {
+            let m = chunk.len();
+            let units: Vec<Vec<f64>> = chunk.iter().map(|x| self.to_unit(x)).collect();
+            let mut kstar = DMatrix::zeros(self.n, m);
+            for (c, u) in units.iter().enumerate() {
+                let col = kstar.column_mut(c);
+                for (i, slot) in col.into_iter().enumerate() {
+                    let row = &self.inputs[i * d..(i + 1) * d];
+                    let mut r2 = 0.0;
+                    for j in 0..d {
+                        let diff = u[j] - row[j];
+                        r2 += diff * diff * self.inv_l2[j];
+                    }
+                    *slot = s * kernel::value(self.kind, r2);
+                }
+            }
+            let means = kstar.tr_mul(&self.alpha);
+            let v = &self.chol_inv * &kstar;
+            for c in 0..m {
+                let var_s = (s - v.column(c).norm_squared()).max(0.0);
+                out.push(self.unstandardise(means[c], var_s));
+            }
+        }
+        out
+    }
+
+    pub fn hyperparameters(&self) -> &Hyperparameters {
+        &self.hyper
+    }
+
+    /// Log marginal likelihood of the standardised training outputs at the fitted
+    /// hyperparameters.
+    pub fn log_marginal_likelihood(&self) -> f64 {
+        self.lml
+    }
+
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    pub fn dim(&self) -> usize {
+        self.d
+    }
+
+    pub fn kernel(&self) -> KernelKind {
+        self.kind
+    }
+}
+
+/// Log marginal likelihood and its gradient w.r.t. `[ln ℓ_1.., ln σ_f², ln σ_n²]` for given
+/// hyperparameters (standardised outputs, unit-cube inputs as in [`Gp::fit`]); exposed for
+/// gradient checks and diagnostics.
+pub fn log_marginal_likelihood(
+    x: &[Vec<f64>],
+    y: &[f64],
+    bounds: &[(f64, f64)],
+    kernel: KernelKind,
+    hyper: &Hyperparameters,
+) -> Result<(f64, Vec<f64>), GpError> {
+    let config = GpConfig {
+        kernel,
+        restarts: 0,
+        max_iterations: 0,
+        noise_bounds: (1e-300, f64::MAX),
+        lengthscale_bounds: (1e-300, f64::MAX),
+        signal_bounds: (1e-300, f64::MAX),
+        initial: Some(hyper.clone()),
+        seed: 0,
+    };
+    // Reuse the fit's validation and scaling; the zero-iteration fit keeps `hyper`.
+    let gp = Gp::fit(x, y, bounds, &config)?;
+    let d = gp.d;
+    let n = gp.n;
+    let mut sqdiff = Vec::new();
+    for b in 0..n {
+        for a in 0..b {
+            for j in 0..d {
+                let diff = gp.inputs[a * d + j] - gp.inputs[b * d + j];
+                sqdiff.push(diff * diff);
+            }
+        }
+    }
+    let ys = DVector::from_iterator(n, y.iter().map(|v| (v - gp.y_mean) / gp.y_std));
+    let training = Training {
+        kind: kernel,
+        n,
+        d,
+        y: ys,
+        sqdiff,
+    };
+    let theta: Vec<f64> = hyper
+        .lengthscales
+        .iter()
+        .map(|l| l.ln())
+        .chain([hyper.signal_variance.ln(), hyper.noise_variance.ln()])
+        .collect();
+    let e = training
+        .evaluate(&theta)
+        .ok_or(GpError::NotPositiveDefinite)?;
+    Ok((e.lml, e.gradient))
+}
+
+/// One independent GP per output, sharing inputs (learned motor primitives
+/// g: θ → (dx, dy, heading)).
+#[derive(Debug, Clone)]
+pub struct MultiGp {
+    outputs: Vec<Gp>,
+}
+
+impl MultiGp {
+    /// `ys[k][i]` is output `k` of point `i`. Output `k` is fitted with seed `seed + k`.
+    pub fn fit(
+        x: &[Vec<f64>],
+        ys: &[Vec<f64>],
+        bounds: &[(f64, f64)],
+        config: &GpConfig,
+    ) -> Result<Self, GpError> {
+        if ys.is_empty() {
+            return Err(GpError::Empty);
+        }
+        let outputs = ys
+            .iter()
+            .enumerate()
+            .map(|(k, y)| {
+                let cfg = GpConfig {
+                    seed: config.seed.wrapping_add(k as u64),
+                    ..config.clone()
+                };
+                Gp::fit(x, y, bounds, &cfg)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self { outputs })
+    }
+
+    pub fn predict(&self, x: &[f64]) -> Vec<Prediction> {
+        self.outputs.iter().map(|g| g.predict(x)).collect()
+    }
+
+    pub fn outputs(&self) -> usize {
+        self.outputs.len()
+    }
+
+    pub fn output(&self, k: usize) -> &Gp {
+        &self.outputs[k]
+    }
+}

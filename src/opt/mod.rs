@@ -11,6 +11,8 @@
 //! - [`Optimizer::tell`] reports the outcome: raw objective values in spec order (the
 //!   optimizer applies the senses), or a failure, handled by the [`FailurePolicy`].
 
+pub mod acquisition;
+
 use crate::spec::{FailurePolicy, Sense};
 
 /// The search space and goals of one study.

@@ -1,0 +1,169 @@
+//! A compact L-BFGS minimiser with a backtracking (Armijo) line search, for the GP's
+//! hyperparameter fit (a handful of unconstrained parameters, cheap to store, costly to
+//! evaluate, so the line search tries hard to accept the first step).
+
+/// Stopping rules.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LbfgsOptions {
+    pub max_iterations: usize,
+    pub memory: usize,
+    /// Stop when the largest gradient component falls below this.
+    pub gradient_tolerance: f64,
+    /// Stop when an accepted step lowers `f` by less than this (relative).
+    pub relative_decrease: f64,
+}
+
+impl Default for LbfgsOptions {
+    fn default() -> Self {
+        Self {
+            max_iterations: 50,
+            memory: 8,
+            gradient_tolerance: 1e-5,
+            relative_decrease: 1e-10,
+        }
+    }
+}
+
+/// Result of a minimisation.
+#[derive(Debug, Clone)]
+pub(crate) struct Minimum {
+    pub x: Vec<f64>,
+    pub value: f64,
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Minimises `f`, which writes the gradient into its second argument and returns the value,
+/// or `None` where it cannot be evaluated (treated as an infinitely bad point). Returns `None`
+/// only when `f` fails at `x0`.
+pub(crate) fn minimize<F>(mut f: F, x0: Vec<f64>, options: LbfgsOptions) -> Option<Minimum>
+where
+    F: FnMut(&[f64], &mut [f64]) -> Option<f64>,
+{
+    let p = x0.len();
+    let mut x = x0;
+    let mut g = vec![0.0; p];
+    let mut fx = f(&x, &mut g).filter(|v| v.is_finite())?;
+    if g.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut s_hist: Vec<Vec<f64>> = Vec::new();
+    let mut y_hist: Vec<Vec<f64>> = Vec::new();
+    let mut rho_hist: Vec<f64> = Vec::new();
+    let mut trial = vec![0.0; p];
+    let mut g_trial = vec![0.0; p];
+
+    for _ in 0..options.max_iterations {
+        if g.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < options.gradient_tolerance {
+            break;
+        }
+        // Two-loop recursion: direction = -H g.
+        let mut q = g.clone();
+        let k = s_hist.len();
+        let mut alphas = vec![0.0; k];
+        for i in (0..k).rev() {
+            alphas[i] = rho_hist[i] * dot(&s_hist[i], &q);
+            for (qj, yj) in q.iter_mut().zip(&y_hist[i]) {
+                *qj -= alphas[i] * yj;
+            }
+        }
+        let gamma = if k > 0 {
+            dot(&s_hist[k - 1], &y_hist[k - 1]) / dot(&y_hist[k - 1], &y_hist[k - 1])
+        } else {
+            // First step (or after a reset): at most unit length in the largest component.
+            1.0 / g.iter().fold(1.0_f64, |m, v| m.max(v.abs()))
+        };
+        for qj in q.iter_mut() {
+            *qj *= gamma;
+        }
+        for i in 0..k {
+            let beta = rho_hist[i] * dot(&y_hist[i], &q);
+            for (qj, sj) in q.iter_mut().zip(&s_hist[i]) {
+                *qj += (alphas[i] - beta) * sj;
+            }
+        }
+        let mut direction: Vec<f64> = q.iter().map(|v| -v).collect();
+        let mut slope = dot(&direction, &g);
+        if slope >= 0.0 || !slope.is_finite() {
+            // Not a descent direction: fall back to steepest descent and forget curvature.
+            s_hist.clear();
+            y_hist.clear();
+            rho_hist.clear();
+            let scale = 1.0 / g.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+            direction = g.iter().map(|v| -v * scale).collect();
+            slope = dot(&direction, &g);
+        }
+        // Cap the step so one iteration never jumps further than 5 units in log-space.
+        let max_component = direction.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let mut step = if max_component > 5.0 {
+            5.0 / max_component
+        } else {
+            1.0
+        };
+        let mut accepted = None;
+        for _ in 0..30 {
+            for j in 0..p {
+                trial[j] = x[j] + step * direction[j];
+            }
+            if let Some(ft) = f(&trial, &mut g_trial) {
+                if ft.is_finite()
+                    && g_trial.iter().all(|v| v.is_finite())
+                    && ft <= fx + 1e-4 * step * slope
+                {
+                    accepted = Some(ft);
+                    break;
+                }
+            }
+            step *= 0.5;
+        }
+        let Some(f_new) = accepted else { break };
+        let s: Vec<f64> = (0..p).map(|j| trial[j] - x[j]).collect();
+        let y: Vec<f64> = (0..p).map(|j| g_trial[j] - g[j]).collect();
+        let sy = dot(&s, &y);
+        let decrease = fx - f_new;
+        x.copy_from_slice(&trial);
+        g.copy_from_slice(&g_trial);
+        fx = f_new;
+        if sy > 1e-12 * dot(&y, &y).max(1e-300) {
+            if s_hist.len() == options.memory {
+                s_hist.remove(0);
+                y_hist.remove(0);
+                rho_hist.remove(0);
+            }
+            rho_hist.push(1.0 / sy);
+            s_hist.push(s);
+            y_hist.push(y);
+        }
+        if decrease <= options.relative_decrease * fx.abs().max(1.0) {
+            break;
+        }
+    }
+    Some(Minimum { x, value: fx })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn minimises_rosenbrock() {
+        let rosen = |x: &[f64], g: &mut [f64]| {
+            let (a, b) = (x[0], x[1]);
+            g[0] = -2.0 * (1.0 - a) - 400.0 * a * (b - a * a);
+            g[1] = 200.0 * (b - a * a);
+            Some((1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2))
+        };
+        let options = LbfgsOptions {
+            max_iterations: 200,
+            ..LbfgsOptions::default()
+        };
+        let m = minimize(rosen, vec![-1.2, 1.0], options).unwrap();
+        assert!(
+            (m.x[0] - 1.0).abs() < 1e-4 && (m.x[1] - 1.0).abs() < 1e-4,
+            "{:?}",
+            m
+        );
+    }
+}
