@@ -244,7 +244,7 @@ impl LogBounds {
             .iter()
             .zip(self.lo.iter().zip(&self.hi))
             .map(|(t, (lo, hi))| {
-                let u = ((t - lo) / (hi - lo)).clamp(1e-6, 1.0 - 1e-6);
+                let u = ((t - lo) / (hi - lo)).clamp(1e-10, 1.0 - 1e-10);
                 (u / (1.0 - u)).ln()
             })
             .collect()
