@@ -128,8 +128,11 @@ fn log_marginal_likelihood_gradient_matches_finite_differences() {
 fn fitted_branin(n: usize, kernel: KernelKind) -> (Gp, Vec<Vec<f64>>) {
     let x = random_points(n, &BRANIN_BOUNDS, 3);
     let y: Vec<f64> = x.iter().map(|p| branin(p)).collect();
+    // A noise floor of 1e-4 keeps the SE kernel matrix well conditioned, so the finite
+    // differences of the variance are not dominated by round-off.
     let config = GpConfig {
         kernel,
+        noise_bounds: (1e-4, 0.5),
         ..GpConfig::default()
     };
     (Gp::fit(&x, &y, &BRANIN_BOUNDS, &config).unwrap(), x)

@@ -9,7 +9,10 @@ pub(crate) struct LbfgsOptions {
     pub memory: usize,
     /// Stop when the largest gradient component falls below this.
     pub gradient_tolerance: f64,
-    /// Stop when an accepted step lowers `f` by less than this (relative).
+    /// Stop when two accepted steps in a row lower `f` by less than
+    /// `max(min_decrease, relative_decrease · |f|)`: for a negative log likelihood, a
+    /// thousandth of a nat changes no prediction.
+    pub min_decrease: f64,
     pub relative_decrease: f64,
 }
 
@@ -18,8 +21,9 @@ impl Default for LbfgsOptions {
         Self {
             max_iterations: 50,
             memory: 8,
-            gradient_tolerance: 1e-5,
-            relative_decrease: 1e-10,
+            gradient_tolerance: 1e-4,
+            min_decrease: 1e-3,
+            relative_decrease: 1e-5,
         }
     }
 }
@@ -53,6 +57,7 @@ where
     let mut y_hist: Vec<Vec<f64>> = Vec::new();
     let mut rho_hist: Vec<f64> = Vec::new();
     let mut trial = vec![0.0; p];
+    let mut small_steps = 0;
     let mut g_trial = vec![0.0; p];
 
     for _ in 0..options.max_iterations {
@@ -107,16 +112,26 @@ where
             for j in 0..p {
                 trial[j] = x[j] + step * direction[j];
             }
-            if let Some(ft) = f(&trial, &mut g_trial) {
-                if ft.is_finite()
-                    && g_trial.iter().all(|v| v.is_finite())
-                    && ft <= fx + 1e-4 * step * slope
-                {
+            let ft = f(&trial, &mut g_trial)
+                .filter(|v| v.is_finite() && g_trial.iter().all(|g| g.is_finite()));
+            match ft {
+                Some(ft) if ft <= fx + 1e-4 * step * slope => {
                     accepted = Some(ft);
                     break;
                 }
+                // Minimiser of the quadratic through f(x), f'(x) and f(trial), kept within
+                // [0.1, 0.5] of the step so a poor model cannot stall or overshoot.
+                Some(ft) => {
+                    let curvature = ft - fx - slope * step;
+                    let q = if curvature > 0.0 {
+                        -slope * step * step / (2.0 * curvature)
+                    } else {
+                        0.5 * step
+                    };
+                    step = q.clamp(0.1 * step, 0.5 * step);
+                }
+                None => step *= 0.25,
             }
-            step *= 0.5;
         }
         let Some(f_new) = accepted else { break };
         let s: Vec<f64> = (0..p).map(|j| trial[j] - x[j]).collect();
@@ -136,8 +151,17 @@ where
             s_hist.push(s);
             y_hist.push(y);
         }
-        if decrease <= options.relative_decrease * fx.abs().max(1.0) {
-            break;
+        if decrease
+            <= options
+                .min_decrease
+                .max(options.relative_decrease * fx.abs())
+        {
+            small_steps += 1;
+            if small_steps >= 2 {
+                break;
+            }
+        } else {
+            small_steps = 0;
         }
     }
     Some(Minimum { x, value: fx })
@@ -157,6 +181,9 @@ mod tests {
         };
         let options = LbfgsOptions {
             max_iterations: 200,
+            min_decrease: 0.0,
+            relative_decrease: 0.0,
+            gradient_tolerance: 1e-8,
             ..LbfgsOptions::default()
         };
         let m = minimize(rosen, vec![-1.2, 1.0], options).unwrap();

@@ -7,9 +7,10 @@
 
 mod kernel;
 mod lbfgs;
+mod linalg;
 
 use crate::spec::KernelKind;
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -111,9 +112,11 @@ pub struct Gp {
     inv_l2: Vec<f64>,
     /// `(K + σ_n² I + jitter)⁻¹ y`, standardised.
     alpha: DVector<f64>,
-    /// Inverse of the lower Cholesky factor (predictive variances by matrix products).
+    /// Inverse of the lower Cholesky factor, column-major, zero above the diagonal
+    /// (predictive variances by matrix products).
     chol_inv: DMatrix<f64>,
     lml: f64,
+    evaluations: usize,
 }
 
 /// The fixed data of one fit: scaled inputs, standardised outputs, pairwise squared
@@ -132,51 +135,30 @@ struct Evaluation {
     gradient: Vec<f64>,
 }
 
-const JITTERS: [f64; 7] = [0.0, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-4];
-
-/// Cholesky of `k` with increasing diagonal jitter (relative to `signal`).
-fn cholesky_with_jitter(k: &DMatrix<f64>, signal: f64) -> Option<(Cholesky<f64, Dyn>, f64)> {
-    for jitter in JITTERS {
-        let mut m = k.clone();
-        if jitter > 0.0 {
-            for i in 0..m.nrows() {
-                m[(i, i)] += jitter * signal;
-            }
-        }
-        if let Some(c) = Cholesky::new(m) {
-            return Some((c, jitter * signal));
-        }
-    }
-    None
-}
-
 impl Training {
-    fn pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        (0..self.n).flat_map(move |b| (0..b).map(move |a| (a, b)))
-    }
-
-    /// Kernel matrix with noise, the per-pair kernel values and slopes `dk/d(r²)`.
-    fn kernel_matrix(&self, theta: &[f64]) -> (DMatrix<f64>, Vec<f64>, Vec<f64>) {
-        let d = self.d;
+    /// Lower triangle (row-major) of the kernel matrix with noise, the per-pair kernel values
+    /// and slopes `dk/d(r²)` (pairs `a < b`, `b` major).
+    fn kernel_matrix(&self, theta: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (n, d) = (self.n, self.d);
         let inv_l2: Vec<f64> = theta[..d].iter().map(|t| (-2.0 * t).exp()).collect();
         let signal = theta[d].exp();
         let noise = theta[d + 1].exp();
-        let n = self.n;
-        let pairs = n * (n.saturating_sub(1)) / 2;
+        let pairs = n * n.saturating_sub(1) / 2;
         let mut values = Vec::with_capacity(pairs);
         let mut slopes = Vec::with_capacity(pairs);
-        let mut k = DMatrix::zeros(n, n);
-        for (p, (a, b)) in self.pairs().enumerate() {
-            let sq = &self.sqdiff[p * d..(p + 1) * d];
-            let r2: f64 = sq.iter().zip(&inv_l2).map(|(s, w)| s * w).sum();
-            let (v, s) = kernel::value_and_slope(self.kind, r2);
-            values.push(v);
-            slopes.push(s);
-            k[(a, b)] = signal * v;
-            k[(b, a)] = signal * v;
-        }
-        for i in 0..n {
-            k[(i, i)] = signal + noise;
+        let mut k = vec![0.0; n * n];
+        let mut p = 0;
+        for b in 0..n {
+            for a in 0..b {
+                let sq = &self.sqdiff[p * d..(p + 1) * d];
+                let r2: f64 = sq.iter().zip(&inv_l2).map(|(s, w)| s * w).sum();
+                let (v, s) = kernel::value_and_slope(self.kind, r2);
+                values.push(v);
+                slopes.push(s);
+                k[b * n + a] = signal * v;
+                p += 1;
+            }
+            k[b * n + b] = signal + noise;
         }
         (k, values, slopes)
     }
@@ -187,29 +169,43 @@ impl Training {
         let signal = theta[d].exp();
         let noise = theta[d + 1].exp();
         let (k, values, slopes) = self.kernel_matrix(theta);
-        let (chol, _) = cholesky_with_jitter(&k, signal)?;
-        let alpha = chol.solve(&self.y);
-        let l = chol.l_dirty();
-        let log_det_half: f64 = (0..n).map(|i| l[(i, i)].ln()).sum();
-        let lml = -0.5 * self.y.dot(&alpha)
+        let (l, _) = linalg::cholesky_with_jitter(&k, n, signal)?;
+        let alpha =
+            linalg::solve_lower_transpose(&l, n, &linalg::solve_lower(&l, n, self.y.as_slice()));
+        let log_det_half: f64 = (0..n).map(|i| l[i * n + i].ln()).sum();
+        let lml = -0.5 * linalg::dot(self.y.as_slice(), &alpha)
             - log_det_half
             - 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln();
-        // W = α αᵀ − K⁻¹; dLML/dθ = ½ tr(W dK/dθ).
-        let k_inv = chol.inverse();
+        // W = α αᵀ − K⁻¹; dLML/dθ = ½ tr(W dK/dθ). K⁻¹ = Xᵀ X with X = L⁻¹ (column-major).
+        let xt = linalg::inverse_lower_columns(&l, n);
         let inv_l2: Vec<f64> = theta[..d].iter().map(|t| (-2.0 * t).exp()).collect();
         let mut gradient = vec![0.0; d + 2];
         let mut signal_sum = 0.0;
-        for (p, (a, b)) in self.pairs().enumerate() {
-            let w = alpha[a] * alpha[b] - k_inv[(a, b)];
-            // Off-diagonal pairs count twice in the trace; the ½ cancels one.
-            signal_sum += w * values[p];
-            let ws = w * slopes[p] * signal;
-            let sq = &self.sqdiff[p * d..(p + 1) * d];
-            for j in 0..d {
-                gradient[j] += ws * (-2.0 * sq[j] * inv_l2[j]);
+        let mut p = 0;
+        for b in 0..n {
+            let col_b = &xt[b * n + b..(b + 1) * n];
+            for a in 0..b {
+                let k_inv = linalg::dot(&xt[a * n + b..(a + 1) * n], col_b);
+                let w = alpha[a] * alpha[b] - k_inv;
+                // Off-diagonal pairs count twice in the trace; the ½ cancels one.
+                signal_sum += w * values[p];
+                let ws = -2.0 * w * slopes[p] * signal;
+                let sq = &self.sqdiff[p * d..(p + 1) * d];
+                for j in 0..d {
+                    gradient[j] += ws * sq[j];
+                }
+                p += 1;
             }
         }
-        let trace_w: f64 = (0..n).map(|i| alpha[i] * alpha[i] - k_inv[(i, i)]).sum();
+        for j in 0..d {
+            gradient[j] *= inv_l2[j];
+        }
+        let trace_w: f64 = (0..n)
+            .map(|i| {
+                let col = &xt[i * n + i..(i + 1) * n];
+                alpha[i] * alpha[i] - linalg::dot(col, col)
+            })
+            .sum();
         gradient[d] = signal * (signal_sum + 0.5 * trace_w);
         gradient[d + 1] = 0.5 * noise * trace_w;
         Some(Evaluation { lml, gradient })
@@ -387,7 +383,9 @@ impl Gp {
             max_iterations: config.max_iterations,
             ..lbfgs::LbfgsOptions::default()
         };
+        let evaluations = std::cell::Cell::new(0usize);
         let objective = |z: &[f64], g: &mut [f64]| {
+            evaluations.set(evaluations.get() + 1);
             let theta = log_bounds.theta(z);
             let e = training.evaluate(&theta)?;
             let jac = log_bounds.jacobian(z);
@@ -407,7 +405,9 @@ impl Gp {
         }
         let best = best.ok_or(GpError::NotPositiveDefinite)?;
         let theta = log_bounds.theta(&best.x);
-        Self::assemble(training, theta, scale, inputs, y_mean, y_std)
+        let mut gp = Self::assemble(training, theta, scale, inputs, y_mean, y_std)?;
+        gp.evaluations = evaluations.get();
+        Ok(gp)
     }
 
     fn assemble(
@@ -421,16 +421,18 @@ impl Gp {
         let (n, d) = (training.n, training.d);
         let signal = theta[d].exp();
         let (k, _, _) = training.kernel_matrix(&theta);
-        let (chol, _) = cholesky_with_jitter(&k, signal).ok_or(GpError::NotPositiveDefinite)?;
-        let alpha = chol.solve(&training.y);
-        let l = chol.l();
-        let log_det_half: f64 = (0..n).map(|i| l[(i, i)].ln()).sum();
-        let lml = -0.5 * training.y.dot(&alpha)
+        let (l, _) =
+            linalg::cholesky_with_jitter(&k, n, signal).ok_or(GpError::NotPositiveDefinite)?;
+        let alpha = linalg::solve_lower_transpose(
+            &l,
+            n,
+            &linalg::solve_lower(&l, n, training.y.as_slice()),
+        );
+        let log_det_half: f64 = (0..n).map(|i| l[i * n + i].ln()).sum();
+        let lml = -0.5 * linalg::dot(training.y.as_slice(), &alpha)
             - log_det_half
             - 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln();
-        let chol_inv = l
-            .solve_lower_triangular(&DMatrix::identity(n, n))
-            .ok_or(GpError::NotPositiveDefinite)?;
+        let chol_inv = DMatrix::from_column_slice(n, n, &linalg::inverse_lower_columns(&l, n));
         let hyper = Hyperparameters {
             lengthscales: theta[..d].iter().map(|t| t.exp()).collect(),
             signal_variance: signal,
@@ -447,10 +449,25 @@ impl Gp {
             y_mean,
             y_std,
             inv_l2,
-            alpha,
+            alpha: DVector::from_vec(alpha),
             chol_inv,
             lml,
+            evaluations: 0,
         })
+    }
+
+    /// `v = L⁻¹ k` using the triangular structure of the stored inverse.
+    fn whiten(&self, k: &DVector<f64>) -> Vec<f64> {
+        let n = self.n;
+        let xt = self.chol_inv.as_slice();
+        let mut v = vec![0.0; n];
+        for m in 0..n {
+            let km = k[m];
+            for (vi, xi) in v[m..].iter_mut().zip(&xt[m * n + m..(m + 1) * n]) {
+                *vi += km * xi;
+            }
+        }
+        v
     }
 
     fn to_unit(&self, x: &[f64]) -> Vec<f64> {
@@ -490,8 +507,8 @@ impl Gp {
         let u = self.to_unit(x);
         let k = self.cross_kernel(&u, None);
         let mean_s = k.dot(&self.alpha);
-        let v = &self.chol_inv * &k;
-        let var_s = (self.hyper.signal_variance - v.norm_squared()).max(0.0);
+        let v = self.whiten(&k);
+        let var_s = (self.hyper.signal_variance - linalg::dot(&v, &v)).max(0.0);
         self.unstandardise(mean_s, var_s)
     }
 
@@ -510,10 +527,14 @@ impl Gp {
         let mut slopes = Vec::with_capacity(self.n);
         let k = self.cross_kernel(&u, Some(&mut slopes));
         let mean_s = k.dot(&self.alpha);
-        let v = &self.chol_inv * &k;
-        let var_s = self.hyper.signal_variance - v.norm_squared();
+        let v = self.whiten(&k);
+        let var_s = self.hyper.signal_variance - linalg::dot(&v, &v);
         // K⁻¹ k = L⁻ᵀ v.
-        let w = self.chol_inv.tr_mul(&v);
+        let n = self.n;
+        let xt = self.chol_inv.as_slice();
+        let w: Vec<f64> = (0..n)
+            .map(|m| linalg::dot(&xt[m * n + m..(m + 1) * n], &v[m..]))
+            .collect();
         let mut d_mean = vec![0.0; d];
         let mut d_variance = vec![0.0; d];
         for i in 0..self.n {
@@ -588,6 +609,11 @@ impl Gp {
     /// hyperparameters.
     pub fn log_marginal_likelihood(&self) -> f64 {
         self.lml
+    }
+
+    /// Likelihood evaluations the fit used (all starts).
+    pub fn likelihood_evaluations(&self) -> usize {
+        self.evaluations
     }
 
     pub fn len(&self) -> usize {
