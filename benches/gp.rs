@@ -1,6 +1,6 @@
 //! GP benches (issue 4 performance target: GP fit + one acquisition maximisation ≤ 5 ms at
 //! n = 50, d = 4 and ≤ 100 ms at n = 250, d = 8). The maximiser itself belongs to `opt`; here:
-//! the fit alone (cold and warm-started from the fit on n − 1 points, as BO refits each step),
+//! the fit alone (cold: 3 starts; warm: one start from the fit on n − 1 points, as BO refits each step),
 //! and a warm fit plus the GP work of one maximisation (2000-candidate batch prediction and
 //! 100 gradient evaluations of log-EI for local refinement).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -12,7 +12,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
-fn problem(n: usize, d: usize) -> (Vec<Vec<f64>>, Vec<f64>, Vec<(f64, f64)>) {
+type Problem = (Vec<Vec<f64>>, Vec<f64>, Vec<(f64, f64)>);
+
+fn problem(n: usize, d: usize) -> Problem {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let bounds: Vec<(f64, f64)> = (0..d).map(|j| (-1.0 - j as f64, 2.0 + j as f64)).collect();
     let x: Vec<Vec<f64>> = (0..n)
@@ -79,7 +81,7 @@ fn benches(c: &mut Criterion) {
         let previous = Gp::fit(&x[..n - 1], &y[..n - 1], &bounds, &config).unwrap();
         let warm = GpConfig {
             initial: Some(previous.hyperparameters().clone()),
-            restarts: 1,
+            restarts: 0,
             ..config.clone()
         };
         let best = y.iter().cloned().fold(f64::MIN, f64::max);
