@@ -261,6 +261,93 @@ fn check_interval(b: (f64, f64), what: &str) -> Result<(), GpError> {
     }
 }
 
+/// Validated, scaled training data.
+struct Prepared {
+    training: Training,
+    scale: Vec<(f64, f64)>,
+    inputs: Vec<f64>,
+    y_mean: f64,
+    y_std: f64,
+}
+
+fn prepare(
+    x: &[Vec<f64>],
+    y: &[f64],
+    bounds: &[(f64, f64)],
+    kernel: KernelKind,
+) -> Result<Prepared, GpError> {
+    let n = x.len();
+    if n == 0 {
+        return Err(GpError::Empty);
+    }
+    if y.len() != n {
+        return Err(GpError::DimensionMismatch {
+            expected: n,
+            got: y.len(),
+        });
+    }
+    let d = bounds.len();
+    for (index, &(lo, hi)) in bounds.iter().enumerate() {
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(GpError::BadBounds { index });
+        }
+    }
+    for point in x {
+        if point.len() != d {
+            return Err(GpError::DimensionMismatch {
+                expected: d,
+                got: point.len(),
+            });
+        }
+        if point.iter().any(|v| !v.is_finite()) {
+            return Err(GpError::NonFinite);
+        }
+    }
+    if y.iter().any(|v| !v.is_finite()) {
+        return Err(GpError::NonFinite);
+    }
+    let scale: Vec<(f64, f64)> = bounds.iter().map(|&(lo, hi)| (lo, hi - lo)).collect();
+    let inputs: Vec<f64> = x
+        .iter()
+        .flat_map(|p| p.iter().zip(&scale).map(|(v, (lo, w))| (v - lo) / w))
+        .collect();
+    let y_mean = y.iter().sum::<f64>() / n as f64;
+    let var = if n > 1 {
+        y.iter().map(|v| (v - y_mean).powi(2)).sum::<f64>() / (n - 1) as f64
+    } else {
+        0.0
+    };
+    let y_std = if var.sqrt() > 1e-12 * y_mean.abs().max(1e-300) && var > 0.0 {
+        var.sqrt()
+    } else {
+        1.0
+    };
+    let ys = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_std));
+    let mut sqdiff = Vec::with_capacity(n * n.saturating_sub(1) / 2 * d);
+    for b in 0..n {
+        for a in 0..b {
+            for j in 0..d {
+                let diff = inputs[a * d + j] - inputs[b * d + j];
+                sqdiff.push(diff * diff);
+            }
+        }
+    }
+    let training = Training {
+        kind: kernel,
+        n,
+        d,
+        y: ys,
+        sqdiff,
+    };
+    Ok(Prepared {
+        training,
+        scale,
+        inputs,
+        y_mean,
+        y_std,
+    })
+}
+
 impl Gp {
     /// Fits a GP. `x`: n points of dimension d in ORIGINAL coordinates; `bounds`: the box
     /// used to scale inputs to the unit cube; `y`: n finite values (standardised internally).
@@ -270,81 +357,34 @@ impl Gp {
         bounds: &[(f64, f64)],
         config: &GpConfig,
     ) -> Result<Gp, GpError> {
-        let n = x.len();
-        if n == 0 {
-            return Err(GpError::Empty);
-        }
-        if y.len() != n {
-            return Err(GpError::DimensionMismatch {
-                expected: n,
-                got: y.len(),
-            });
-        }
-        let d = bounds.len();
-        for (index, &(lo, hi)) in bounds.iter().enumerate() {
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(GpError::BadBounds { index });
-            }
-        }
-        for point in x {
-            if point.len() != d {
-                return Err(GpError::DimensionMismatch {
-                    expected: d,
-                    got: point.len(),
-                });
-            }
-            if point.iter().any(|v| !v.is_finite()) {
-                return Err(GpError::NonFinite);
-            }
-        }
-        if y.iter().any(|v| !v.is_finite()) {
-            return Err(GpError::NonFinite);
-        }
         check_interval(config.noise_bounds, "noise")?;
         check_interval(config.lengthscale_bounds, "lengthscale")?;
         check_interval(config.signal_bounds, "signal")?;
         if let Some(h) = &config.initial {
-            if h.lengthscales.len() != d {
+            let positive = |v: &f64| v.is_finite() && *v > 0.0;
+            if !(h.lengthscales.iter().all(positive)
+                && positive(&h.signal_variance)
+                && positive(&h.noise_variance))
+            {
+                return Err(GpError::BadConfig(
+                    "initial hyperparameters must be finite and positive".into(),
+                ));
+            }
+            if h.lengthscales.len() != bounds.len() {
                 return Err(GpError::DimensionMismatch {
-                    expected: d,
+                    expected: bounds.len(),
                     got: h.lengthscales.len(),
                 });
             }
         }
-
-        let scale: Vec<(f64, f64)> = bounds.iter().map(|&(lo, hi)| (lo, hi - lo)).collect();
-        let inputs: Vec<f64> = x
-            .iter()
-            .flat_map(|p| p.iter().zip(&scale).map(|(v, (lo, w))| (v - lo) / w))
-            .collect();
-        let y_mean = y.iter().sum::<f64>() / n as f64;
-        let var = if n > 1 {
-            y.iter().map(|v| (v - y_mean).powi(2)).sum::<f64>() / (n - 1) as f64
-        } else {
-            0.0
-        };
-        let y_std = if var.sqrt() > 1e-12 * y_mean.abs().max(1e-300) && var > 0.0 {
-            var.sqrt()
-        } else {
-            1.0
-        };
-        let ys = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_std));
-        let mut sqdiff = Vec::with_capacity(n * n.saturating_sub(1) / 2 * d);
-        for b in 0..n {
-            for a in 0..b {
-                for j in 0..d {
-                    let diff = inputs[a * d + j] - inputs[b * d + j];
-                    sqdiff.push(diff * diff);
-                }
-            }
-        }
-        let training = Training {
-            kind: config.kernel,
-            n,
-            d,
-            y: ys,
-            sqdiff,
-        };
+        let Prepared {
+            training,
+            scale,
+            inputs,
+            y_mean,
+            y_std,
+        } = prepare(x, y, bounds, config.kernel)?;
+        let d = training.d;
 
         let (ll, lh) = config.lengthscale_bounds;
         let (sl, sh) = config.signal_bounds;
@@ -643,37 +683,14 @@ pub fn log_marginal_likelihood(
     kernel: KernelKind,
     hyper: &Hyperparameters,
 ) -> Result<(f64, Vec<f64>), GpError> {
-    let config = GpConfig {
-        kernel,
-        restarts: 0,
-        max_iterations: 0,
-        noise_bounds: (1e-300, f64::MAX),
-        lengthscale_bounds: (1e-300, f64::MAX),
-        signal_bounds: (1e-300, f64::MAX),
-        initial: Some(hyper.clone()),
-        seed: 0,
-    };
-    // Reuse the fit's validation and scaling; the zero-iteration fit keeps `hyper`.
-    let gp = Gp::fit(x, y, bounds, &config)?;
-    let d = gp.d;
-    let n = gp.n;
-    let mut sqdiff = Vec::new();
-    for b in 0..n {
-        for a in 0..b {
-            for j in 0..d {
-                let diff = gp.inputs[a * d + j] - gp.inputs[b * d + j];
-                sqdiff.push(diff * diff);
-            }
-        }
+    let prepared = prepare(x, y, bounds, kernel)?;
+    if hyper.lengthscales.len() != prepared.training.d {
+        return Err(GpError::DimensionMismatch {
+            expected: prepared.training.d,
+            got: hyper.lengthscales.len(),
+        });
     }
-    let ys = DVector::from_iterator(n, y.iter().map(|v| (v - gp.y_mean) / gp.y_std));
-    let training = Training {
-        kind: kernel,
-        n,
-        d,
-        y: ys,
-        sqdiff,
-    };
+    let training = prepared.training;
     let theta: Vec<f64> = hyper
         .lengthscales
         .iter()
