@@ -408,3 +408,23 @@ fn acquisition_gradients_on_an_exact_posterior() {
     }
     println!("worst relative acquisition gradient error (exact posterior): {worst:.2e}");
 }
+
+/// The fitted model on a fixed design, rounded: catches silent changes to the fit.
+#[test]
+fn fitted_branin_model_snapshot() {
+    let round = |v: f64| {
+        let digits = 4 - v.abs().log10().ceil() as i32;
+        let f = 10f64.powi(digits);
+        (v * f).round() / f
+    };
+    let (gp, _) = fitted_branin(30, KernelKind::Matern52);
+    let h = gp.hyperparameters();
+    let summary = serde_json::json!({
+        "lengthscales": h.lengthscales.iter().map(|&v| round(v)).collect::<Vec<_>>(),
+        "signal_variance": round(h.signal_variance),
+        "noise_variance": round(h.noise_variance),
+        "log_marginal_likelihood": round(gp.log_marginal_likelihood()),
+        "mean_at_optimum": round(gp.predict(&[std::f64::consts::PI, 2.275]).mean),
+    });
+    insta::assert_json_snapshot!(summary);
+}

@@ -4,6 +4,11 @@
 //! L-BFGS in a bounded log-space). Predictions come with gradients in the original input
 //! coordinates for acquisition maximisation; [`MultiGp`] is one GP per output (learned motor
 //! primitives). Owns everything under `src/gp/`.
+//!
+//! Cost: one likelihood evaluation is a Cholesky, a triangular inverse and an O(n² d) pass
+//! (≈ 0.05 ms at n = 50, ≈ 4 ms at n = 250). A cold fit (`restarts = 2`: three starts) takes
+//! tens of evaluations per start; in a BO loop refit with `initial: Some(previous
+//! hyperparameters)` and `restarts: 0` (a few evaluations), adding restarts only now and then.
 
 mod kernel;
 mod lbfgs;
