@@ -1,0 +1,317 @@
+//! The hexapod model: every physical constant in one [`RobotModel`] (with its reason), the
+//! named overrides a spec may apply, and the construction of the rapier multibody.
+//!
+//! Geometry is at the paper's ×100 scale (metres in the simulation = 10 mm on the real robot).
+//! Frame: x forward, y left, z up; the chassis is a free-floating multibody root and each leg
+//! is ONE body on ONE multibody joint with three free translations (vertical, horizontal and a
+//! lateral spring), so the robot is 7 bodies (design.md §3: 7 bodies beat 13 on cost at equal
+//! accuracy).
+
+use rapier3d::prelude::*;
+use std::collections::BTreeMap;
+
+use super::SimError;
+
+/// Scale of the simulated robot relative to the real one (paper §III-C).
+pub const SCALE: f64 = 100.0;
+
+/// Every constant of the simulated robot. Lengths in metres, masses in kg, forces in N, all at
+/// the ×100 simulation scale. Override by name with [`RobotModel::with_overrides`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotModel {
+    /// Chassis box 13 × 9.6 × 8 mm real (paper §III-A).
+    pub body_length: f64,
+    pub body_width: f64,
+    pub body_height: f64,
+    /// 170 kg chassis + 6 × 5 kg legs = 200 kg, the real 200 mg robot at ×100 (design §3).
+    pub body_mass: f64,
+    pub leg_mass: f64,
+    /// Vertical travel 0.6 mm real (paper §III-B).
+    pub vertical_travel: f64,
+    /// Horizontal stride 2 mm real (paper §III-B).
+    pub horizontal_travel: f64,
+    /// Hip spacing along x: front and back legs sit this far from the middle pair.
+    pub leg_spacing: f64,
+    /// Foot sphere radius; small enough to act as a point contact.
+    pub foot_radius: f64,
+    /// How far a fully retracted foot reaches below the chassis: keeps the belly off the ground
+    /// when a leg's vertical command is 0 while still lifting a swing foot clear.
+    pub foot_clearance: f64,
+    /// Coulomb friction, foot and chassis against ground and walls (silicon on a flat substrate;
+    /// 0.8 holds a standing robot to 38.7°, above the paper's 30° incline range).
+    pub friction: f64,
+    /// Vertical motor: stiff so stance legs hold the body (design §3: kp 1e6 N/m, kd 1e4 N·s/m,
+    /// 2000 N ≈ 1.2 × the weight, so one tripod can lift the robot but not throw it).
+    pub vertical_kp: f64,
+    pub vertical_kd: f64,
+    pub vertical_max_force: f64,
+    /// Horizontal motor: compliant (design §3: kp 2e4, kd 2e3, 1000 N) so stance feet on two
+    /// sides with different strides do not fight each other through the rigid chassis.
+    pub horizontal_kp: f64,
+    pub horizontal_kd: f64,
+    pub horizontal_max_force: f64,
+    /// Set-point rate limits (m/s): the inchworm motors extend at a finite rate, the springs
+    /// retract fast (design §3: 3 m/s extending, 10 m/s retracting).
+    pub extend_rate: f64,
+    pub retract_rate: f64,
+    /// Lateral leg compliance (a spring, not a motor): the leg linkage bends sideways, which
+    /// lets a stance foot follow the arc of a turning body instead of slipping. Without it,
+    /// turning came only from solver slip and was dt-dependent (design §3).
+    pub lateral_stiffness: f64,
+    pub lateral_damping: f64,
+    pub lateral_travel: f64,
+    /// Gravity, m/s² (scale-independent: the paper scaled lengths, not g).
+    pub gravity: f64,
+}
+
+impl Default for RobotModel {
+    fn default() -> Self {
+        RobotModel {
+            body_length: 1.3,
+            body_width: 0.96,
+            body_height: 0.8,
+            body_mass: 170.0,
+            leg_mass: 5.0,
+            vertical_travel: 0.06,
+            horizontal_travel: 0.2,
+            leg_spacing: 0.45,
+            foot_radius: 0.03,
+            foot_clearance: 0.01,
+            friction: 0.8,
+            vertical_kp: 1e6,
+            vertical_kd: 1e4,
+            vertical_max_force: 2000.0,
+            horizontal_kp: 2e4,
+            horizontal_kd: 2e3,
+            horizontal_max_force: 1000.0,
+            extend_rate: 3.0,
+            retract_rate: 10.0,
+            lateral_stiffness: 2e4,
+            lateral_damping: 2e3,
+            lateral_travel: 0.08,
+            gravity: 9.81,
+        }
+    }
+}
+
+/// Override names, in the order of [`RobotModel`]'s fields.
+pub const OVERRIDE_NAMES: [&str; 23] = [
+    "body_length",
+    "body_width",
+    "body_height",
+    "body_mass",
+    "leg_mass",
+    "vertical_travel",
+    "horizontal_travel",
+    "leg_spacing",
+    "foot_radius",
+    "foot_clearance",
+    "friction",
+    "vertical_kp",
+    "vertical_kd",
+    "vertical_max_force",
+    "horizontal_kp",
+    "horizontal_kd",
+    "horizontal_max_force",
+    "extend_rate",
+    "retract_rate",
+    "lateral_stiffness",
+    "lateral_damping",
+    "lateral_travel",
+    "gravity",
+];
+
+impl RobotModel {
+    fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
+        Some(match name {
+            "body_length" => &mut self.body_length,
+            "body_width" => &mut self.body_width,
+            "body_height" => &mut self.body_height,
+            "body_mass" => &mut self.body_mass,
+            "leg_mass" => &mut self.leg_mass,
+            "vertical_travel" => &mut self.vertical_travel,
+            "horizontal_travel" => &mut self.horizontal_travel,
+            "leg_spacing" => &mut self.leg_spacing,
+            "foot_radius" => &mut self.foot_radius,
+            "foot_clearance" => &mut self.foot_clearance,
+            "friction" => &mut self.friction,
+            "vertical_kp" => &mut self.vertical_kp,
+            "vertical_kd" => &mut self.vertical_kd,
+            "vertical_max_force" => &mut self.vertical_max_force,
+            "horizontal_kp" => &mut self.horizontal_kp,
+            "horizontal_kd" => &mut self.horizontal_kd,
+            "horizontal_max_force" => &mut self.horizontal_max_force,
+            "extend_rate" => &mut self.extend_rate,
+            "retract_rate" => &mut self.retract_rate,
+            "lateral_stiffness" => &mut self.lateral_stiffness,
+            "lateral_damping" => &mut self.lateral_damping,
+            "lateral_travel" => &mut self.lateral_travel,
+            "gravity" => &mut self.gravity,
+            _ => return None,
+        })
+    }
+
+    /// The default model with `overrides` applied (values in the field's unit, sim scale).
+    /// Unknown names and non-finite or negative values are errors.
+    pub fn with_overrides(overrides: &BTreeMap<String, f64>) -> Result<Self, SimError> {
+        let mut model = RobotModel::default();
+        for (name, &value) in overrides {
+            let slot = model
+                .field_mut(name)
+                .ok_or_else(|| SimError::UnknownOverride(name.clone()))?;
+            if !value.is_finite() || value < 0.0 {
+                return Err(SimError::BadOverride {
+                    name: name.clone(),
+                    value,
+                });
+            }
+            *slot = value;
+        }
+        Ok(model)
+    }
+
+    /// Total mass (kg, sim scale).
+    pub fn total_mass(&self) -> f64 {
+        self.body_mass + 6.0 * self.leg_mass
+    }
+
+    /// Hip anchor of leg `i` (order FL, ML, BL, BR, MR, FR) in the chassis frame: at the belly
+    /// plane, just outside the side walls.
+    pub fn hip(&self, leg: usize) -> [f64; 2] {
+        let x = match leg {
+            0 | 5 => self.leg_spacing,
+            1 | 4 => 0.0,
+            _ => -self.leg_spacing,
+        };
+        let side = if leg < 3 { 1.0 } else { -1.0 };
+        [x, side * (0.5 * self.body_width + self.foot_radius + 0.01)]
+    }
+}
+
+/// Handles of the built robot.
+#[derive(Debug, Clone)]
+pub struct RobotHandles {
+    pub chassis: RigidBodyHandle,
+    pub chassis_collider: ColliderHandle,
+    pub legs: [RigidBodyHandle; 6],
+    pub feet: [ColliderHandle; 6],
+    pub joints: [MultibodyJointHandle; 6],
+}
+
+/// Joint coordinate axes: the joint frame's x is the stride direction (foot moves −x when the
+/// horizontal motor extends), z is vertical (foot moves −z when the vertical motor extends).
+pub const HORIZONTAL_AXIS: JointAxis = JointAxis::LinX;
+pub const LATERAL_AXIS: JointAxis = JointAxis::LinY;
+pub const VERTICAL_AXIS: JointAxis = JointAxis::LinZ;
+
+/// Inserts the robot with its chassis above `(x, y)` (sim m), facing `yaw`, feet on the
+/// ground, all legs at zero extension.
+pub fn build_robot(
+    model: &RobotModel,
+    (x, y, yaw): (f64, f64, f64),
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+    multibody_joints: &mut MultibodyJointSet,
+) -> Result<RobotHandles, SimError> {
+    let f = |v: f64| v as f32;
+    let half_h = 0.5 * model.body_height;
+    // Feet touch the ground at zero extension.
+    let z0 = half_h + model.foot_clearance;
+    let chassis_pose = Pose::from_parts(
+        Vector::new(f(x), f(y), f(z0)),
+        Rotation::from_rotation_z(f(yaw)),
+    );
+    let chassis = bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(chassis_pose)
+            .can_sleep(false),
+    );
+    let chassis_collider = colliders.insert_with_parent(
+        ColliderBuilder::cuboid(
+            f(0.5 * model.body_length),
+            f(0.5 * model.body_width),
+            f(half_h),
+        )
+        .mass(f(model.body_mass))
+        .friction(f(model.friction)),
+        chassis,
+        bodies,
+    );
+    let mut legs = Vec::with_capacity(6);
+    let mut feet = Vec::with_capacity(6);
+    let mut joints = Vec::with_capacity(6);
+    for leg in 0..6 {
+        let [hx, hy] = model.hip(leg);
+        // The joint origin sits half a stride forward of the hip so the stride is centred on it.
+        let anchor = Vector::new(f(hx + 0.5 * model.horizontal_travel), f(hy), f(-half_h));
+        let leg_body = bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(Pose::from_parts(
+                    chassis_pose * anchor,
+                    chassis_pose.rotation,
+                ))
+                .can_sleep(false),
+        );
+        // Foot sphere: its bottom is `foot_clearance` below the belly at zero extension.
+        let foot = colliders.insert_with_parent(
+            ColliderBuilder::ball(f(model.foot_radius))
+                .translation(Vector::new(
+                    0.0,
+                    0.0,
+                    f(model.foot_radius - model.foot_clearance),
+                ))
+                .mass(f(model.leg_mass))
+                .friction(f(model.friction)),
+            leg_body,
+            bodies,
+        );
+        let locked = JointAxesMask::ANG_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
+        let joint = GenericJointBuilder::new(locked)
+            .local_anchor1(anchor)
+            .local_anchor2(Vector::ZERO)
+            .limits(HORIZONTAL_AXIS, [f(-model.horizontal_travel), 0.0])
+            .limits(VERTICAL_AXIS, [f(-model.vertical_travel), 0.0])
+            .limits(
+                LATERAL_AXIS,
+                [f(-model.lateral_travel), f(model.lateral_travel)],
+            )
+            .motor_model(HORIZONTAL_AXIS, MotorModel::ForceBased)
+            .motor_model(VERTICAL_AXIS, MotorModel::ForceBased)
+            .motor_model(LATERAL_AXIS, MotorModel::ForceBased)
+            .motor_position(
+                HORIZONTAL_AXIS,
+                0.0,
+                f(model.horizontal_kp),
+                f(model.horizontal_kd),
+            )
+            .motor_max_force(HORIZONTAL_AXIS, f(model.horizontal_max_force))
+            .motor_position(
+                VERTICAL_AXIS,
+                0.0,
+                f(model.vertical_kp),
+                f(model.vertical_kd),
+            )
+            .motor_max_force(VERTICAL_AXIS, f(model.vertical_max_force))
+            .motor_position(
+                LATERAL_AXIS,
+                0.0,
+                f(model.lateral_stiffness),
+                f(model.lateral_damping),
+            )
+            .build();
+        let handle = multibody_joints
+            .insert(chassis, leg_body, joint, true)
+            .ok_or(SimError::Build("multibody joint rejected"))?;
+        legs.push(leg_body);
+        feet.push(foot);
+        joints.push(handle);
+    }
+    let to6 = |_: ()| SimError::Build("six legs");
+    Ok(RobotHandles {
+        chassis,
+        chassis_collider,
+        legs: legs.try_into().map_err(|_| to6(()))?,
+        feet: feet.try_into().map_err(|_| to6(()))?,
+        joints: joints.try_into().map_err(|_| to6(()))?,
+    })
+}

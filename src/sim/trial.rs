@@ -1,0 +1,219 @@
+//! Trial runners: a settled [`Hexapod`] cloned per trial, single trials and maze sequences.
+
+use crate::eval::TrialFailure;
+use crate::spec;
+
+use super::metrics::{Metrics, PoseSample, Recorder};
+use super::robot::RobotModel;
+use super::terrain::{mm_to_sim, sim_to_mm, TerrainSetup};
+use super::world::{Controller, LegSetpoint, Stepping, World};
+use super::SimError;
+
+/// Everything physical about a trial except the controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialSetup {
+    pub model: RobotModel,
+    pub terrain: TerrainSetup,
+    pub stepping: Stepping,
+    /// A fall is a [`TrialFailure::Fell`] (else it is only reported as `fell = 1`).
+    pub fail_on_fall: bool,
+}
+
+impl Default for TrialSetup {
+    fn default() -> Self {
+        TrialSetup {
+            model: RobotModel::default(),
+            terrain: TerrainSetup::default(),
+            stepping: Stepping::default(),
+            fail_on_fall: false,
+        }
+    }
+}
+
+impl TrialSetup {
+    /// Flat ground, default model and stepping.
+    pub fn flat() -> Self {
+        TrialSetup::default()
+    }
+    /// An incline of `slope` radians (uphill = +x).
+    pub fn incline(slope: f64) -> Self {
+        TrialSetup {
+            terrain: TerrainSetup {
+                slope,
+                walls: Vec::new(),
+            },
+            ..TrialSetup::default()
+        }
+    }
+}
+
+/// The outcome of one trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialResult {
+    pub metrics: Metrics,
+    /// Body poses at 60 Hz in the start frame (real mm, rad), from t = 0.
+    pub trajectory: Vec<PoseSample>,
+    /// Fraction of steps with at least three feet down and the chassis off the ground.
+    pub feet_down_fraction: f64,
+    pub max_tilt_deg: f64,
+    pub wall_contacts: usize,
+}
+
+/// The outcome of a sequence of controllers run back to back (maze execution).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SequenceResult {
+    /// Body poses at 60 Hz in the WORLD frame (real mm, rad; heading = start heading + change).
+    pub trajectory: Vec<PoseSample>,
+    pub wall_contacts: usize,
+    pub end_pose: spec::Pose2,
+    pub fell: bool,
+}
+
+/// Settling posture and time: mid-travel on every motor, long enough to come to rest.
+const SETTLE_SETPOINT: LegSetpoint = LegSetpoint {
+    vertical: 0.5,
+    horizontal: 0.5,
+};
+const SETTLE_SECONDS: f64 = 0.4;
+
+fn to_failure(error: SimError) -> TrialFailure {
+    match error {
+        SimError::Diverged(why) => TrialFailure::Diverged(why),
+        other => TrialFailure::Crashed(other.to_string()),
+    }
+}
+
+/// A robot settled on its terrain, cloned for every trial (building and settling once).
+#[derive(Clone)]
+pub struct Hexapod {
+    pub setup: TrialSetup,
+    settled: World,
+}
+
+impl Hexapod {
+    /// Builds and settles the robot at the origin facing +x.
+    pub fn new(setup: &TrialSetup) -> Result<Hexapod, SimError> {
+        Hexapod::new_at(setup, (0.0, 0.0, 0.0))
+    }
+
+    /// Builds and settles the robot at `(x, y)` sim metres facing `yaw`.
+    pub fn new_at(setup: &TrialSetup, start: (f64, f64, f64)) -> Result<Hexapod, SimError> {
+        let mut world = World::new(&setup.model, &setup.terrain, setup.stepping, start)?;
+        world.settle(SETTLE_SETPOINT, SETTLE_SECONDS)?;
+        Ok(Hexapod {
+            setup: setup.clone(),
+            settled: world,
+        })
+    }
+
+    /// A fresh copy of the settled world.
+    pub fn world(&self) -> World {
+        self.settled.clone()
+    }
+
+    /// Runs `controller` for `seconds` from the settled state.
+    pub fn run(
+        &self,
+        controller: &mut dyn Controller,
+        seconds: f64,
+    ) -> Result<TrialResult, TrialFailure> {
+        if !(seconds.is_finite() && seconds >= 0.0) {
+            return Err(TrialFailure::Crashed(format!(
+                "trial length {seconds} s is not a non-negative number"
+            )));
+        }
+        let mut world = self.world();
+        let start = world.body_state().map_err(to_failure)?;
+        let mut recorder = Recorder::new(start.x, start.y, start.yaw, 0.0, true);
+        recorder.record(0.0, &start, None);
+        run_steps(&mut world, controller, seconds, &mut recorder)?;
+        let model = &self.setup.model;
+        let metrics = recorder.metrics(model.total_mass(), model.gravity, seconds);
+        if let Some(metric) = metrics.first_non_finite() {
+            return Err(TrialFailure::NonFinite {
+                metric: metric.to_string(),
+            });
+        }
+        if self.setup.fail_on_fall && metrics.fell > 0.5 {
+            return Err(TrialFailure::Fell);
+        }
+        Ok(TrialResult {
+            metrics,
+            feet_down_fraction: recorder.feet_down_fraction(),
+            max_tilt_deg: recorder.max_tilt,
+            wall_contacts: recorder.wall_contacts,
+            trajectory: recorder.trajectory,
+        })
+    }
+}
+
+/// Steps `world` under `controller` for `seconds` (rounded to whole steps), recording.
+fn run_steps(
+    world: &mut World,
+    controller: &mut dyn Controller,
+    seconds: f64,
+    recorder: &mut Recorder,
+) -> Result<(), TrialFailure> {
+    let dt = world.stepping.dt;
+    let steps = (seconds / dt).round() as usize;
+    for _ in 0..steps {
+        // The command for a step is the controller's output at the step's start.
+        let setpoints = controller.setpoints();
+        controller.advance(dt);
+        let report = world.step(&setpoints).map_err(to_failure)?;
+        let state = world.body_state().map_err(to_failure)?;
+        recorder.record(dt, &state, Some(&report));
+    }
+    Ok(())
+}
+
+/// Runs `controller` in a world freshly built and settled from `setup` (no caching: prefer a
+/// [`Hexapod`] when running many trials).
+pub fn simulate_controller(
+    setup: &TrialSetup,
+    controller: &mut dyn Controller,
+    seconds: f64,
+) -> Result<TrialResult, TrialFailure> {
+    Hexapod::new(setup)
+        .map_err(to_failure)?
+        .run(controller, seconds)
+}
+
+/// Runs the controllers one after the other, `seconds_each`, the robot's state carrying over;
+/// the robot starts standing at `start` (real mm, world frame).
+pub fn simulate_controller_sequence(
+    setup: &TrialSetup,
+    start: spec::Pose2,
+    controllers: &mut [&mut dyn Controller],
+    seconds_each: f64,
+) -> Result<SequenceResult, TrialFailure> {
+    if !(start.x.is_finite() && start.y.is_finite() && start.heading.is_finite()) {
+        return Err(TrialFailure::Crashed("start pose is not finite".into()));
+    }
+    let hexapod = Hexapod::new_at(
+        setup,
+        (mm_to_sim(start.x), mm_to_sim(start.y), start.heading),
+    )
+    .map_err(to_failure)?;
+    let mut world = hexapod.world();
+    let state = world.body_state().map_err(to_failure)?;
+    let mut recorder = Recorder::new(state.x, state.y, state.yaw, state.yaw, false);
+    recorder.record(0.0, &state, None);
+    for controller in controllers.iter_mut() {
+        run_steps(&mut world, &mut **controller, seconds_each, &mut recorder)?;
+    }
+    let end = world.body_state().map_err(to_failure)?;
+    if setup.fail_on_fall && recorder.fell() {
+        return Err(TrialFailure::Fell);
+    }
+    Ok(SequenceResult {
+        end_pose: spec::Pose2 {
+            x: sim_to_mm(end.x),
+            y: sim_to_mm(end.y),
+            heading: recorder.heading(),
+        },
+        wall_contacts: recorder.wall_contacts,
+        fell: recorder.fell(),
+        trajectory: recorder.trajectory,
+    })
+}

@@ -1,0 +1,380 @@
+//! The rapier world of one robot on one terrain: building, settling, cloning, stepping with
+//! motor set-points, and reading the robot's state (pose, contacts, motor work).
+//!
+//! Motors are rapier's implicit multibody joint motors (`set_motor`, force-based). Motor force
+//! is not reported by rapier for multibody joints, so the work a motor does is reconstructed
+//! from the motor law it runs: `F = clamp(kp (target − x) + kd (v_target − v), ±max)`, times
+//! the positive increment of the commanded set-point (design §3: this "set-point work" is the
+//! energy measure that converges as dt shrinks; F × measured Δx did not).
+
+use rapier3d::prelude::*;
+
+use super::robot::{
+    build_robot, RobotHandles, RobotModel, HORIZONTAL_AXIS, LATERAL_AXIS, VERTICAL_AXIS,
+};
+use super::terrain::{build_terrain, gravity, TerrainHandles, TerrainSetup};
+use super::SimError;
+
+/// Motor set-points of one leg as fractions of travel: 0 retracted (spring rest), 1 fully
+/// extended. Vertical extension pushes the foot down; horizontal extension pushes it backward.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LegSetpoint {
+    pub vertical: f64,
+    pub horizontal: f64,
+}
+
+/// Something that produces leg set-points over time (the CPG, or a test profile).
+pub trait Controller {
+    /// Advances the controller's clock by `seconds`.
+    fn advance(&mut self, seconds: f64);
+    /// Current set-points, leg order FL, ML, BL, BR, MR, FR.
+    fn setpoints(&self) -> [LegSetpoint; 6];
+}
+
+/// Time stepping: rapier step length and its solver substeps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stepping {
+    pub dt: f64,
+    pub substeps: usize,
+}
+
+impl Default for Stepping {
+    /// dt 1/240 s with 2 substeps: within 5% of the 1/480 reference on speed and energy
+    /// (tests/sim_robot.rs checks it) at about half the cost of 4 substeps.
+    fn default() -> Self {
+        Stepping {
+            dt: 1.0 / 240.0,
+            substeps: 2,
+        }
+    }
+}
+
+/// The robot's planar pose and tilt, world frame, sim units (m, rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyState {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    /// Yaw of the body's x axis in the ground plane, (−π, π].
+    pub yaw: f64,
+    /// Angle between the body's up axis and the ground normal, radians.
+    pub tilt: f64,
+    pub speed: f64,
+}
+
+/// What one step reports.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    /// Positive motor work of this step, J (sim scale).
+    pub work: f64,
+    pub feet_down: usize,
+    pub chassis_on_ground: bool,
+    /// Walls newly touched this step.
+    pub new_wall_contacts: usize,
+}
+
+/// One robot in one terrain, ready to step.
+pub struct World {
+    pub model: RobotModel,
+    pub stepping: Stepping,
+    gravity: Vector,
+    params: IntegrationParameters,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd_solver: CCDSolver,
+    robot: RobotHandles,
+    terrain: TerrainHandles,
+    /// Rate-limited set-points (extension, m): `[leg][0 vertical, 1 horizontal]`.
+    targets: [[f64; 2]; 6],
+    wall_touching: Vec<bool>,
+    /// Simulated time since the world was built, s.
+    pub time: f64,
+}
+
+impl Clone for World {
+    /// A fresh pipeline (scratch space only) with every piece of simulation state copied.
+    fn clone(&self) -> Self {
+        World {
+            model: self.model.clone(),
+            stepping: self.stepping,
+            gravity: self.gravity,
+            params: self.params,
+            pipeline: PhysicsPipeline::new(),
+            islands: self.islands.clone(),
+            broad_phase: self.broad_phase.clone(),
+            narrow_phase: self.narrow_phase.clone(),
+            bodies: self.bodies.clone(),
+            colliders: self.colliders.clone(),
+            impulse_joints: self.impulse_joints.clone(),
+            multibody_joints: self.multibody_joints.clone(),
+            soft_bodies: self.soft_bodies.clone(),
+            ccd_solver: self.ccd_solver.clone(),
+            robot: self.robot.clone(),
+            terrain: self.terrain.clone(),
+            targets: self.targets,
+            wall_touching: self.wall_touching.clone(),
+            time: self.time,
+        }
+    }
+}
+
+impl World {
+    /// Builds the robot standing at `(x, y)` (sim m) facing `yaw`, legs at zero extension.
+    pub fn new(
+        model: &RobotModel,
+        terrain: &TerrainSetup,
+        stepping: Stepping,
+        start: (f64, f64, f64),
+    ) -> Result<World, SimError> {
+        if !(stepping.dt.is_finite() && stepping.dt > 0.0 && stepping.dt <= 0.02) {
+            return Err(SimError::BadStepping(stepping.dt));
+        }
+        if !terrain.slope.is_finite() || terrain.slope.abs() >= std::f64::consts::FRAC_PI_2 {
+            return Err(SimError::BadSlope(terrain.slope));
+        }
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut multibody_joints = MultibodyJointSet::new();
+        let robot = build_robot(
+            model,
+            start,
+            &mut bodies,
+            &mut colliders,
+            &mut multibody_joints,
+        )?;
+        let terrain_handles = build_terrain(terrain, model.friction, &mut colliders);
+        let params = IntegrationParameters {
+            dt: stepping.dt as f32,
+            num_solver_iterations: stepping.substeps.max(1),
+            ..IntegrationParameters::default()
+        };
+        let wall_touching = vec![false; terrain_handles.walls.len()];
+        Ok(World {
+            model: model.clone(),
+            stepping,
+            gravity: gravity(terrain.slope, model.gravity),
+            params,
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies,
+            colliders,
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints,
+            soft_bodies: SoftBodySet::new(),
+            ccd_solver: CCDSolver::new(),
+            robot,
+            terrain: terrain_handles,
+            targets: [[0.0; 2]; 6],
+            wall_touching,
+            time: 0.0,
+        })
+    }
+
+    /// Steps with every leg held at `setpoint` for `seconds`: lets the robot come to rest.
+    pub fn settle(&mut self, setpoint: LegSetpoint, seconds: f64) -> Result<(), SimError> {
+        let steps = (seconds / self.stepping.dt).round() as usize;
+        for _ in 0..steps {
+            self.step(&[setpoint; 6])?;
+        }
+        Ok(())
+    }
+
+    /// One rapier step toward `commands` (fractions of travel, clamped to [0, 1]; NaN → 0).
+    pub fn step(&mut self, commands: &[LegSetpoint; 6]) -> Result<StepReport, SimError> {
+        let dt = self.stepping.dt;
+        let m = &self.model;
+        // (increment, target, target velocity) per leg and motor, for the work after the step.
+        let mut moves = [[(0.0, 0.0, 0.0); 2]; 6];
+        for (leg, command) in commands.iter().enumerate() {
+            let (multibody, link_id) = self
+                .multibody_joints
+                .get_mut(self.robot.joints[leg])
+                .ok_or(SimError::Build("leg joint missing"))?;
+            let link = multibody
+                .link_mut(link_id)
+                .ok_or(SimError::Build("leg link missing"))?;
+            let axes = [
+                (
+                    VERTICAL_AXIS,
+                    command.vertical,
+                    m.vertical_travel,
+                    m.vertical_kp,
+                    m.vertical_kd,
+                ),
+                (
+                    HORIZONTAL_AXIS,
+                    command.horizontal,
+                    m.horizontal_travel,
+                    m.horizontal_kp,
+                    m.horizontal_kd,
+                ),
+            ];
+            for (k, (axis, fraction, travel, kp, kd)) in axes.into_iter().enumerate() {
+                let fraction = if fraction.is_finite() {
+                    fraction.clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let desired = fraction * travel;
+                let previous = self.targets[leg][k];
+                let target = if desired > previous {
+                    desired.min(previous + m.extend_rate * dt)
+                } else {
+                    desired.max(previous - m.retract_rate * dt)
+                };
+                let target_vel = (target - previous) / dt;
+                moves[leg][k] = (target - previous, target, target_vel);
+                self.targets[leg][k] = target;
+                link.joint.data.set_motor(
+                    axis,
+                    -target as f32,
+                    -target_vel as f32,
+                    kp as f32,
+                    kd as f32,
+                );
+            }
+            // The lateral spring stays at rest: it only yields.
+            link.joint.data.set_motor(
+                LATERAL_AXIS,
+                0.0,
+                0.0,
+                m.lateral_stiffness as f32,
+                m.lateral_damping as f32,
+            );
+        }
+        self.pipeline.step(
+            self.gravity,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd_solver,
+            &(),
+            &(),
+        );
+        self.time += dt;
+        let work = self.motor_work(&moves)?;
+        let state = self.body_state()?;
+        if state.speed > 1e3 {
+            return Err(SimError::Diverged(format!(
+                "chassis speed {:.3e} m/s",
+                state.speed
+            )));
+        }
+        let ground = self.terrain.ground;
+        let touching = |a: ColliderHandle, b: ColliderHandle| {
+            self.narrow_phase
+                .contact_pair(a, b)
+                .is_some_and(|pair| pair.has_any_active_contact())
+        };
+        let feet_down = self
+            .robot
+            .feet
+            .iter()
+            .filter(|&&foot| touching(foot, ground))
+            .count();
+        let chassis_on_ground = touching(self.robot.chassis_collider, ground);
+        let mut new_wall_contacts = 0;
+        for (i, &wall) in self.terrain.walls.iter().enumerate() {
+            let now = touching(self.robot.chassis_collider, wall)
+                || self.robot.feet.iter().any(|&foot| touching(foot, wall));
+            if now && !self.wall_touching[i] {
+                new_wall_contacts += 1;
+            }
+            self.wall_touching[i] = now;
+        }
+        Ok(StepReport {
+            work,
+            feet_down,
+            chassis_on_ground,
+            new_wall_contacts,
+        })
+    }
+
+    /// Positive work of the step's set-point increments. rapier's motor is implicit: the force
+    /// it applied over the step is the motor law at the END of the step, so the post-step joint
+    /// state is used (the pre-step state adds a lag term `kp · v · dt` that does not vanish
+    /// as fast as dt).
+    fn motor_work(&self, moves: &[[(f64, f64, f64); 2]; 6]) -> Result<f64, SimError> {
+        let m = &self.model;
+        let mut work = 0.0;
+        for (leg, leg_moves) in moves.iter().enumerate() {
+            let (multibody, link_id) = self
+                .multibody_joints
+                .get(self.robot.joints[leg])
+                .ok_or(SimError::Build("leg joint missing"))?;
+            let link = multibody
+                .link(link_id)
+                .ok_or(SimError::Build("leg link missing"))?;
+            let coords = link.joint().coords();
+            let velocity = multibody.joint_velocity(link);
+            // Free DOFs are in axis order: x (horizontal), y (lateral), z (vertical); extension
+            // is the negative coordinate.
+            let state = [
+                (
+                    -(coords[2] as f64),
+                    -(velocity[2] as f64),
+                    m.vertical_kp,
+                    m.vertical_kd,
+                    m.vertical_max_force,
+                ),
+                (
+                    -(coords[0] as f64),
+                    -(velocity[0] as f64),
+                    m.horizontal_kp,
+                    m.horizontal_kd,
+                    m.horizontal_max_force,
+                ),
+            ];
+            for (&(increment, target, target_vel), &(pos, vel, kp, kd, max_force)) in
+                leg_moves.iter().zip(state.iter())
+            {
+                if increment > 0.0 {
+                    let force = (kp * (target - pos) + kd * (target_vel - vel))
+                        .clamp(-max_force, max_force);
+                    work += force.max(0.0) * increment;
+                }
+            }
+        }
+        Ok(work)
+    }
+
+    /// The chassis pose; an error when it is not finite.
+    pub fn body_state(&self) -> Result<BodyState, SimError> {
+        let body = self
+            .bodies
+            .get(self.robot.chassis)
+            .ok_or(SimError::Build("chassis missing"))?;
+        let p = body.translation();
+        let q = body.rotation();
+        let v = body.linvel();
+        let x_axis = *q * Vector::X;
+        let z_axis = *q * Vector::Z;
+        let finite = p.is_finite() && q.is_finite() && v.is_finite();
+        if !finite {
+            return Err(SimError::Diverged("chassis state is not finite".into()));
+        }
+        Ok(BodyState {
+            x: p.x as f64,
+            y: p.y as f64,
+            z: p.z as f64,
+            yaw: (x_axis.y as f64).atan2(x_axis.x as f64),
+            tilt: (z_axis.z as f64).clamp(-1.0, 1.0).acos(),
+            speed: v.length() as f64,
+        })
+    }
+}
