@@ -1,15 +1,13 @@
-//! Exploration of model settings (run by hand: `cargo test --release --test sim_explore -- --ignored --nocapture`).
+//! Exploration of model settings (run by hand:
+//! `cargo test --release --test sim_explore -- --ignored --nocapture`).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use flik::sim::profile::{ProfileController, WalkProfile};
+use flik::cpg::{builtin_gait, CpgParams};
 use flik::sim::{Hexapod, Stepping, TrialSetup};
 
-fn run(setup: &TrialSetup, profile: WalkProfile, seconds: f64) -> String {
-    let hex = Hexapod::new(setup).unwrap();
+fn run(hex: &Hexapod, params: CpgParams, seconds: f64) -> String {
     let t0 = std::time::Instant::now();
-    let r = hex
-        .run(&mut ProfileController::new(profile), seconds)
-        .unwrap();
+    let r = hex.simulate(&params, seconds).unwrap();
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let m = r.metrics;
     format!(
@@ -18,11 +16,24 @@ fn run(setup: &TrialSetup, profile: WalkProfile, seconds: f64) -> String {
     )
 }
 
+fn steppings() -> Vec<(f64, usize)> {
+    std::env::var("STEPPINGS")
+        .unwrap_or("240:2,480:2".into())
+        .split(',')
+        .map(|s| {
+            let (a, b) = s.split_once(':').unwrap();
+            (a.parse().unwrap(), b.parse().unwrap())
+        })
+        .collect()
+}
+
 #[test]
 #[ignore]
 fn explore() {
-    let steppings = [(240.0, 2), (480.0, 2), (960.0, 2)];
-    for &(inv, sub) in &steppings {
+    let tripod = builtin_gait("tripod").unwrap();
+    let gait = std::env::var("GAIT").unwrap_or("tripod".into());
+    let table = builtin_gait(&gait).unwrap();
+    for (inv, sub) in steppings() {
         let setup = TrialSetup {
             stepping: Stepping {
                 dt: 1.0 / inv,
@@ -30,14 +41,60 @@ fn explore() {
             },
             ..TrialSetup::flat()
         };
+        let hex = Hexapod::new(&setup).unwrap();
         for f in [2.0, 4.0, 6.0] {
-            println!(
-                "dt 1/{inv} x{sub} tripod {f} Hz: {}",
-                run(&setup, WalkProfile::tripod(f), 1.0)
-            );
+            let p = CpgParams::symmetric(f * std::f64::consts::TAU, 0.0, 1.0, table);
+            println!("dt 1/{inv} x{sub} {gait} {f} Hz: {}", run(&hex, p, 1.0));
         }
-        let mut turn = WalkProfile::tripod(4.0);
+        let mut turn = CpgParams::symmetric(4.0 * std::f64::consts::TAU, 0.0, 1.0, tripod);
         turn.amp_left = 0.5;
-        println!("dt 1/{inv} x{sub} turn L0.5: {}", run(&setup, turn, 5.0));
+        println!("dt 1/{inv} x{sub} turn L0.5: {}", run(&hex, turn, 5.0));
+    }
+}
+
+#[test]
+#[ignore]
+fn feet_histogram() {
+    use flik::sim::profile::{ProfileController, WalkProfile};
+    use flik::sim::{Controller, CpgController};
+    let setup = TrialSetup::flat();
+    let hex = Hexapod::new(&setup).unwrap();
+    let tripod = builtin_gait("tripod").unwrap();
+    let mut prof = WalkProfile::tripod(4.0);
+    prof.stance = 1.0;
+    prof.lift = 1.0;
+    let cpg = CpgController::new(&CpgParams::symmetric(
+        4.0 * std::f64::consts::TAU,
+        0.0,
+        1.0,
+        tripod,
+    ));
+    let mut ctrls: Vec<(&str, Box<dyn Controller>)> = vec![
+        ("profile", Box::new(ProfileController::new(prof))),
+        ("cpg", Box::new(cpg)),
+    ];
+    for (name, c) in ctrls.iter_mut() {
+        let mut world = hex.world();
+        let mut hist = [0usize; 7];
+        let mut line = String::new();
+        for i in 0..240 {
+            let sp = c.setpoints();
+            c.advance(1.0 / 240.0);
+            let r = world.step(&sp).unwrap();
+            hist[r.feet_down] += 1;
+            if i % 4 == 0 && i < 120 {
+                line += &format!("{}", r.feet_down);
+            }
+            if i < 60 && i % 6 == 0 {
+                println!(
+                    "{name} t {:.3} v {:?}",
+                    i as f64 / 240.0,
+                    sp.iter()
+                        .map(|s| format!("{:.2}/{:.2}", s.vertical, s.horizontal))
+                        .collect::<Vec<_>>()
+                );
+            }
+        }
+        println!("{name}: {hist:?} {line}");
     }
 }

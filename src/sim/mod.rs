@@ -21,8 +21,8 @@ pub use metrics::{Metrics, PoseSample};
 pub use robot::RobotModel;
 pub use terrain::TerrainSetup;
 pub use trial::{
-    simulate_controller, simulate_controller_sequence, Hexapod, SequenceResult, TrialResult,
-    TrialSetup,
+    cpg_config, simulate, simulate_controller, simulate_controller_sequence, simulate_sequence,
+    CpgController, Hexapod, SequenceResult, TrialResult, TrialSetup,
 };
 pub use world::{Controller, LegSetpoint, Stepping, World};
 

@@ -188,6 +188,11 @@ impl RobotModel {
     }
 }
 
+/// The extension limits sit this far beyond the commanded travel, so a leg held at full
+/// extension is held by its motor, not by the limit: the motor law then describes the force
+/// the leg actually exerts, which the energy measure relies on.
+const LIMIT_MARGIN: f64 = 1.15;
+
 /// Handles of the built robot.
 #[derive(Debug, Clone)]
 pub struct RobotHandles {
@@ -269,8 +274,14 @@ pub fn build_robot(
         let joint = GenericJointBuilder::new(locked)
             .local_anchor1(anchor)
             .local_anchor2(Vector::ZERO)
-            .limits(HORIZONTAL_AXIS, [f(-model.horizontal_travel), 0.0])
-            .limits(VERTICAL_AXIS, [f(-model.vertical_travel), 0.0])
+            .limits(
+                HORIZONTAL_AXIS,
+                [f(-LIMIT_MARGIN * model.horizontal_travel), 0.0],
+            )
+            .limits(
+                VERTICAL_AXIS,
+                [f(-LIMIT_MARGIN * model.vertical_travel), 0.0],
+            )
             .limits(
                 LATERAL_AXIS,
                 [f(-model.lateral_travel), f(model.lateral_travel)],

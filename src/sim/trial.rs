@@ -1,5 +1,6 @@
 //! Trial runners: a settled [`Hexapod`] cloned per trial, single trials and maze sequences.
 
+use crate::cpg::{Cpg, CpgConfig, CpgParams};
 use crate::eval::TrialFailure;
 use crate::spec;
 
@@ -69,12 +70,16 @@ pub struct SequenceResult {
     pub fell: bool,
 }
 
-/// Settling posture and time: mid-travel on every motor, long enough to come to rest.
+/// Settling posture and time: legs fully down (the CPG's stance hold at amplitude 1), stride
+/// centred; long enough to come to rest. Settling lower would launch the body at the start of
+/// every full-amplitude trial (extending 3 m/s under a 2000 N limit is a hop); lowering the
+/// body for smaller amplitudes is only a gentle drop.
 const SETTLE_SETPOINT: LegSetpoint = LegSetpoint {
-    vertical: 0.5,
+    vertical: 1.0,
     horizontal: 0.5,
 };
-const SETTLE_SECONDS: f64 = 0.4;
+const SETTLE_RAMP_SECONDS: f64 = 0.3;
+const SETTLE_HOLD_SECONDS: f64 = 0.3;
 
 fn to_failure(error: SimError) -> TrialFailure {
     match error {
@@ -99,7 +104,7 @@ impl Hexapod {
     /// Builds and settles the robot at `(x, y)` sim metres facing `yaw`.
     pub fn new_at(setup: &TrialSetup, start: (f64, f64, f64)) -> Result<Hexapod, SimError> {
         let mut world = World::new(&setup.model, &setup.terrain, setup.stepping, start)?;
-        world.settle(SETTLE_SETPOINT, SETTLE_SECONDS)?;
+        world.settle(SETTLE_SETPOINT, SETTLE_RAMP_SECONDS, SETTLE_HOLD_SECONDS)?;
         Ok(Hexapod {
             setup: setup.clone(),
             settled: world,
@@ -216,4 +221,74 @@ pub fn simulate_controller_sequence(
         fell: recorder.fell(),
         trajectory: recorder.trajectory,
     })
+}
+
+/// The CPG settings the built-in hexapod runs: the defaults, except that the left/right biases
+/// are 1. The original code's 0.925 left bias corrected an imbalance of its V-REP model; this
+/// model is symmetric (a tripod with equal amplitudes walks straight), so a bias would only
+/// make it veer.
+pub fn cpg_config() -> CpgConfig {
+    CpgConfig {
+        left_bias: 1.0,
+        right_bias: 1.0,
+        ..CpgConfig::default()
+    }
+}
+
+/// The CPG as a [`Controller`], warmed up onto its limit cycle.
+#[derive(Debug, Clone)]
+pub struct CpgController {
+    pub cpg: Cpg,
+}
+
+impl CpgController {
+    pub fn new(params: &CpgParams) -> Self {
+        let mut cpg = Cpg::new(*params, &cpg_config(), None);
+        cpg.warm_up();
+        CpgController { cpg }
+    }
+}
+
+impl Controller for CpgController {
+    fn advance(&mut self, seconds: f64) {
+        self.cpg.advance(seconds);
+    }
+    fn setpoints(&self) -> [LegSetpoint; 6] {
+        self.cpg.commands().map(|c| LegSetpoint {
+            vertical: c.vertical,
+            horizontal: c.horizontal,
+        })
+    }
+}
+
+impl Hexapod {
+    /// Runs the CPG with `params` for `seconds` from the settled state.
+    pub fn simulate(&self, params: &CpgParams, seconds: f64) -> Result<TrialResult, TrialFailure> {
+        self.run(&mut CpgController::new(params), seconds)
+    }
+}
+
+/// One trial of the CPG with `params` on a freshly built and settled robot.
+pub fn simulate(
+    setup: &TrialSetup,
+    params: &CpgParams,
+    seconds: f64,
+) -> Result<TrialResult, TrialFailure> {
+    simulate_controller(setup, &mut CpgController::new(params), seconds)
+}
+
+/// Runs one CPG per step, `seconds_each`, from `start` (real mm, world frame); the robot's
+/// state carries over, each step's CPG starts warmed up on its own limit cycle.
+pub fn simulate_sequence(
+    setup: &TrialSetup,
+    start: spec::Pose2,
+    steps: &[CpgParams],
+    seconds_each: f64,
+) -> Result<SequenceResult, TrialFailure> {
+    let mut controllers: Vec<CpgController> = steps.iter().map(CpgController::new).collect();
+    let mut refs: Vec<&mut dyn Controller> = controllers
+        .iter_mut()
+        .map(|c| c as &mut dyn Controller)
+        .collect();
+    simulate_controller_sequence(setup, start, &mut refs, seconds_each)
 }

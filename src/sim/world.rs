@@ -179,10 +179,21 @@ impl World {
         })
     }
 
-    /// Steps with every leg held at `setpoint` for `seconds`: lets the robot come to rest.
-    pub fn settle(&mut self, setpoint: LegSetpoint, seconds: f64) -> Result<(), SimError> {
-        let steps = (seconds / self.stepping.dt).round() as usize;
-        for _ in 0..steps {
+    /// Moves every leg from zero extension to `setpoint` along a linear ramp of `ramp`
+    /// seconds (slow, so the body is raised without being launched), then holds it for `hold`
+    /// seconds so the robot comes to rest.
+    pub fn settle(&mut self, setpoint: LegSetpoint, ramp: f64, hold: f64) -> Result<(), SimError> {
+        let dt = self.stepping.dt;
+        let ramp_steps = (ramp / dt).round().max(1.0) as usize;
+        for i in 1..=ramp_steps {
+            let u = i as f64 / ramp_steps as f64;
+            let point = LegSetpoint {
+                vertical: setpoint.vertical * u,
+                horizontal: setpoint.horizontal * u,
+            };
+            self.step(&[point; 6])?;
+        }
+        for _ in 0..(hold / dt).round() as usize {
             self.step(&[setpoint; 6])?;
         }
         Ok(())
