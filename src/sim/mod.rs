@@ -10,6 +10,7 @@
 //! | [`profile`] | a hand-written walking profile (tests, CPG-free checks) |
 //! | [`evaluator`] | [`HexapodEvaluator`], the `eval::Evaluator` of the built-in robot |
 
+pub mod evaluator;
 pub mod metrics;
 pub mod profile;
 pub mod robot;
@@ -17,6 +18,7 @@ pub mod terrain;
 pub mod trial;
 pub mod world;
 
+pub use evaluator::HexapodEvaluator;
 pub use metrics::{Metrics, PoseSample};
 pub use robot::RobotModel;
 pub use terrain::TerrainSetup;
@@ -37,6 +39,14 @@ pub enum SimError {
     BadStepping(f64),
     #[error("incline {0} rad is not in (-90°, 90°)")]
     BadSlope(f64),
+    #[error("unknown robot model '{0}' (built in: hexapod)")]
+    UnknownModel(String),
+    #[error("the hexapod has no parameter '{0}' (known: freq, phase, amp_l, amp_r, amp, free-gait leg phases)")]
+    UnknownParam(String),
+    #[error("the hexapod has no context '{0}' (known: slope, target, target_x, target_y)")]
+    UnknownContext(String),
+    #[error("trial length {0} s is not a positive number")]
+    BadTrialLength(f64),
     #[error("building the robot failed: {0}")]
     Build(&'static str),
     #[error("the simulation diverged: {0}")]

@@ -11,24 +11,13 @@ use super::world::{Controller, LegSetpoint, Stepping, World};
 use super::SimError;
 
 /// Everything physical about a trial except the controller.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct TrialSetup {
     pub model: RobotModel,
     pub terrain: TerrainSetup,
     pub stepping: Stepping,
     /// A fall is a [`TrialFailure::Fell`] (else it is only reported as `fell = 1`).
     pub fail_on_fall: bool,
-}
-
-impl Default for TrialSetup {
-    fn default() -> Self {
-        TrialSetup {
-            model: RobotModel::default(),
-            terrain: TerrainSetup::default(),
-            stepping: Stepping::default(),
-            fail_on_fall: false,
-        }
-    }
 }
 
 impl TrialSetup {

@@ -1,0 +1,430 @@
+//! The simulated hexapod: walking, turning, inclines, energy, dt convergence, determinism,
+//! robustness, the evaluator mapping and the maze sequence runner.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::collections::BTreeMap;
+use std::f64::consts::{PI, TAU};
+
+use flik::cpg::{builtin_gait, CpgParams};
+use flik::eval::{Evaluator, TrialInput};
+use flik::sim::{
+    simulate_sequence, Hexapod, HexapodEvaluator, RobotModel, SimError, Stepping, TrialSetup,
+};
+use flik::spec;
+use rand::{Rng, SeedableRng};
+
+fn tripod(hz: f64, amp_l: f64, amp_r: f64) -> CpgParams {
+    CpgParams {
+        freq: hz * TAU,
+        phase: 0.0,
+        amp_left: amp_l,
+        amp_right: amp_r,
+        leg_phases: builtin_gait("tripod").unwrap(),
+    }
+}
+
+fn with_dt(inv_dt: f64) -> TrialSetup {
+    TrialSetup {
+        stepping: Stepping {
+            dt: 1.0 / inv_dt,
+            substeps: 2,
+        },
+        ..TrialSetup::flat()
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-12)
+}
+
+#[test]
+fn every_gait_walks_forward_supported_and_level() {
+    let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
+    for gait in ["tripod", "ripple", "wave", "four_two"] {
+        let params = CpgParams::symmetric(4.0 * TAU, 0.0, 1.0, builtin_gait(gait).unwrap());
+        let r = hex.simulate(&params, 1.0).unwrap();
+        let m = r.metrics;
+        eprintln!(
+            "{gait}: speed {:.3} cm/s feet {:.3} tilt {:.2}",
+            m.speed, r.feet_down_fraction, r.max_tilt_deg
+        );
+        assert!(m.speed > 0.2, "{gait} speed {}", m.speed);
+        assert!(
+            r.feet_down_fraction >= 0.9,
+            "{gait} feet {}",
+            r.feet_down_fraction
+        );
+        assert!(r.max_tilt_deg < 10.0, "{gait} tilt {}", r.max_tilt_deg);
+        assert_eq!(m.fell, 0.0);
+        assert_eq!(r.trajectory.len(), 61, "60 Hz samples over 1 s, both ends");
+    }
+}
+
+#[test]
+fn hand_set_tripod_speed_is_in_the_papers_range_and_grows_with_frequency() {
+    let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
+    let speeds: Vec<f64> = [2.0, 4.0, 6.0]
+        .iter()
+        .map(|&hz| {
+            hex.simulate(&tripod(hz, 1.0, 1.0), 1.0)
+                .unwrap()
+                .metrics
+                .speed
+        })
+        .collect();
+    eprintln!("tripod speeds at 2/4/6 Hz: {speeds:?} cm/s");
+    for s in &speeds {
+        assert!((0.5..=3.0).contains(s), "speed {s} cm/s");
+    }
+    assert!(speeds[0] < speeds[1] && speeds[1] < speeds[2]);
+}
+
+#[test]
+fn asymmetric_amplitudes_turn_toward_the_weaker_side() {
+    let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
+    let left_weak = hex.simulate(&tripod(4.0, 0.5, 1.0), 2.0).unwrap().metrics;
+    let right_weak = hex.simulate(&tripod(4.0, 1.0, 0.5), 2.0).unwrap().metrics;
+    eprintln!(
+        "heading: left weak {:.2}°, right weak {:.2}°",
+        left_weak.heading, right_weak.heading
+    );
+    // Counter-clockwise (toward the left) is positive.
+    assert!(left_weak.heading > 10.0, "{}", left_weak.heading);
+    assert!(right_weak.heading < -10.0, "{}", right_weak.heading);
+    assert!(left_weak.dy > 0.0 && right_weak.dy < 0.0);
+}
+
+#[test]
+fn speed_falls_as_the_incline_steepens_and_it_climbs_15_degrees() {
+    let params = tripod(4.0, 1.0, 1.0);
+    let speeds: Vec<f64> = [0.0f64, 10.0, 15.0, 20.0]
+        .iter()
+        .map(|deg| {
+            let hex = Hexapod::new(&TrialSetup::incline(deg.to_radians())).unwrap();
+            hex.simulate(&params, 1.0).unwrap().metrics.speed
+        })
+        .collect();
+    eprintln!("speed at 0/10/15/20°: {speeds:?}");
+    assert!(speeds.windows(2).all(|w| w[1] < w[0]), "{speeds:?}");
+    assert!(speeds[2] > 0.1, "climbs 15°: {}", speeds[2]);
+}
+
+#[test]
+fn energy_grows_with_amplitude() {
+    let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
+    let energies: Vec<f64> = [0.4, 0.7, 1.0]
+        .iter()
+        .map(|&a| {
+            hex.simulate(&tripod(4.0, a, a), 1.0)
+                .unwrap()
+                .metrics
+                .energy
+        })
+        .collect();
+    eprintln!("energy at amp 0.4/0.7/1.0: {energies:?} J");
+    assert!(energies[0] > 0.0);
+    assert!(energies.windows(2).all(|w| w[1] > w[0]), "{energies:?}");
+}
+
+#[test]
+fn speed_energy_and_turning_converge_when_dt_halves() {
+    let coarse = Hexapod::new(&with_dt(240.0)).unwrap();
+    let fine = Hexapod::new(&with_dt(480.0)).unwrap();
+    let straight = tripod(4.0, 1.0, 1.0);
+    let (a, b) = (
+        coarse.simulate(&straight, 1.0).unwrap().metrics,
+        fine.simulate(&straight, 1.0).unwrap().metrics,
+    );
+    let turn = tripod(4.0, 0.5, 1.0);
+    let (ta, tb) = (
+        coarse.simulate(&turn, 5.0).unwrap().metrics,
+        fine.simulate(&turn, 5.0).unwrap().metrics,
+    );
+    eprintln!(
+        "dt 1/240 vs 1/480: speed {:.4} / {:.4} ({:.2}%), energy {:.1} / {:.1} ({:.2}%), \
+         turn heading (5 s) {:.2} / {:.2} ({:.2}%)",
+        a.speed,
+        b.speed,
+        100.0 * rel(a.speed, b.speed),
+        a.energy,
+        b.energy,
+        100.0 * rel(a.energy, b.energy),
+        ta.heading,
+        tb.heading,
+        100.0 * rel(ta.heading, tb.heading)
+    );
+    assert!(rel(a.speed, b.speed) < 0.05);
+    assert!(rel(a.energy, b.energy) < 0.05);
+    assert!(rel(ta.heading, tb.heading) < 0.10);
+}
+
+#[test]
+fn same_inputs_give_bit_identical_metrics() {
+    let params = tripod(5.0, 0.8, 0.6);
+    let one = Hexapod::new(&TrialSetup::flat()).unwrap();
+    let two = Hexapod::new(&TrialSetup::flat()).unwrap();
+    let a = one.simulate(&params, 0.5).unwrap();
+    let b = two.simulate(&params, 0.5).unwrap();
+    let c = one.simulate(&params, 0.5).unwrap();
+    for name in flik::sim::metrics::METRIC_NAMES {
+        let bits = |r: &flik::sim::TrialResult| r.metrics.get(name).unwrap().to_bits();
+        assert_eq!(bits(&a), bits(&b), "{name}");
+        assert_eq!(bits(&a), bits(&c), "{name}");
+    }
+    assert_eq!(a.trajectory, b.trajectory);
+}
+
+fn random_params(rng: &mut impl Rng) -> CpgParams {
+    CpgParams {
+        freq: rng.random_range(1.0..=60.0),
+        phase: rng.random_range(-PI..=PI),
+        amp_left: rng.random_range(0.0..=1.0),
+        amp_right: rng.random_range(0.0..=1.0),
+        leg_phases: std::array::from_fn(|_| rng.random_range(-PI..=PI)),
+    }
+}
+
+fn random_vectors_never_give_nan(count: usize, seconds: f64) {
+    let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
+    let steep = Hexapod::new(&TrialSetup::incline(30f64.to_radians())).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let t0 = std::time::Instant::now();
+    for i in 0..count {
+        let params = random_params(&mut rng);
+        let robot = if i % 4 == 3 { &steep } else { &hex };
+        match robot.simulate(&params, seconds) {
+            Ok(r) => {
+                assert!(r.metrics.first_non_finite().is_none(), "{params:?}");
+                assert!(r
+                    .trajectory
+                    .iter()
+                    .all(|p| p.x_mm.is_finite() && p.z_mm.is_finite()));
+            }
+            Err(failure) => panic!("{params:?} failed: {failure}"),
+        }
+    }
+    eprintln!(
+        "{count} random vectors × {seconds} s: {:.2} s",
+        t0.elapsed().as_secs_f64()
+    );
+}
+
+#[test]
+fn random_parameter_vectors_never_give_nan() {
+    random_vectors_never_give_nan(100, 0.25);
+}
+
+#[test]
+#[ignore = "1,000 vectors: about a minute in the dev profile; run with --ignored"]
+fn thousand_random_parameter_vectors_never_give_nan() {
+    random_vectors_never_give_nan(1000, 0.25);
+}
+
+fn param(name: &str, lo: f64, hi: f64, unit: spec::Unit) -> spec::Param {
+    spec::Param {
+        name: name.into(),
+        lo,
+        hi,
+        unit,
+    }
+}
+
+fn input(params: &[(&str, f64)], context: &[(&str, f64)]) -> TrialInput {
+    let values = |pairs: &[(&str, f64)]| {
+        pairs
+            .iter()
+            .map(|(k, v)| (k.to_string(), *v))
+            .collect::<BTreeMap<_, _>>()
+    };
+    TrialInput {
+        trial: 0,
+        params: values(params),
+        context: values(context),
+    }
+}
+
+fn tripod_gait() -> spec::Gait {
+    spec::Gait::Table {
+        name: "tripod".into(),
+        phases: builtin_gait("tripod").unwrap(),
+    }
+}
+
+fn robot(terrain: spec::Terrain, overrides: &[(&str, f64)]) -> spec::RobotSpec {
+    spec::RobotSpec {
+        model: "hexapod".into(),
+        terrain,
+        overrides: overrides.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+    }
+}
+
+#[test]
+fn evaluator_maps_names_and_units_and_matches_direct_simulation() {
+    let params = [
+        param("freq", 1.0, 10.0, spec::Unit::Hertz),
+        param("phase", -180.0, 180.0, spec::Unit::Deg),
+        param("amp_l", 0.0, 1.0, spec::Unit::None),
+        param("amp_r", 0.0, 1.0, spec::Unit::None),
+    ];
+    let mut eval = HexapodEvaluator::new(
+        &robot(spec::Terrain::Flat, &[]),
+        &tripod_gait(),
+        0.5,
+        &params,
+        None,
+    )
+    .unwrap();
+    let trial = input(
+        &[
+            ("freq", 4.0),
+            ("phase", 0.0),
+            ("amp_l", 0.9),
+            ("amp_r", 0.7),
+        ],
+        &[],
+    );
+    assert_eq!(eval.cpg_params(&trial).unwrap(), tripod(4.0, 0.9, 0.7));
+    let out = eval.evaluate(&trial).unwrap();
+    let direct = Hexapod::new(&TrialSetup::flat())
+        .unwrap()
+        .simulate(&tripod(4.0, 0.9, 0.7), 0.5)
+        .unwrap()
+        .metrics;
+    assert_eq!(out.metrics, direct.to_values());
+    let names: Vec<&str> = out.metrics.keys().map(String::as_str).collect();
+    assert_eq!(
+        names,
+        ["cot", "distance", "drift", "dx", "dy", "energy", "fell", "heading", "speed"]
+    );
+}
+
+#[test]
+fn evaluator_slope_context_sets_the_incline_and_free_gait_phases_map() {
+    let context = spec::ContextSpec {
+        dims: vec![spec::ContextDim {
+            name: "slope".into(),
+            lo: 0.0,
+            hi: 30.0,
+            unit: spec::Unit::Deg,
+        }],
+        train: vec![vec![5.0]],
+        test: vec![],
+    };
+    let terrain = spec::Terrain::Incline(spec::Quantity::Context("slope".into()));
+    let params = [param("amp", 0.0, 1.0, spec::Unit::None)];
+    let mut eval = HexapodEvaluator::new(
+        &robot(terrain, &[]),
+        &tripod_gait(),
+        0.5,
+        &params,
+        Some(&context),
+    )
+    .unwrap();
+    let flat = eval
+        .evaluate(&input(&[("amp", 1.0)], &[("slope", 0.0)]))
+        .unwrap();
+    let steep = eval
+        .evaluate(&input(&[("amp", 1.0)], &[("slope", 20.0)]))
+        .unwrap();
+    assert!(steep.metrics["speed"] < flat.metrics["speed"]);
+    assert!(
+        eval.evaluate(&input(&[("amp", 1.0)], &[])).is_err(),
+        "missing context"
+    );
+
+    let names: [String; 6] = std::array::from_fn(|i| format!("p{i}"));
+    let free = spec::Gait::Free {
+        name: "free".into(),
+        phase_params: names.clone(),
+    };
+    let params: Vec<spec::Param> = names
+        .iter()
+        .map(|n| param(n, -PI, PI, spec::Unit::Rad))
+        .collect();
+    let eval =
+        HexapodEvaluator::new(&robot(spec::Terrain::Flat, &[]), &free, 0.5, &params, None).unwrap();
+    let tripod_phases = builtin_gait("tripod").unwrap();
+    let pairs: Vec<(&str, f64)> = names
+        .iter()
+        .map(String::as_str)
+        .zip(tripod_phases)
+        .collect();
+    assert_eq!(
+        eval.cpg_params(&input(&pairs, &[])).unwrap().leg_phases,
+        tripod_phases
+    );
+}
+
+#[test]
+fn unknown_names_are_errors_and_overrides_apply() {
+    let gait = tripod_gait();
+    let flat = spec::Terrain::Flat;
+    let bad_param = [param("speed", 0.0, 1.0, spec::Unit::None)];
+    assert!(matches!(
+        HexapodEvaluator::new(&robot(flat.clone(), &[]), &gait, 1.0, &bad_param, None),
+        Err(SimError::UnknownParam(_))
+    ));
+    assert!(matches!(
+        HexapodEvaluator::new(
+            &robot(flat.clone(), &[("frictoin", 0.5)]),
+            &gait,
+            1.0,
+            &[],
+            None
+        ),
+        Err(SimError::UnknownOverride(_))
+    ));
+    let overrides: BTreeMap<String, f64> = [("friction".to_string(), 0.5)].into();
+    assert_eq!(
+        RobotModel::with_overrides(&overrides).unwrap().friction,
+        0.5
+    );
+    assert!(HexapodEvaluator::new(
+        &robot(flat, &[("friction", 0.6), ("dt", 1.0 / 480.0)]),
+        &gait,
+        1.0,
+        &[],
+        None
+    )
+    .is_ok());
+}
+
+#[test]
+fn sequence_carries_state_over_and_counts_wall_contacts() {
+    // A wall 8 mm ahead of a robot starting at (0, 0) facing +x.
+    let wall = spec::Segment {
+        a: spec::Point2 { x: 14.0, y: -20.0 },
+        b: spec::Point2 { x: 14.0, y: 20.0 },
+    };
+    let setup = TrialSetup {
+        terrain: flik::sim::TerrainSetup {
+            slope: 0.0,
+            walls: vec![wall],
+        },
+        ..TrialSetup::flat()
+    };
+    let start = spec::Pose2 {
+        x: 0.0,
+        y: 0.0,
+        heading: 0.0,
+    };
+    let steps = [tripod(6.0, 1.0, 1.0), tripod(6.0, 0.5, 1.0)];
+    let open = simulate_sequence(&TrialSetup::flat(), start, &steps, 1.0).unwrap();
+    assert_eq!(open.wall_contacts, 0);
+    assert!(open.end_pose.x > 10.0, "{:?}", open.end_pose);
+    assert!(open.end_pose.heading > 0.05, "the second step turns left");
+    assert_eq!(open.trajectory.len(), 121);
+    let jumps = open
+        .trajectory
+        .windows(2)
+        .map(|w| (w[1].x_mm - w[0].x_mm).abs());
+    assert!(
+        jumps.fold(0.0, f64::max) < 1.0,
+        "continuous across the switch"
+    );
+
+    let long = [tripod(6.0, 1.0, 1.0); 4];
+    let blocked = simulate_sequence(&setup, start, &long, 1.0).unwrap();
+    assert!(blocked.wall_contacts >= 1);
+    assert!(blocked.end_pose.x < 14.0, "{:?}", blocked.end_pose);
+}
