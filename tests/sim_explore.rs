@@ -98,3 +98,78 @@ fn feet_histogram() {
         println!("{name}: {hist:?} {line}");
     }
 }
+
+#[test]
+#[ignore]
+fn cost_breakdown() {
+    use flik::sim::{Controller, CpgController, LegSetpoint};
+    let tripod = builtin_gait("tripod").unwrap();
+    let p = CpgParams::symmetric(4.0 * std::f64::consts::TAU, 0.0, 1.0, tripod);
+    let n = 20;
+    let t0 = std::time::Instant::now();
+    for _ in 0..n {
+        let mut c = CpgController::new(&p);
+        for _ in 0..240 {
+            c.advance(1.0 / 240.0);
+            std::hint::black_box(c.setpoints());
+        }
+    }
+    println!(
+        "cpg warm-up + 240 advances: {:.2} ms",
+        t0.elapsed().as_secs_f64() * 1e3 / n as f64
+    );
+    let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
+    let t0 = std::time::Instant::now();
+    for _ in 0..n {
+        let mut w = hex.world();
+        for _ in 0..240 {
+            w.step(
+                &[LegSetpoint {
+                    vertical: 1.0,
+                    horizontal: 0.5,
+                }; 6],
+            )
+            .unwrap();
+        }
+    }
+    println!(
+        "240 physics steps standing: {:.2} ms",
+        t0.elapsed().as_secs_f64() * 1e3 / n as f64
+    );
+    for (inv, sub) in steppings() {
+        let mut setup = TrialSetup {
+            stepping: Stepping {
+                dt: 1.0 / inv,
+                substeps: sub,
+            },
+            ..TrialSetup::flat()
+        };
+        if let Ok(k) = std::env::var("LATERAL") {
+            setup.model.lateral_stiffness = k.parse().unwrap();
+        }
+        if let Ok(k) = std::env::var("LATERAL_D") {
+            setup.model.lateral_damping = k.parse().unwrap();
+        }
+        let hex = Hexapod::new(&setup).unwrap();
+        let mut best = f64::MAX;
+        for _ in 0..10 {
+            let t = std::time::Instant::now();
+            std::hint::black_box(hex.simulate(&p, 1.0).unwrap());
+            best = best.min(t.elapsed().as_secs_f64() * 1e3);
+        }
+        println!("1-s trial min of 10: {best:.2} ms");
+        let t0 = std::time::Instant::now();
+        let r = hex.simulate(&p, 1.0).unwrap();
+        let mut turn = p;
+        turn.amp_left = 0.5;
+        let rt = hex.simulate(&turn, 5.0).unwrap();
+        println!(
+            "1/{inv} x{sub}: {:.1} ms (1 s + 5 s) speed {:.4} energy {:.1} turn {:.2} feet {:.3}",
+            t0.elapsed().as_secs_f64() * 1e3,
+            r.metrics.speed,
+            r.metrics.energy,
+            rt.metrics.heading,
+            r.feet_down_fraction
+        );
+    }
+}

@@ -56,10 +56,12 @@ pub struct RobotModel {
     pub retract_rate: f64,
     /// Lateral leg compliance (a spring, not a motor): the leg linkage bends sideways, which
     /// lets a stance foot follow the arc of a turning body instead of slipping. Without it,
-    /// turning came only from solver slip and was dt-dependent (design §3).
+    /// turning came only from solver slip and was dt-dependent (design §3; here: 5-s turn
+    /// heading 31.7° / 43.8° / 40.4° at dt 1/240, 1/480, 1/960 without, 88.0° / 83.8° / 85.8°
+    /// with it; tripod speed 0.83 / 0.98 / 1.01 cm/s without, 1.054 / 1.042 / 1.063 with).
+    /// A passive implicit joint spring (N/m) and DOF damping (N·s/m); 0 stiffness locks it.
     pub lateral_stiffness: f64,
     pub lateral_damping: f64,
-    pub lateral_travel: f64,
     /// Gravity, m/s² (scale-independent: the paper scaled lengths, not g).
     pub gravity: f64,
 }
@@ -88,14 +90,13 @@ impl Default for RobotModel {
             retract_rate: 10.0,
             lateral_stiffness: 2e4,
             lateral_damping: 2e3,
-            lateral_travel: 0.08,
             gravity: 9.81,
         }
     }
 }
 
 /// Override names, in the order of [`RobotModel`]'s fields.
-pub const OVERRIDE_NAMES: [&str; 23] = [
+pub const OVERRIDE_NAMES: [&str; 22] = [
     "body_length",
     "body_width",
     "body_height",
@@ -117,7 +118,6 @@ pub const OVERRIDE_NAMES: [&str; 23] = [
     "retract_rate",
     "lateral_stiffness",
     "lateral_damping",
-    "lateral_travel",
     "gravity",
 ];
 
@@ -145,7 +145,6 @@ impl RobotModel {
             "retract_rate" => &mut self.retract_rate,
             "lateral_stiffness" => &mut self.lateral_stiffness,
             "lateral_damping" => &mut self.lateral_damping,
-            "lateral_travel" => &mut self.lateral_travel,
             "gravity" => &mut self.gravity,
             _ => return None,
         })
@@ -170,6 +169,12 @@ impl RobotModel {
         Ok(model)
     }
 
+    /// Whether legs get the lateral spring DOF (a zero stiffness locks it instead: 6 fewer
+    /// multibody DOFs, about 40% less solver work).
+    pub fn has_lateral_dof(&self) -> bool {
+        self.lateral_stiffness > 0.0
+    }
+
     /// Total mass (kg, sim scale).
     pub fn total_mass(&self) -> f64 {
         self.body_mass + 6.0 * self.leg_mass
@@ -188,11 +193,6 @@ impl RobotModel {
     }
 }
 
-/// The extension limits sit this far beyond the commanded travel, so a leg held at full
-/// extension is held by its motor, not by the limit: the motor law then describes the force
-/// the leg actually exerts, which the energy measure relies on.
-const LIMIT_MARGIN: f64 = 1.15;
-
 /// Handles of the built robot.
 #[derive(Debug, Clone)]
 pub struct RobotHandles {
@@ -208,6 +208,39 @@ pub struct RobotHandles {
 pub const HORIZONTAL_AXIS: JointAxis = JointAxis::LinX;
 pub const LATERAL_AXIS: JointAxis = JointAxis::LinY;
 pub const VERTICAL_AXIS: JointAxis = JointAxis::LinZ;
+
+/// Makes the lateral DOF a passive spring-damper. rapier integrates multibody joint springs
+/// and DOF damping implicitly inside the mass matrix, so unlike a motor it adds no constraint
+/// to solve (each multibody constraint costs an LU solve over all 24 DOFs).
+fn set_lateral_spring(
+    model: &RobotModel,
+    multibody_joints: &mut MultibodyJointSet,
+    handle: MultibodyJointHandle,
+) -> Result<(), SimError> {
+    let (multibody, link_id) = multibody_joints
+        .get_mut(handle)
+        .ok_or(SimError::Build("leg joint missing"))?;
+    // The link's DOFs start at its offset in the generalized velocity vector; rapier does not
+    // expose that offset, so it is read off the slice `joint_velocity` returns.
+    let link = multibody
+        .link(link_id)
+        .ok_or(SimError::Build("leg link missing"))?;
+    let start = multibody.joint_velocity(link).as_ptr() as usize;
+    let base = multibody.generalized_velocity().as_ptr() as usize;
+    let offset = (start - base) / std::mem::size_of::<f32>();
+    let lateral_dof = offset + 1;
+    let link = multibody
+        .link_mut(link_id)
+        .ok_or(SimError::Build("leg link missing"))?;
+    link.joint
+        .set_spring(LATERAL_AXIS as usize, model.lateral_stiffness as f32, 0.0);
+    let damping = multibody.damping_mut();
+    if lateral_dof >= damping.len() {
+        return Err(SimError::Build("lateral DOF index"));
+    }
+    damping[lateral_dof] = model.lateral_damping as f32;
+    Ok(())
+}
 
 /// Inserts the robot with its chassis above `(x, y)` (sim m), facing `yaw`, feet on the
 /// ground, all legs at zero extension.
@@ -270,25 +303,19 @@ pub fn build_robot(
             leg_body,
             bodies,
         );
-        let locked = JointAxesMask::ANG_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
+        let mut locked = JointAxesMask::ANG_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
+        if !model.has_lateral_dof() {
+            locked |= JointAxesMask::LIN_Y;
+        }
+        // No joint limits: rapier emits a constraint per limited axis every step, active or
+        // not (each an LU solve over the multibody's 24 DOFs), and the set-points never leave
+        // [0, travel]; the stiff motors hold the legs there (no self-collision with the chassis).
         let joint = GenericJointBuilder::new(locked)
             .local_anchor1(anchor)
-            .local_anchor2(Vector::ZERO)
-            .limits(
-                HORIZONTAL_AXIS,
-                [f(-LIMIT_MARGIN * model.horizontal_travel), 0.0],
-            )
-            .limits(
-                VERTICAL_AXIS,
-                [f(-LIMIT_MARGIN * model.vertical_travel), 0.0],
-            )
-            .limits(
-                LATERAL_AXIS,
-                [f(-model.lateral_travel), f(model.lateral_travel)],
-            )
+            .local_anchor2(Vector::ZERO);
+        let joint = joint
             .motor_model(HORIZONTAL_AXIS, MotorModel::ForceBased)
             .motor_model(VERTICAL_AXIS, MotorModel::ForceBased)
-            .motor_model(LATERAL_AXIS, MotorModel::ForceBased)
             .motor_position(
                 HORIZONTAL_AXIS,
                 0.0,
@@ -303,16 +330,13 @@ pub fn build_robot(
                 f(model.vertical_kd),
             )
             .motor_max_force(VERTICAL_AXIS, f(model.vertical_max_force))
-            .motor_position(
-                LATERAL_AXIS,
-                0.0,
-                f(model.lateral_stiffness),
-                f(model.lateral_damping),
-            )
             .build();
         let handle = multibody_joints
             .insert(chassis, leg_body, joint, true)
             .ok_or(SimError::Build("multibody joint rejected"))?;
+        if model.has_lateral_dof() {
+            set_lateral_spring(model, multibody_joints, handle)?;
+        }
         legs.push(leg_body);
         feet.push(foot);
         joints.push(handle);

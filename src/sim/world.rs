@@ -9,9 +9,7 @@
 
 use rapier3d::prelude::*;
 
-use super::robot::{
-    build_robot, RobotHandles, RobotModel, HORIZONTAL_AXIS, LATERAL_AXIS, VERTICAL_AXIS,
-};
+use super::robot::{build_robot, RobotHandles, RobotModel, HORIZONTAL_AXIS, VERTICAL_AXIS};
 use super::terrain::{build_terrain, gravity, TerrainHandles, TerrainSetup};
 use super::SimError;
 
@@ -253,14 +251,6 @@ impl World {
                     kd as f32,
                 );
             }
-            // The lateral spring stays at rest: it only yields.
-            link.joint.data.set_motor(
-                LATERAL_AXIS,
-                0.0,
-                0.0,
-                m.lateral_stiffness as f32,
-                m.lateral_damping as f32,
-            );
         }
         self.pipeline.step(
             self.gravity,
@@ -333,12 +323,13 @@ impl World {
                 .ok_or(SimError::Build("leg link missing"))?;
             let coords = link.joint().coords();
             let velocity = multibody.joint_velocity(link);
-            // Free DOFs are in axis order: x (horizontal), y (lateral), z (vertical); extension
-            // is the negative coordinate.
+            // Free DOFs are in axis order: x (horizontal), y (lateral, when free), z (vertical);
+            // extension is the negative coordinate.
+            let vertical_dof = if m.has_lateral_dof() { 2 } else { 1 };
             let state = [
                 (
                     -(coords[2] as f64),
-                    -(velocity[2] as f64),
+                    -(velocity[vertical_dof] as f64),
                     m.vertical_kp,
                     m.vertical_kd,
                     m.vertical_max_force,
