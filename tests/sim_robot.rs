@@ -209,15 +209,41 @@ fn random_vectors_never_give_nan(count: usize, seconds: f64) {
     );
 }
 
+/// 1,000 vectors of 0.25-s trials (every fourth on a 30° incline): about 16 s in the test
+/// profile, 11 s in release.
 #[test]
-fn random_parameter_vectors_never_give_nan() {
-    random_vectors_never_give_nan(100, 0.25);
+fn thousand_random_parameter_vectors_never_give_nan() {
+    random_vectors_never_give_nan(1000, 0.25);
 }
 
 #[test]
-#[ignore = "1,000 vectors: about a minute in the dev profile; run with --ignored"]
-fn thousand_random_parameter_vectors_never_give_nan() {
-    random_vectors_never_give_nan(1000, 0.25);
+fn tripod_trial_snapshot() {
+    // Pins the whole pipeline (CPG + physics + metrics) across processes and commits.
+    let r = Hexapod::new(&TrialSetup::flat())
+        .unwrap()
+        .simulate(&tripod(4.0, 1.0, 0.8), 1.0)
+        .unwrap();
+    let round = |v: f64| (v * 1e4).round() / 1e4;
+    let metrics: BTreeMap<String, f64> = r
+        .metrics
+        .to_values()
+        .into_iter()
+        .map(|(k, v)| (k, round(v)))
+        .collect();
+    let path: Vec<[f64; 4]> = r
+        .trajectory
+        .iter()
+        .step_by(6)
+        .map(|p| {
+            [
+                round(p.t),
+                round(p.x_mm),
+                round(p.y_mm),
+                round(p.heading_rad),
+            ]
+        })
+        .collect();
+    insta::assert_json_snapshot!("sim_tripod_trial", (metrics, path));
 }
 
 fn param(name: &str, lo: f64, hi: f64, unit: spec::Unit) -> spec::Param {
