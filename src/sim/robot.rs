@@ -171,8 +171,12 @@ impl RobotModel {
 
     /// Whether legs get the lateral spring DOF (a zero stiffness locks it instead: 6 fewer
     /// multibody DOFs, about 40% less solver work).
-    pub fn has_lateral_dof(&self) -> bool {
-        self.lateral_stiffness > 0.0
+    ///
+    /// Only the front and back legs get it: when the body yaws about its centre a stance foot
+    /// must move sideways by `x_hip × Δyaw`, which is zero for the middle legs (x = 0). That
+    /// keeps the multibody at 22 DOFs instead of 24.
+    pub fn has_lateral_dof(&self, leg: usize) -> bool {
+        self.lateral_stiffness > 0.0 && self.hip(leg)[0] != 0.0
     }
 
     /// Total mass (kg, sim scale).
@@ -304,7 +308,7 @@ pub fn build_robot(
             bodies,
         );
         let mut locked = JointAxesMask::ANG_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
-        if !model.has_lateral_dof() {
+        if !model.has_lateral_dof(leg) {
             locked |= JointAxesMask::LIN_Y;
         }
         // No joint limits: rapier emits a constraint per limited axis every step, active or
@@ -334,7 +338,7 @@ pub fn build_robot(
         let handle = multibody_joints
             .insert(chassis, leg_body, joint, true)
             .ok_or(SimError::Build("multibody joint rejected"))?;
-        if model.has_lateral_dof() {
+        if model.has_lateral_dof(leg) {
             set_lateral_spring(model, multibody_joints, handle)?;
         }
         legs.push(leg_body);

@@ -325,7 +325,7 @@ impl World {
             let velocity = multibody.joint_velocity(link);
             // Free DOFs are in axis order: x (horizontal), y (lateral, when free), z (vertical);
             // extension is the negative coordinate.
-            let vertical_dof = if m.has_lateral_dof() { 2 } else { 1 };
+            let vertical_dof = if m.has_lateral_dof(leg) { 2 } else { 1 };
             let state = [
                 (
                     -(coords[2] as f64),
