@@ -2,13 +2,36 @@
 //!
 //! | file | owns |
 //! |---|---|
-//! | [`robot`] | model constants ([`RobotModel`]) and the multibody |
-//! | [`terrain`] | ground, incline, maze walls |
+//! | [`robot`] | model constants ([`RobotModel`], each with its reason) and the multibody |
+//! | [`terrain`] | ground, incline (gravity rotated; uphill = +x), maze walls |
 //! | [`world`] | the rapier world: build, settle, clone, step, motor work |
-//! | [`metrics`] | trial metrics in real-robot units, trajectories |
-//! | [`trial`] | trial and sequence runners ([`simulate`], [`simulate_sequence`]) |
-//! | [`profile`] | a hand-written walking profile (tests, CPG-free checks) |
+//! | [`metrics`] | trial metrics in real-robot units (table there), trajectories |
+//! | [`trial`] | [`Hexapod`] (settled world cloned per trial), [`simulate`], [`simulate_sequence`] |
+//! | [`profile`] | a hand-written walking profile (CPG-free checks) |
 //! | [`evaluator`] | [`HexapodEvaluator`], the `eval::Evaluator` of the built-in robot |
+//!
+//! # The model and why
+//!
+//! ×100 scale, 7 bodies: the chassis is a free multibody root, each leg one body on one
+//! multibody joint (22 DOFs in all) driven by rapier's implicit force-based motors
+//! (`set_motor`, set-points rate-limited 3 m/s extending / 10 m/s retracting). Besides the
+//! vertical and horizontal prismatic DOFs, the front and back legs have a passive lateral
+//! spring (2e4 N/m, 2e3 N·s/m, implicit in rapier's mass matrix, so it costs no constraint).
+//! It is what makes turning physical: a yawing body needs its stance feet to move sideways
+//! by `x_hip × Δyaw`; without the spring the only way is foot slip, which rapier resolves
+//! differently at each dt. Measured (4 Hz tripod, amp_l 0.5 / amp_r 1, 5 s heading at dt
+//! 1/240, 1/480, 1/960): 31.7°, 43.8°, 40.4° without the spring; 81.6°, 78.0°, 79.1° with it.
+//!
+//! Stepping: dt 1/240 s, 2 solver substeps ([`Stepping::default`]). Cost is dominated by
+//! rapier's multibody mass matrix and per-constraint LU solves (≈ 65% of a step), which scale
+//! with DOFs and constraints, not substeps; so joints have no limit constraints (set-points
+//! never leave [0, travel]) and the lateral spring is passive.
+//!
+//! A trial starts from a settled robot (legs ramped to full extension over 0.3 s, held 0.3 s:
+//! extending at the rate limit from rest would launch the body) and the CPG warmed up on its
+//! limit cycle; set-points are the CPG's commands sampled at each step's start.
+//! Determinism: single-threaded rapier, no randomness; the same inputs give bit-identical
+//! metrics (tests/sim_robot.rs pins a snapshot).
 
 pub mod evaluator;
 pub mod metrics;
