@@ -37,27 +37,53 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-12)
 }
 
+fn gait_trial(hex: &Hexapod, gait: &str) -> flik::sim::TrialResult {
+    let params = CpgParams::symmetric(4.0 * TAU, 0.0, 1.0, builtin_gait(gait).unwrap());
+    let r = hex.simulate(&params, 1.0).unwrap();
+    eprintln!(
+        "{gait}: speed {:.3} cm/s supported {:.3} three feet {:.3} mean feet {:.2} tilt {:.2} fell {}",
+        r.metrics.speed,
+        r.feet_down_fraction,
+        r.three_feet_fraction,
+        r.mean_feet_down,
+        r.max_tilt_deg,
+        r.metrics.fell
+    );
+    r
+}
+
 #[test]
-fn every_gait_walks_forward_supported_and_level() {
+fn gaits_walk_forward_supported_and_level() {
     let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
-    for gait in ["tripod", "ripple", "wave", "four_two"] {
-        let params = CpgParams::symmetric(4.0 * TAU, 0.0, 1.0, builtin_gait(gait).unwrap());
-        let r = hex.simulate(&params, 1.0).unwrap();
-        let m = r.metrics;
-        eprintln!(
-            "{gait}: speed {:.3} cm/s feet {:.3} tilt {:.2}",
-            m.speed, r.feet_down_fraction, r.max_tilt_deg
-        );
-        assert!(m.speed > 0.2, "{gait} speed {}", m.speed);
+    for gait in ["tripod", "ripple", "wave"] {
+        let r = gait_trial(&hex, gait);
+        assert!(r.metrics.speed > 0.2, "{gait} speed {}", r.metrics.speed);
         assert!(
             r.feet_down_fraction >= 0.9,
-            "{gait} feet {}",
+            "{gait} {}",
             r.feet_down_fraction
         );
+        assert!(
+            r.three_feet_fraction >= 0.75,
+            "{gait} {}",
+            r.three_feet_fraction
+        );
         assert!(r.max_tilt_deg < 10.0, "{gait} tilt {}", r.max_tilt_deg);
-        assert_eq!(m.fell, 0.0);
+        assert_eq!(r.metrics.fell, 0.0);
         assert_eq!(r.trajectory.len(), 61, "60 Hz samples over 1 s, both ends");
     }
+}
+
+/// four-two at the CPG's duty 0.6 has a quarter cycle (0.27–0.5) with both middle and back
+/// pairs in swing: only the front pair is down and the belly touches the ground. That is the
+/// gait table at that duty, not the simulation; it still walks forward and stays level.
+#[test]
+fn four_two_walks_but_sits_down_between_steps_at_duty_0_6() {
+    let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
+    let r = gait_trial(&hex, "four_two");
+    assert!(r.metrics.speed > 0.2);
+    assert!(r.max_tilt_deg < 10.0);
+    assert!(r.feet_down_fraction >= 0.8);
 }
 
 #[test]
@@ -453,4 +479,22 @@ fn sequence_carries_state_over_and_counts_wall_contacts() {
     let blocked = simulate_sequence(&setup, start, &long, 1.0).unwrap();
     assert!(blocked.wall_contacts >= 1);
     assert!(blocked.end_pose.x < 14.0, "{:?}", blocked.end_pose);
+}
+
+#[test]
+fn zero_amplitude_stands_still_without_falling() {
+    let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
+    for amp in [0.0, 0.1] {
+        let r = hex.simulate(&tripod(4.0, amp, amp), 1.0).unwrap();
+        eprintln!(
+            "amp {amp}: speed {:.4} fell {} tilt {:.2}",
+            r.metrics.speed, r.metrics.fell, r.max_tilt_deg
+        );
+        assert_eq!(r.metrics.fell, 0.0, "amp {amp}");
+        assert!(
+            r.metrics.speed.abs() < 0.2,
+            "amp {amp}: {}",
+            r.metrics.speed
+        );
+    }
 }

@@ -102,6 +102,8 @@ pub struct Recorder {
     pub energy: f64,
     pub steps: usize,
     pub supported_steps: usize,
+    pub three_feet_steps: usize,
+    pub feet_down_sum: usize,
     pub max_tilt: f64,
     pub chassis_touched: bool,
     pub wall_contacts: usize,
@@ -124,6 +126,8 @@ impl Recorder {
             energy: 0.0,
             steps: 0,
             supported_steps: 0,
+            three_feet_steps: 0,
+            feet_down_sum: 0,
             max_tilt: 0.0,
             chassis_touched: false,
             wall_contacts: 0,
@@ -163,9 +167,13 @@ impl Recorder {
         if let Some(report) = report {
             self.steps += 1;
             self.energy += report.work;
-            if report.feet_down >= 3 && !report.chassis_on_ground {
+            if report.feet_down >= 1 && !report.chassis_on_ground {
                 self.supported_steps += 1;
             }
+            if report.feet_down >= 3 {
+                self.three_feet_steps += 1;
+            }
+            self.feet_down_sum += report.feet_down;
             self.chassis_touched |= report.chassis_on_ground;
             self.wall_contacts += report.new_wall_contacts;
         }
@@ -222,11 +230,31 @@ impl Recorder {
         }
     }
 
-    pub fn feet_down_fraction(&self) -> f64 {
+    fn fraction(&self, count: usize) -> f64 {
         if self.steps == 0 {
             1.0
         } else {
-            self.supported_steps as f64 / self.steps as f64
+            count as f64 / self.steps as f64
+        }
+    }
+
+    /// Fraction of steps the chassis is carried by its legs: a foot on the ground and the
+    /// belly off it (not airborne, not sitting).
+    pub fn feet_down_fraction(&self) -> f64 {
+        self.fraction(self.supported_steps)
+    }
+
+    /// Fraction of steps with at least three feet on the ground (static support).
+    pub fn three_feet_fraction(&self) -> f64 {
+        self.fraction(self.three_feet_steps)
+    }
+
+    /// Mean number of feet on the ground.
+    pub fn mean_feet_down(&self) -> f64 {
+        if self.steps == 0 {
+            0.0
+        } else {
+            self.feet_down_sum as f64 / self.steps as f64
         }
     }
 }

@@ -34,8 +34,9 @@ pub struct RobotModel {
     pub leg_spacing: f64,
     /// Foot sphere radius; small enough to act as a point contact.
     pub foot_radius: f64,
-    /// How far a fully retracted foot reaches below the chassis: keeps the belly off the ground
-    /// when a leg's vertical command is 0 while still lifting a swing foot clear.
+    /// How far a fully retracted foot reaches below the chassis (0.3 mm real): keeps the belly
+    /// off the ground when every leg is retracted (amplitude 0), even after the drop from full
+    /// extension; the swing lift is the vertical travel itself, so this does not change gaits.
     pub foot_clearance: f64,
     /// Coulomb friction, foot and chassis against ground and walls (silicon on a flat substrate;
     /// 0.8 holds a standing robot to 38.7°, above the paper's 30° incline range).
@@ -78,7 +79,7 @@ impl Default for RobotModel {
             horizontal_travel: 0.2,
             leg_spacing: 0.45,
             foot_radius: 0.03,
-            foot_clearance: 0.01,
+            foot_clearance: 0.03,
             friction: 0.8,
             vertical_kp: 1e6,
             vertical_kd: 1e4,

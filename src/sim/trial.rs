@@ -43,8 +43,13 @@ pub struct TrialResult {
     pub metrics: Metrics,
     /// Body poses at 60 Hz in the start frame (real mm, rad), from t = 0.
     pub trajectory: Vec<PoseSample>,
-    /// Fraction of steps with at least three feet down and the chassis off the ground.
+    /// Fraction of steps the chassis is carried by its legs: at least one foot on the ground
+    /// (contact gap ≤ 0.02 mm real) and the chassis off it, i.e. neither airborne nor sitting.
     pub feet_down_fraction: f64,
+    /// Fraction of steps with at least three feet on the ground (static support).
+    pub three_feet_fraction: f64,
+    /// Mean number of feet on the ground.
+    pub mean_feet_down: f64,
     pub max_tilt_deg: f64,
     pub wall_contacts: usize,
 }
@@ -134,6 +139,8 @@ impl Hexapod {
         Ok(TrialResult {
             metrics,
             feet_down_fraction: recorder.feet_down_fraction(),
+            three_feet_fraction: recorder.three_feet_fraction(),
+            mean_feet_down: recorder.mean_feet_down(),
             max_tilt_deg: recorder.max_tilt,
             wall_contacts: recorder.wall_contacts,
             trajectory: recorder.trajectory,

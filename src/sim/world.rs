@@ -13,6 +13,10 @@ use super::robot::{build_robot, RobotHandles, RobotModel, HORIZONTAL_AXIS, VERTI
 use super::terrain::{build_terrain, gravity, TerrainHandles, TerrainSetup};
 use super::SimError;
 
+/// Largest gap (sim m) at which two shapes count as touching: 2 mm, 0.02 mm real, a little
+/// above the contact solver's resting penetration tolerance.
+const CONTACT_GAP: f64 = 0.002;
+
 /// Motor set-points of one leg as fractions of travel: 0 retracted (spring rest), 1 fully
 /// extended. Vertical extension pushes the foot down; horizontal extension pushes it backward.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -277,10 +281,15 @@ impl World {
             )));
         }
         let ground = self.terrain.ground;
+        // Touching = a contact point within CONTACT_GAP. rapier's solver contacts include
+        // speculative ones up to its prediction distance (2 cm here, 0.2 mm real), which
+        // would count a swing foot just above the ground as down.
         let touching = |a: ColliderHandle, b: ColliderHandle| {
-            self.narrow_phase
-                .contact_pair(a, b)
-                .is_some_and(|pair| pair.has_any_active_contact())
+            self.narrow_phase.contact_pair(a, b).is_some_and(|pair| {
+                pair.manifolds()
+                    .iter()
+                    .any(|m| m.points.iter().any(|p| (p.dist as f64) <= CONTACT_GAP))
+            })
         };
         let feet_down = self
             .robot
