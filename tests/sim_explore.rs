@@ -42,7 +42,11 @@ fn explore() {
             ..TrialSetup::flat()
         };
         let hex = Hexapod::new(&setup).unwrap();
-        for f in [2.0, 4.0, 6.0] {
+        for f in std::env::var("FREQS")
+            .unwrap_or("2,4,6".into())
+            .split(",")
+            .map(|s| s.parse::<f64>().unwrap())
+        {
             let p = CpgParams::symmetric(f * std::f64::consts::TAU, 0.0, 1.0, table);
             println!("dt 1/{inv} x{sub} {gait} {f} Hz: {}", run(&hex, p, 1.0));
         }
