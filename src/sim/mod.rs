@@ -19,8 +19,10 @@
 //! spring (2e4 N/m, 2e3 N·s/m, implicit in rapier's mass matrix, so it costs no constraint).
 //! It is what makes turning physical: a yawing body needs its stance feet to move sideways
 //! by `x_hip × Δyaw`; without the spring the only way is foot slip, which rapier resolves
-//! differently at each dt. Measured (4 Hz tripod, amp_l 0.5 / amp_r 1, 5 s heading at dt
-//! 1/240, 1/480, 1/960): 31.7°, 43.8°, 40.4° without the spring; 81.6°, 78.0°, 79.1° with it.
+//! differently at each dt. Measured (4 Hz tripod, amp_l 0.5 / amp_r 1, 5-s heading at dt
+//! 1/240, 1/480, 1/960; 2 substeps): 60.6°, 56.1°, 61.7° without the spring (8% and 10%
+//! apart; an earlier version of this model without it, 31.7°, 43.8°, 40.4°); 95.1°, 94.6°,
+//! 97.8° with it (0.6% and 3.4%). It costs about a quarter more per step.
 //!
 //! Stepping: dt 1/240 s, 2 solver substeps ([`Stepping::default`]). Cost is dominated by
 //! rapier's multibody mass matrix and per-constraint LU solves (≈ 65% of a step), which scale

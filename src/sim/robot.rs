@@ -57,9 +57,8 @@ pub struct RobotModel {
     pub retract_rate: f64,
     /// Lateral leg compliance (a spring, not a motor): the leg linkage bends sideways, which
     /// lets a stance foot follow the arc of a turning body instead of slipping. Without it,
-    /// turning came only from solver slip and was dt-dependent (design §3; here: 5-s turn
-    /// heading 31.7° / 43.8° / 40.4° at dt 1/240, 1/480, 1/960 without, 88.0° / 83.8° / 85.8°
-    /// with it; tripod speed 0.83 / 0.98 / 1.01 cm/s without, 1.054 / 1.042 / 1.063 with).
+    /// turning came only from solver slip and was dt-dependent (design §3; figures in the
+    /// `sim` module docs).
     /// A passive implicit joint spring (N/m) and DOF damping (N·s/m); 0 stiffness locks it.
     pub lateral_stiffness: f64,
     pub lateral_damping: f64,
