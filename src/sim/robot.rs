@@ -1,0 +1,356 @@
+//! The hexapod model: every physical constant in one [`RobotModel`] (with its reason), the
+//! named overrides a spec may apply, and the construction of the rapier multibody.
+//!
+//! Geometry is at the paper's ×100 scale (metres in the simulation = 10 mm on the real robot).
+//! Frame: x forward, y left, z up; the chassis is a free-floating multibody root and each leg
+//! is ONE body on ONE multibody joint with three free translations (vertical, horizontal and a
+//! lateral spring), so the robot is 7 bodies (design.md §3: 7 bodies beat 13 on cost at equal
+//! accuracy).
+
+use rapier3d::prelude::*;
+use std::collections::BTreeMap;
+
+use super::SimError;
+
+/// Scale of the simulated robot relative to the real one (paper §III-C).
+pub const SCALE: f64 = 100.0;
+
+/// Every constant of the simulated robot. Lengths in metres, masses in kg, forces in N, all at
+/// the ×100 simulation scale. Override by name with [`RobotModel::with_overrides`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotModel {
+    /// Chassis box 13 × 9.6 × 8 mm real (paper §III-A).
+    pub body_length: f64,
+    pub body_width: f64,
+    pub body_height: f64,
+    /// 170 kg chassis + 6 × 5 kg legs = 200 kg, the real 200 mg robot at ×100 (design §3).
+    pub body_mass: f64,
+    pub leg_mass: f64,
+    /// Vertical travel 0.6 mm real (paper §III-B).
+    pub vertical_travel: f64,
+    /// Horizontal stride 2 mm real (paper §III-B).
+    pub horizontal_travel: f64,
+    /// Hip spacing along x: front and back legs sit this far from the middle pair.
+    pub leg_spacing: f64,
+    /// Foot sphere radius; small enough to act as a point contact.
+    pub foot_radius: f64,
+    /// How far a fully retracted foot reaches below the chassis (0.3 mm real): keeps the belly
+    /// off the ground when every leg is retracted (amplitude 0), even after the drop from full
+    /// extension; the swing lift is the vertical travel itself, so this does not change gaits.
+    pub foot_clearance: f64,
+    /// Coulomb friction, foot and chassis against ground and walls (silicon on a flat substrate;
+    /// 0.8 holds a standing robot to 38.7°, above the paper's 30° incline range).
+    pub friction: f64,
+    /// Vertical motor: stiff so stance legs hold the body (design §3: kp 1e6 N/m, kd 1e4 N·s/m,
+    /// 2000 N ≈ 1.2 × the weight, so one tripod can lift the robot but not throw it).
+    pub vertical_kp: f64,
+    pub vertical_kd: f64,
+    pub vertical_max_force: f64,
+    /// Horizontal motor: compliant (design §3: kp 2e4, kd 2e3, 1000 N) so stance feet on two
+    /// sides with different strides do not fight each other through the rigid chassis.
+    pub horizontal_kp: f64,
+    pub horizontal_kd: f64,
+    pub horizontal_max_force: f64,
+    /// Set-point rate limits (m/s): the inchworm motors extend at a finite rate, the springs
+    /// retract fast (design §3: 3 m/s extending, 10 m/s retracting).
+    pub extend_rate: f64,
+    pub retract_rate: f64,
+    /// Lateral leg compliance (a spring, not a motor): the leg linkage bends sideways, which
+    /// lets a stance foot follow the arc of a turning body instead of slipping. Without it,
+    /// turning came only from solver slip and was dt-dependent (design §3; figures in the
+    /// `sim` module docs).
+    /// A passive implicit joint spring (N/m) and DOF damping (N·s/m); 0 stiffness locks it.
+    pub lateral_stiffness: f64,
+    pub lateral_damping: f64,
+    /// Gravity, m/s² (scale-independent: the paper scaled lengths, not g).
+    pub gravity: f64,
+}
+
+impl Default for RobotModel {
+    fn default() -> Self {
+        RobotModel {
+            body_length: 1.3,
+            body_width: 0.96,
+            body_height: 0.8,
+            body_mass: 170.0,
+            leg_mass: 5.0,
+            vertical_travel: 0.06,
+            horizontal_travel: 0.2,
+            leg_spacing: 0.45,
+            foot_radius: 0.03,
+            foot_clearance: 0.03,
+            friction: 0.8,
+            vertical_kp: 1e6,
+            vertical_kd: 1e4,
+            vertical_max_force: 2000.0,
+            horizontal_kp: 2e4,
+            horizontal_kd: 2e3,
+            horizontal_max_force: 1000.0,
+            extend_rate: 3.0,
+            retract_rate: 10.0,
+            lateral_stiffness: 2e4,
+            lateral_damping: 2e3,
+            gravity: 9.81,
+        }
+    }
+}
+
+/// Override names, in the order of [`RobotModel`]'s fields.
+pub const OVERRIDE_NAMES: [&str; 22] = [
+    "body_length",
+    "body_width",
+    "body_height",
+    "body_mass",
+    "leg_mass",
+    "vertical_travel",
+    "horizontal_travel",
+    "leg_spacing",
+    "foot_radius",
+    "foot_clearance",
+    "friction",
+    "vertical_kp",
+    "vertical_kd",
+    "vertical_max_force",
+    "horizontal_kp",
+    "horizontal_kd",
+    "horizontal_max_force",
+    "extend_rate",
+    "retract_rate",
+    "lateral_stiffness",
+    "lateral_damping",
+    "gravity",
+];
+
+impl RobotModel {
+    fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
+        Some(match name {
+            "body_length" => &mut self.body_length,
+            "body_width" => &mut self.body_width,
+            "body_height" => &mut self.body_height,
+            "body_mass" => &mut self.body_mass,
+            "leg_mass" => &mut self.leg_mass,
+            "vertical_travel" => &mut self.vertical_travel,
+            "horizontal_travel" => &mut self.horizontal_travel,
+            "leg_spacing" => &mut self.leg_spacing,
+            "foot_radius" => &mut self.foot_radius,
+            "foot_clearance" => &mut self.foot_clearance,
+            "friction" => &mut self.friction,
+            "vertical_kp" => &mut self.vertical_kp,
+            "vertical_kd" => &mut self.vertical_kd,
+            "vertical_max_force" => &mut self.vertical_max_force,
+            "horizontal_kp" => &mut self.horizontal_kp,
+            "horizontal_kd" => &mut self.horizontal_kd,
+            "horizontal_max_force" => &mut self.horizontal_max_force,
+            "extend_rate" => &mut self.extend_rate,
+            "retract_rate" => &mut self.retract_rate,
+            "lateral_stiffness" => &mut self.lateral_stiffness,
+            "lateral_damping" => &mut self.lateral_damping,
+            "gravity" => &mut self.gravity,
+            _ => return None,
+        })
+    }
+
+    /// The default model with `overrides` applied (values in the field's unit, sim scale).
+    /// Unknown names and non-finite or negative values are errors.
+    pub fn with_overrides(overrides: &BTreeMap<String, f64>) -> Result<Self, SimError> {
+        let mut model = RobotModel::default();
+        for (name, &value) in overrides {
+            let slot = model
+                .field_mut(name)
+                .ok_or_else(|| SimError::UnknownOverride(name.clone()))?;
+            if !value.is_finite() || value < 0.0 {
+                return Err(SimError::BadOverride {
+                    name: name.clone(),
+                    value,
+                });
+            }
+            *slot = value;
+        }
+        Ok(model)
+    }
+
+    /// Whether legs get the lateral spring DOF (a zero stiffness locks it instead: 6 fewer
+    /// multibody DOFs, about 40% less solver work).
+    ///
+    /// Only the front and back legs get it: when the body yaws about its centre a stance foot
+    /// must move sideways by `x_hip × Δyaw`, which is zero for the middle legs (x = 0). That
+    /// keeps the multibody at 22 DOFs instead of 24.
+    pub fn has_lateral_dof(&self, leg: usize) -> bool {
+        self.lateral_stiffness > 0.0 && self.hip(leg)[0] != 0.0
+    }
+
+    /// Total mass (kg, sim scale).
+    pub fn total_mass(&self) -> f64 {
+        self.body_mass + 6.0 * self.leg_mass
+    }
+
+    /// Hip anchor of leg `i` (order FL, ML, BL, BR, MR, FR) in the chassis frame: at the belly
+    /// plane, just outside the side walls.
+    pub fn hip(&self, leg: usize) -> [f64; 2] {
+        let x = match leg {
+            0 | 5 => self.leg_spacing,
+            1 | 4 => 0.0,
+            _ => -self.leg_spacing,
+        };
+        let side = if leg < 3 { 1.0 } else { -1.0 };
+        [x, side * (0.5 * self.body_width + self.foot_radius + 0.01)]
+    }
+}
+
+/// Handles of the built robot.
+#[derive(Debug, Clone)]
+pub struct RobotHandles {
+    pub chassis: RigidBodyHandle,
+    pub chassis_collider: ColliderHandle,
+    pub legs: [RigidBodyHandle; 6],
+    pub feet: [ColliderHandle; 6],
+    pub joints: [MultibodyJointHandle; 6],
+}
+
+/// Joint coordinate axes: the joint frame's x is the stride direction (foot moves −x when the
+/// horizontal motor extends), z is vertical (foot moves −z when the vertical motor extends).
+pub const HORIZONTAL_AXIS: JointAxis = JointAxis::LinX;
+pub const LATERAL_AXIS: JointAxis = JointAxis::LinY;
+pub const VERTICAL_AXIS: JointAxis = JointAxis::LinZ;
+
+/// Makes the lateral DOF a passive spring-damper. rapier integrates multibody joint springs
+/// and DOF damping implicitly inside the mass matrix, so unlike a motor it adds no constraint
+/// to solve (each multibody constraint costs an LU solve over all 24 DOFs).
+fn set_lateral_spring(
+    model: &RobotModel,
+    multibody_joints: &mut MultibodyJointSet,
+    handle: MultibodyJointHandle,
+) -> Result<(), SimError> {
+    let (multibody, link_id) = multibody_joints
+        .get_mut(handle)
+        .ok_or(SimError::Build("leg joint missing"))?;
+    // The link's DOFs start at its offset in the generalized velocity vector; rapier does not
+    // expose that offset, so it is read off the slice `joint_velocity` returns.
+    let link = multibody
+        .link(link_id)
+        .ok_or(SimError::Build("leg link missing"))?;
+    let start = multibody.joint_velocity(link).as_ptr() as usize;
+    let base = multibody.generalized_velocity().as_ptr() as usize;
+    let offset = (start - base) / std::mem::size_of::<f32>();
+    let lateral_dof = offset + 1;
+    let link = multibody
+        .link_mut(link_id)
+        .ok_or(SimError::Build("leg link missing"))?;
+    link.joint
+        .set_spring(LATERAL_AXIS as usize, model.lateral_stiffness as f32, 0.0);
+    let damping = multibody.damping_mut();
+    if lateral_dof >= damping.len() {
+        return Err(SimError::Build("lateral DOF index"));
+    }
+    damping[lateral_dof] = model.lateral_damping as f32;
+    Ok(())
+}
+
+/// Inserts the robot with its chassis above `(x, y)` (sim m), facing `yaw`, feet on the
+/// ground, all legs at zero extension.
+pub fn build_robot(
+    model: &RobotModel,
+    (x, y, yaw): (f64, f64, f64),
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+    multibody_joints: &mut MultibodyJointSet,
+) -> Result<RobotHandles, SimError> {
+    let f = |v: f64| v as f32;
+    let half_h = 0.5 * model.body_height;
+    // Feet touch the ground at zero extension.
+    let z0 = half_h + model.foot_clearance;
+    let chassis_pose = Pose::from_parts(
+        Vector::new(f(x), f(y), f(z0)),
+        Rotation::from_rotation_z(f(yaw)),
+    );
+    let chassis = bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(chassis_pose)
+            .can_sleep(false),
+    );
+    let chassis_collider = colliders.insert_with_parent(
+        ColliderBuilder::cuboid(
+            f(0.5 * model.body_length),
+            f(0.5 * model.body_width),
+            f(half_h),
+        )
+        .mass(f(model.body_mass))
+        .friction(f(model.friction)),
+        chassis,
+        bodies,
+    );
+    let mut legs = Vec::with_capacity(6);
+    let mut feet = Vec::with_capacity(6);
+    let mut joints = Vec::with_capacity(6);
+    for leg in 0..6 {
+        let [hx, hy] = model.hip(leg);
+        // The joint origin sits half a stride forward of the hip so the stride is centred on it.
+        let anchor = Vector::new(f(hx + 0.5 * model.horizontal_travel), f(hy), f(-half_h));
+        let leg_body = bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(Pose::from_parts(
+                    chassis_pose * anchor,
+                    chassis_pose.rotation,
+                ))
+                .can_sleep(false),
+        );
+        // Foot sphere: its bottom is `foot_clearance` below the belly at zero extension.
+        let foot = colliders.insert_with_parent(
+            ColliderBuilder::ball(f(model.foot_radius))
+                .translation(Vector::new(
+                    0.0,
+                    0.0,
+                    f(model.foot_radius - model.foot_clearance),
+                ))
+                .mass(f(model.leg_mass))
+                .friction(f(model.friction)),
+            leg_body,
+            bodies,
+        );
+        let mut locked = JointAxesMask::ANG_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
+        if !model.has_lateral_dof(leg) {
+            locked |= JointAxesMask::LIN_Y;
+        }
+        // No joint limits: rapier emits a constraint per limited axis every step, active or
+        // not (each an LU solve over the multibody's 24 DOFs), and the set-points never leave
+        // [0, travel]; the stiff motors hold the legs there (no self-collision with the chassis).
+        let joint = GenericJointBuilder::new(locked)
+            .local_anchor1(anchor)
+            .local_anchor2(Vector::ZERO);
+        let joint = joint
+            .motor_model(HORIZONTAL_AXIS, MotorModel::ForceBased)
+            .motor_model(VERTICAL_AXIS, MotorModel::ForceBased)
+            .motor_position(
+                HORIZONTAL_AXIS,
+                0.0,
+                f(model.horizontal_kp),
+                f(model.horizontal_kd),
+            )
+            .motor_max_force(HORIZONTAL_AXIS, f(model.horizontal_max_force))
+            .motor_position(
+                VERTICAL_AXIS,
+                0.0,
+                f(model.vertical_kp),
+                f(model.vertical_kd),
+            )
+            .motor_max_force(VERTICAL_AXIS, f(model.vertical_max_force))
+            .build();
+        let handle = multibody_joints
+            .insert(chassis, leg_body, joint, true)
+            .ok_or(SimError::Build("multibody joint rejected"))?;
+        if model.has_lateral_dof(leg) {
+            set_lateral_spring(model, multibody_joints, handle)?;
+        }
+        legs.push(leg_body);
+        feet.push(foot);
+        joints.push(handle);
+    }
+    let to6 = |_: ()| SimError::Build("six legs");
+    Ok(RobotHandles {
+        chassis,
+        chassis_collider,
+        legs: legs.try_into().map_err(|_| to6(()))?,
+        feet: feet.try_into().map_err(|_| to6(()))?,
+        joints: joints.try_into().map_err(|_| to6(()))?,
+    })
+}
