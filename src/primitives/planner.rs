@@ -1,0 +1,355 @@
+//! Random-shooting maze planner over chained primitives (paper §VI-G), with a local
+//! refinement of the best candidate.
+//!
+//! A candidate is a sequence of `spec.steps` parameter vectors drawn uniformly from the model's
+//! bounds. Its steps are predicted and composed one by one from the maze's start; each step's
+//! arc must keep the clearance from every wall. Every clear prefix of a candidate is itself a
+//! plan ("up to `steps` primitives"): a candidate stops at the first prefix whose predicted
+//! position is inside the goal region (early termination, so the shortest such prefix is
+//! kept) or at its first step that would touch a wall. A prefix scores
+//! `|position − goal centre| + uncertainty_weight · position sd`; the best-scoring clear prefix
+//! over all candidates wins (ties: lowest candidate index), then random local perturbation
+//! rounds try to improve it.
+//!
+//! Determinism: candidates are drawn sequentially from `ChaCha8Rng::seed_from_u64(seed)`, then
+//! scored in parallel (rayon) into an indexed vector; refinement uses its own seeded stream.
+
+use super::geometry::{arc_sagitta, path_clear, position_sd, propagate, step_arc, PoseCov};
+use super::{PrimitiveModel, StepPrediction, FOOTPRINT_RADIUS_MM};
+use crate::spec::{Maze, PlanSpec, Point2, Pose2};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use rayon::prelude::*;
+
+/// Planner settings beyond the spec's `steps` and `candidates`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOptions {
+    /// Minimum distance between the predicted body centre path and any wall (mm).
+    pub clearance_mm: f64,
+    /// Weight of the predicted position sd (mm per mm) in the score.
+    pub uncertainty_weight: f64,
+    /// Polyline segments per step arc for the wall check.
+    pub arc_segments: usize,
+    /// Local perturbation rounds on the best candidate (0: none).
+    pub refine_rounds: usize,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self {
+            clearance_mm: FOOTPRINT_RADIUS_MM,
+            uncertainty_weight: 0.1,
+            arc_segments: 4,
+            refine_rounds: 200,
+        }
+    }
+}
+
+/// A planned sequence of primitives and its predicted outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// θ per step, display units.
+    pub steps: Vec<Vec<f64>>,
+    /// Predicted poses, the start first (`steps.len() + 1`).
+    pub predicted: Vec<Pose2>,
+    /// Predicted position sd (mm) of each pose, see [`super::position_sd`].
+    pub predicted_sd_mm: Vec<f64>,
+    /// The sampled arcs of all steps (what the wall check saw), for figures.
+    pub path: Vec<Point2>,
+    /// Distance from the final predicted position to the goal centre (mm).
+    pub predicted_goal_distance_mm: f64,
+    /// The same distance for the best raw shooting candidate, before refinement (mm).
+    pub shooting_goal_distance_mm: f64,
+    /// The final predicted position is inside the goal region.
+    pub reached_goal: bool,
+    /// The score minimised (mm).
+    pub score: f64,
+    pub candidates_tried: usize,
+    /// Candidates whose whole sequence (up to early termination) stayed clear of the walls.
+    pub candidates_clear: usize,
+    /// Candidates with a clear prefix ending inside the goal region.
+    pub candidates_reached_goal: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("a plan needs at least one step")]
+    NoSteps,
+    #[error("a plan needs at least one candidate")]
+    NoCandidates,
+    #[error("the model has {dim} parameters but {bounds} bounds")]
+    BoundsArity { dim: usize, bounds: usize },
+    #[error("parameter {index} has invalid bounds [{lo}, {hi}]")]
+    BadBounds { index: usize, lo: f64, hi: f64 },
+    #[error("the start is within {clearance_mm} mm of a wall")]
+    StartBlocked { clearance_mm: f64 },
+    #[error("none of {tried} candidates has a first step clear of the walls")]
+    NoClearPath { tried: usize },
+    #[error("the model predicted no finite step for any of {tried} samples")]
+    NonFiniteModel { tried: usize },
+    #[error("invalid planner option: {0}")]
+    BadOption(String),
+}
+
+/// The outcome of one candidate: its best clear prefix.
+#[derive(Debug, Clone, PartialEq)]
+struct Scored {
+    len: usize,
+    score: f64,
+    distance: f64,
+    fully_clear: bool,
+}
+
+/// Checks the model's bounds; returns them.
+pub(crate) fn checked_bounds<M: PrimitiveModel + ?Sized>(
+    model: &M,
+) -> Result<Vec<(f64, f64)>, PlanError> {
+    let bounds = model.bounds().to_vec();
+    if bounds.len() != model.dim() || bounds.is_empty() {
+        return Err(PlanError::BoundsArity {
+            dim: model.dim(),
+            bounds: bounds.len(),
+        });
+    }
+    for (index, &(lo, hi)) in bounds.iter().enumerate() {
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(PlanError::BadBounds { index, lo, hi });
+        }
+    }
+    Ok(bounds)
+}
+
+pub(crate) fn uniform_theta(rng: &mut ChaCha8Rng, bounds: &[(f64, f64)]) -> Vec<f64> {
+    bounds
+        .iter()
+        .map(|&(lo, hi)| lo + (hi - lo) * rng.random::<f64>())
+        .collect()
+}
+
+struct Evaluator<'a, M: ?Sized> {
+    model: &'a M,
+    maze: &'a Maze,
+    options: &'a PlanOptions,
+}
+
+impl<M: PrimitiveModel + ?Sized> Evaluator<'_, M> {
+    fn step_clear(&self, pose: Pose2, step: &StepPrediction) -> bool {
+        let arc = step_arc(pose, step, self.options.arc_segments);
+        let margin = self.options.clearance_mm + arc_sagitta(step, self.options.arc_segments);
+        path_clear(&arc, &self.maze.walls, margin)
+    }
+
+    fn score(&self, pose: Pose2, cov: &PoseCov) -> (f64, f64) {
+        let goal = self.maze.goal.center;
+        let distance = (pose.x - goal.x).hypot(pose.y - goal.y);
+        (
+            distance,
+            distance + self.options.uncertainty_weight * position_sd(cov),
+        )
+    }
+
+    fn evaluate(&self, thetas: &[Vec<f64>]) -> Option<Scored> {
+        let mut pose = self.maze.start;
+        let mut cov = [[0.0; 3]; 3];
+        let mut best: Option<Scored> = None;
+        let mut fully_clear = true;
+        for (k, theta) in thetas.iter().enumerate() {
+            let step = self.model.predict(theta);
+            if !step.is_valid() || !self.step_clear(pose, &step) {
+                fully_clear = false;
+                break;
+            }
+            (pose, cov) = propagate(pose, &cov, &step);
+            let (distance, score) = self.score(pose, &cov);
+            if !score.is_finite() {
+                fully_clear = false;
+                break;
+            }
+            if best.as_ref().is_none_or(|b| score < b.score) {
+                best = Some(Scored {
+                    len: k + 1,
+                    score,
+                    distance,
+                    fully_clear: true,
+                });
+            }
+            if distance <= self.maze.goal.radius {
+                break;
+            }
+        }
+        best.map(|b| Scored { fully_clear, ..b })
+    }
+
+    fn build(
+        &self,
+        thetas: &[Vec<f64>],
+        scored: &Scored,
+        shooting_distance: f64,
+        tried: usize,
+        clear: usize,
+        reached: usize,
+    ) -> Plan {
+        let mut pose = self.maze.start;
+        let mut cov = [[0.0; 3]; 3];
+        let mut predicted = vec![pose];
+        let mut predicted_sd_mm = vec![0.0];
+        let mut path = vec![Point2 {
+            x: pose.x,
+            y: pose.y,
+        }];
+        for theta in &thetas[..scored.len] {
+            let step = self.model.predict(theta);
+            path.extend(
+                step_arc(pose, &step, self.options.arc_segments)
+                    .into_iter()
+                    .skip(1),
+            );
+            (pose, cov) = propagate(pose, &cov, &step);
+            predicted.push(pose);
+            predicted_sd_mm.push(position_sd(&cov));
+        }
+        Plan {
+            steps: thetas[..scored.len].to_vec(),
+            predicted,
+            predicted_sd_mm,
+            path,
+            predicted_goal_distance_mm: scored.distance,
+            shooting_goal_distance_mm: shooting_distance,
+            reached_goal: scored.distance <= self.maze.goal.radius,
+            score: scored.score,
+            candidates_tried: tried,
+            candidates_clear: clear,
+            candidates_reached_goal: reached,
+        }
+    }
+}
+
+/// [`plan_with`] with default [`PlanOptions`].
+pub fn plan<M: PrimitiveModel + ?Sized>(
+    model: &M,
+    maze: &Maze,
+    spec: &PlanSpec,
+    seed: u64,
+) -> Result<Plan, PlanError> {
+    plan_with(model, maze, spec, seed, &PlanOptions::default())
+}
+
+/// Plans a path through `maze` with up to `spec.steps` primitives from `spec.candidates`
+/// random sequences (see the module docs).
+pub fn plan_with<M: PrimitiveModel + ?Sized>(
+    model: &M,
+    maze: &Maze,
+    spec: &PlanSpec,
+    seed: u64,
+    options: &PlanOptions,
+) -> Result<Plan, PlanError> {
+    if spec.steps == 0 {
+        return Err(PlanError::NoSteps);
+    }
+    if spec.candidates == 0 {
+        return Err(PlanError::NoCandidates);
+    }
+    if !(options.clearance_mm.is_finite() && options.clearance_mm >= 0.0) {
+        return Err(PlanError::BadOption(format!(
+            "clearance {} mm",
+            options.clearance_mm
+        )));
+    }
+    if !(options.uncertainty_weight.is_finite() && options.uncertainty_weight >= 0.0) {
+        return Err(PlanError::BadOption(format!(
+            "uncertainty weight {}",
+            options.uncertainty_weight
+        )));
+    }
+    let bounds = checked_bounds(model)?;
+    let start = Point2 {
+        x: maze.start.x,
+        y: maze.start.y,
+    };
+    if !path_clear(&[start], &maze.walls, options.clearance_mm) {
+        return Err(PlanError::StartBlocked {
+            clearance_mm: options.clearance_mm,
+        });
+    }
+
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let candidates: Vec<Vec<Vec<f64>>> = (0..spec.candidates)
+        .map(|_| {
+            (0..spec.steps)
+                .map(|_| uniform_theta(&mut rng, &bounds))
+                .collect()
+        })
+        .collect();
+    let evaluator = Evaluator {
+        model,
+        maze,
+        options,
+    };
+    let scored: Vec<Option<Scored>> = candidates
+        .par_iter()
+        .map(|c| evaluator.evaluate(c))
+        .collect();
+    let clear = scored
+        .iter()
+        .filter(|s| s.as_ref().is_some_and(|s| s.fully_clear))
+        .count();
+    let reached = scored
+        .iter()
+        .filter(|s| s.as_ref().is_some_and(|s| s.distance <= maze.goal.radius))
+        .count();
+    let mut best: Option<(usize, &Scored)> = None;
+    for (i, s) in scored.iter().enumerate() {
+        if let Some(s) = s {
+            if best.is_none_or(|(_, b)| s.score < b.score) {
+                best = Some((i, s));
+            }
+        }
+    }
+    let Some((best_index, best_scored)) = best else {
+        return Err(PlanError::NoClearPath {
+            tried: spec.candidates,
+        });
+    };
+    let mut best_thetas = candidates[best_index][..best_scored.len].to_vec();
+    let mut best_scored = best_scored.clone();
+    let shooting_distance = best_scored.distance;
+
+    // Local refinement: Gaussian perturbations of every step, shrinking from 10% to 1% of
+    // each parameter's range; a perturbed sequence may stop earlier if it reaches the goal.
+    let mut refine_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_9A7E_u64);
+    let rounds = options.refine_rounds;
+    for round in 0..rounds {
+        let fraction = 0.1 - 0.09 * round as f64 / rounds.max(1) as f64;
+        let trial: Vec<Vec<f64>> = best_thetas
+            .iter()
+            .map(|theta| {
+                theta
+                    .iter()
+                    .zip(&bounds)
+                    .map(|(&v, &(lo, hi))| {
+                        let z: f64 = refine_rng.sample(StandardNormal);
+                        (v + z * fraction * (hi - lo)).clamp(lo, hi)
+                    })
+                    .collect()
+            })
+            .collect();
+        if let Some(s) = evaluator.evaluate(&trial) {
+            if s.score < best_scored.score {
+                best_thetas = trial[..s.len].to_vec();
+                best_scored = Scored {
+                    fully_clear: true,
+                    ..s
+                };
+            }
+        }
+    }
+    Ok(evaluator.build(
+        &best_thetas,
+        &best_scored,
+        shooting_distance,
+        spec.candidates,
+        clear,
+        reached,
+    ))
+}
