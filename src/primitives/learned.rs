@@ -2,7 +2,7 @@
 //! curve experiment's trials (paper §V).
 
 use super::{PrimitiveData, PrimitiveModel, StepPrediction};
-use crate::gp::{GpConfig, GpError, MultiGp};
+use crate::gp::{GpConfig, GpError, MultiGp, Prediction};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PrimitiveFitError {
@@ -63,25 +63,46 @@ impl PrimitiveModel for LearnedPrimitives {
     /// spread of an executed step, which is what the chained path inherits.
     fn predict(&self, theta: &[f64]) -> StepPrediction {
         if theta.len() != self.bounds.len() {
-            return StepPrediction {
-                dx: f64::NAN,
-                ..StepPrediction::default()
-            };
+            return invalid_step();
         }
-        let p = self.model.predict(theta);
-        match p.as_slice() {
-            [x, y, h] => StepPrediction {
-                dx: x.mean,
-                dy: y.mean,
-                dheading: h.mean,
-                var_dx: x.variance + x.noise,
-                var_dy: y.variance + y.noise,
-                var_dheading: h.variance + h.noise,
-            },
-            _ => StepPrediction {
-                dx: f64::NAN,
-                ..StepPrediction::default()
-            },
+        match self.model.predict(theta).as_slice() {
+            [x, y, h] => step_from(x, y, h),
+            _ => invalid_step(),
         }
+    }
+
+    /// One batched GP prediction per output (matrix products instead of per-point solves).
+    fn predict_batch(&self, thetas: &[Vec<f64>]) -> Vec<StepPrediction> {
+        if self.model.outputs() != 3 || thetas.iter().any(|t| t.len() != self.bounds.len()) {
+            return thetas.iter().map(|t| self.predict(t)).collect();
+        }
+        let dx = self.model.output(0).predict_batch(thetas);
+        let dy = self.model.output(1).predict_batch(thetas);
+        let dh = self.model.output(2).predict_batch(thetas);
+        dx.iter()
+            .zip(&dy)
+            .zip(&dh)
+            .map(|((x, y), h)| step_from(x, y, h))
+            .collect()
+    }
+}
+
+/// Mean of each GP; variance = latent variance + learned observation noise.
+fn step_from(x: &Prediction, y: &Prediction, h: &Prediction) -> StepPrediction {
+    StepPrediction {
+        dx: x.mean,
+        dy: y.mean,
+        dheading: h.mean,
+        var_dx: x.variance + x.noise,
+        var_dy: y.variance + y.noise,
+        var_dheading: h.variance + h.noise,
+    }
+}
+
+/// A NaN step: the planner rejects it, nothing downstream sees a number.
+fn invalid_step() -> StepPrediction {
+    StepPrediction {
+        dx: f64::NAN,
+        ..StepPrediction::default()
     }
 }

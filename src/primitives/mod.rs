@@ -13,7 +13,7 @@
 
 mod data;
 mod geometry;
-// mod learned; // TODO(prim): enable after `git merge gp`
+mod learned;
 mod planner;
 mod synthetic;
 mod targets;
@@ -23,7 +23,7 @@ pub use geometry::{
     arc_sagitta, chain, compose, path_clear, point_segment_distance, position_sd, propagate,
     segment_distance, segments_intersect, step_arc, PoseCov, PredictedChain,
 };
-// pub use learned::{LearnedPrimitives, PrimitiveFitError};
+pub use learned::{LearnedPrimitives, PrimitiveFitError};
 pub use planner::{plan, plan_with, Plan, PlanError, PlanOptions};
 pub use synthetic::SyntheticPrimitives;
 pub use targets::{solve_target, target_grid, TargetSolution};
@@ -66,4 +66,10 @@ pub trait PrimitiveModel: Sync {
     fn bounds(&self) -> &[(f64, f64)];
     /// The predicted step for θ (`theta.len() == dim()`).
     fn predict(&self, theta: &[f64]) -> StepPrediction;
+    /// [`PrimitiveModel::predict`] for many θ at once, in order; override when batching is
+    /// cheaper (a GP's matrix products). Must equal mapping `predict` up to rounding and be
+    /// a pure function of its input.
+    fn predict_batch(&self, thetas: &[Vec<f64>]) -> Vec<StepPrediction> {
+        thetas.iter().map(|t| self.predict(t)).collect()
+    }
 }

@@ -127,6 +127,27 @@ pub(crate) fn uniform_theta(rng: &mut ChaCha8Rng, bounds: &[(f64, f64)]) -> Vec<
         .collect()
 }
 
+/// A candidate's progress through the maze.
+struct Walk {
+    pose: Pose2,
+    cov: PoseCov,
+    best: Option<Scored>,
+    fully_clear: bool,
+    done: bool,
+}
+
+impl Walk {
+    fn new(start: Pose2) -> Self {
+        Self {
+            pose: start,
+            cov: [[0.0; 3]; 3],
+            best: None,
+            fully_clear: true,
+            done: false,
+        }
+    }
+}
+
 struct Evaluator<'a, M: ?Sized> {
     model: &'a M,
     maze: &'a Maze,
@@ -149,36 +170,79 @@ impl<M: PrimitiveModel + ?Sized> Evaluator<'_, M> {
         )
     }
 
+    /// Advances a candidate's walk by its step `k` (predicted as `step`).
+    fn advance(&self, walk: &mut Walk, k: usize, step: &StepPrediction) {
+        if walk.done {
+            return;
+        }
+        if !step.is_valid() || !self.step_clear(walk.pose, step) {
+            walk.fully_clear = false;
+            walk.done = true;
+            return;
+        }
+        (walk.pose, walk.cov) = propagate(walk.pose, &walk.cov, step);
+        let (distance, score) = self.score(walk.pose, &walk.cov);
+        if !score.is_finite() {
+            walk.fully_clear = false;
+            walk.done = true;
+            return;
+        }
+        if walk.best.as_ref().is_none_or(|b| score < b.score) {
+            walk.best = Some(Scored {
+                len: k + 1,
+                score,
+                distance,
+                fully_clear: true,
+            });
+        }
+        if distance <= self.maze.goal.radius {
+            walk.done = true;
+        }
+    }
+
+    fn finish(walk: Walk) -> Option<Scored> {
+        let fully_clear = walk.fully_clear;
+        walk.best.map(|b| Scored { fully_clear, ..b })
+    }
+
+    /// One candidate, all its steps predicted in one batch.
     fn evaluate(&self, thetas: &[Vec<f64>]) -> Option<Scored> {
-        let mut pose = self.maze.start;
-        let mut cov = [[0.0; 3]; 3];
-        let mut best: Option<Scored> = None;
-        let mut fully_clear = true;
-        for (k, theta) in thetas.iter().enumerate() {
-            let step = self.model.predict(theta);
-            if !step.is_valid() || !self.step_clear(pose, &step) {
-                fully_clear = false;
+        let steps = self.model.predict_batch(thetas);
+        let mut walk = Walk::new(self.maze.start);
+        for (k, step) in steps.iter().enumerate() {
+            self.advance(&mut walk, k, step);
+        }
+        Self::finish(walk)
+    }
+
+    /// All candidates, step by step: at step `k` the still-walking candidates' parameters are
+    /// predicted in fixed-size batches (in parallel; the batching does not depend on the
+    /// thread count, so results are deterministic).
+    #[allow(clippy::needless_range_loop)] // k indexes each candidate's steps, not `candidates`
+    fn evaluate_all(&self, candidates: &[Vec<Vec<f64>>], steps: usize) -> Vec<Option<Scored>>
+    where
+        M: Sync,
+    {
+        const BATCH: usize = 256;
+        let mut walks: Vec<Walk> = candidates
+            .iter()
+            .map(|_| Walk::new(self.maze.start))
+            .collect();
+        for k in 0..steps {
+            let walking: Vec<usize> = (0..walks.len()).filter(|&i| !walks[i].done).collect();
+            if walking.is_empty() {
                 break;
             }
-            (pose, cov) = propagate(pose, &cov, &step);
-            let (distance, score) = self.score(pose, &cov);
-            if !score.is_finite() {
-                fully_clear = false;
-                break;
-            }
-            if best.as_ref().is_none_or(|b| score < b.score) {
-                best = Some(Scored {
-                    len: k + 1,
-                    score,
-                    distance,
-                    fully_clear: true,
-                });
-            }
-            if distance <= self.maze.goal.radius {
-                break;
+            let thetas: Vec<Vec<f64>> = walking.iter().map(|&i| candidates[i][k].clone()).collect();
+            let predictions: Vec<StepPrediction> = thetas
+                .par_chunks(BATCH)
+                .flat_map_iter(|chunk| self.model.predict_batch(chunk))
+                .collect();
+            for (&i, step) in walking.iter().zip(&predictions) {
+                self.advance(&mut walks[i], k, step);
             }
         }
-        best.map(|b| Scored { fully_clear, ..b })
+        walks.into_iter().map(Self::finish).collect()
     }
 
     fn build(
@@ -198,8 +262,7 @@ impl<M: PrimitiveModel + ?Sized> Evaluator<'_, M> {
             x: pose.x,
             y: pose.y,
         }];
-        for theta in &thetas[..scored.len] {
-            let step = self.model.predict(theta);
+        for step in self.model.predict_batch(&thetas[..scored.len]) {
             path.extend(
                 step_arc(pose, &step, self.options.arc_segments)
                     .into_iter()
@@ -286,10 +349,7 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
         maze,
         options,
     };
-    let scored: Vec<Option<Scored>> = candidates
-        .par_iter()
-        .map(|c| evaluator.evaluate(c))
-        .collect();
+    let scored = evaluator.evaluate_all(&candidates, spec.steps);
     let clear = scored
         .iter()
         .filter(|s| s.as_ref().is_some_and(|s| s.fully_clear))
