@@ -180,3 +180,24 @@ fn plan_timing_with_250_trials() {
         plan.candidates_clear
     );
 }
+
+#[test]
+fn learned_solve_target_is_accurate_against_the_truth() {
+    let model = fitted(60);
+    let truth = SyntheticPrimitives::new();
+    let grid = target_grid(40.0, 5);
+    let mut reachable = 0;
+    for target in &grid {
+        let sol = solve_target(&model, *target, 5).unwrap();
+        let t = truth.predict(&sol.theta);
+        let executed_error = (t.dx - target.x).hypot(t.dy - target.y);
+        // The accuracy map the model predicts is the one the truth produces.
+        assert!(
+            (executed_error - sol.predicted_error_mm).abs() < 1.5,
+            "{target:?}: predicted {} mm, truth {executed_error} mm",
+            sol.predicted_error_mm
+        );
+        reachable += (executed_error < 1.0) as usize;
+    }
+    assert!(reachable >= 2, "only {reachable} grid targets reached");
+}

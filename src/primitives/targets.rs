@@ -10,8 +10,9 @@ use rand_distr::StandardNormal;
 
 /// Random samples before refinement in [`solve_target`].
 const TARGET_SAMPLES: usize = 2000;
-/// Local perturbation rounds after sampling.
-const TARGET_REFINE_ROUNDS: usize = 300;
+/// Local perturbation rounds after sampling, and perturbations per round.
+const TARGET_REFINE_ROUNDS: usize = 50;
+const TARGET_PERTURBATIONS: usize = 8;
 
 /// An `n × n` grid of targets (mm, robot start frame) over the front half-plane:
 /// `x` in `[0, extent_mm]`, `y` in `[−extent_mm, extent_mm]`, row-major with `y` outer
@@ -48,55 +49,58 @@ pub struct TargetSolution {
 }
 
 /// Minimises `|(dx, dy)(θ) − target|` under the model's mean: the best of 2,000 uniform
-/// samples, then 300 Gaussian perturbation rounds shrinking from 10% to 0.5% of each
-/// parameter's range. Deterministic for a seed.
+/// samples (one batched prediction), then 50 rounds of 8 Gaussian perturbations of the best
+/// (shrinking from 10% to 0.5% of each parameter's range). Deterministic for a seed.
 pub fn solve_target<M: PrimitiveModel + ?Sized>(
     model: &M,
     target: Point2,
     seed: u64,
 ) -> Result<TargetSolution, PlanError> {
     let bounds = checked_bounds(model)?;
-    let error = |theta: &[f64]| -> Option<(f64, Point2)> {
-        let p = model.predict(theta);
-        let e = (p.dx - target.x).hypot(p.dy - target.y);
-        e.is_finite().then_some((e, Point2 { x: p.dx, y: p.dy }))
-    };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut best: Option<(Vec<f64>, f64, Point2)> = None;
-    for _ in 0..TARGET_SAMPLES {
-        let theta = uniform_theta(&mut rng, &bounds);
-        if let Some((e, p)) = error(&theta) {
-            if best.as_ref().is_none_or(|b| e < b.1) {
-                best = Some((theta, e, p));
+    let samples: Vec<Vec<f64>> = (0..TARGET_SAMPLES)
+        .map(|_| uniform_theta(&mut rng, &bounds))
+        .collect();
+    let mut best: Option<TargetSolution> = None;
+    let mut consider = |thetas: Vec<Vec<f64>>, best: &mut Option<TargetSolution>| {
+        let predictions = model.predict_batch(&thetas);
+        for (theta, p) in thetas.into_iter().zip(predictions) {
+            let error = (p.dx - target.x).hypot(p.dy - target.y);
+            if error.is_finite() && best.as_ref().is_none_or(|b| error < b.predicted_error_mm) {
+                *best = Some(TargetSolution {
+                    theta,
+                    predicted: Point2 { x: p.dx, y: p.dy },
+                    predicted_error_mm: error,
+                });
             }
         }
-    }
-    let Some((mut theta, mut err, mut predicted)) = best else {
+    };
+    consider(samples, &mut best);
+    if best.is_none() {
         return Err(PlanError::NonFiniteModel {
             tried: TARGET_SAMPLES,
         });
-    };
+    }
     for round in 0..TARGET_REFINE_ROUNDS {
         let fraction = 0.1 - 0.095 * round as f64 / TARGET_REFINE_ROUNDS as f64;
-        let trial: Vec<f64> = theta
-            .iter()
-            .zip(&bounds)
-            .map(|(&v, &(lo, hi))| {
-                let z: f64 = rng.sample(StandardNormal);
-                (v + z * fraction * (hi - lo)).clamp(lo, hi)
+        let Some(centre) = best.as_ref().map(|b| b.theta.clone()) else {
+            break;
+        };
+        let trials: Vec<Vec<f64>> = (0..TARGET_PERTURBATIONS)
+            .map(|_| {
+                centre
+                    .iter()
+                    .zip(&bounds)
+                    .map(|(&v, &(lo, hi))| {
+                        let z: f64 = rng.sample(StandardNormal);
+                        (v + z * fraction * (hi - lo)).clamp(lo, hi)
+                    })
+                    .collect()
             })
             .collect();
-        if let Some((e, p)) = error(&trial) {
-            if e < err {
-                theta = trial;
-                err = e;
-                predicted = p;
-            }
-        }
+        consider(trials, &mut best);
     }
-    Ok(TargetSolution {
-        theta,
-        predicted,
-        predicted_error_mm: err,
+    best.ok_or(PlanError::NonFiniteModel {
+        tried: TARGET_SAMPLES,
     })
 }
