@@ -62,7 +62,7 @@ pub fn solve_target<M: PrimitiveModel + ?Sized>(
         .map(|_| uniform_theta(&mut rng, &bounds))
         .collect();
     let mut best: Option<TargetSolution> = None;
-    let mut consider = |thetas: Vec<Vec<f64>>, best: &mut Option<TargetSolution>| {
+    let consider = |thetas: Vec<Vec<f64>>, best: &mut Option<TargetSolution>| {
         let predictions = model.predict_batch(&thetas);
         for (theta, p) in thetas.into_iter().zip(predictions) {
             let error = (p.dx - target.x).hypot(p.dy - target.y);
