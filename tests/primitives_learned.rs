@@ -172,12 +172,17 @@ fn plan_timing_with_250_trials() {
         candidates: 10_000,
         grid: 5,
     };
-    let t = std::time::Instant::now();
-    let plan = plan(&model, &maze, &spec, 7).unwrap();
+    let mut times: Vec<f64> = (0..5)
+        .map(|seed| {
+            let t = std::time::Instant::now();
+            plan(&model, &maze, &spec, seed).unwrap();
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
     eprintln!(
-        "250 trials: fit {fit:?}, plan {:?} ({} clear)",
-        t.elapsed(),
-        plan.candidates_clear
+        "250 trials: fit {fit:?}, plan 10,000 x 6 steps median {:.0} ms (min {:.0}, max {:.0})",
+        times[2], times[0], times[4]
     );
 }
 

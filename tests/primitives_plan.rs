@@ -326,6 +326,34 @@ fn maze_is_solvable_over_seeds_and_step_budgets() {
     }
 }
 
+/// The easier maze proposed for specs/maze.flik: inner wall to x = 60 mm, goal (50, 100) mm.
+fn easier_maze() -> Maze {
+    let mut m = maze();
+    m.walls[4] = seg(-25.0, 45.0, 60.0, 45.0);
+    m.goal.center = p(50.0, 100.0);
+    m
+}
+
+#[test]
+fn easier_maze_is_solved_by_shooting_alone_in_four_steps() {
+    let model = SyntheticPrimitives::new();
+    let maze = easier_maze();
+    let line = [p(0.0, 0.0), maze.goal.center];
+    assert!(!path_clear(&line, &maze.walls, 0.0));
+    let shooting_only = PlanOptions {
+        refine_rounds: 0,
+        ..PlanOptions::default()
+    };
+    for seed in 0..4 {
+        let plan = plan_with(&model, &maze, &maze_spec(4, 10_000), seed, &shooting_only).unwrap();
+        assert!(plan.reached_goal, "seed {seed}");
+        assert!(plan.candidates_reached_goal > 0);
+        assert_plan_is_clear(&plan, &maze);
+        // the way round the wall's end turns at least 90°
+        assert!(plan.predicted.last().unwrap().heading >= FRAC_PI_2);
+    }
+}
+
 #[test]
 fn the_straight_line_to_the_goal_crosses_a_wall() {
     let maze = maze();
@@ -466,6 +494,8 @@ fn primitive_data_reads_the_trial_log() {
     ));
 }
 
+/// Maze design survey: shooting-only success over 20 seeds for candidate mazes;
+/// `--ignored --nocapture` to print.
 #[test]
 #[ignore]
 fn survey_seeds() {
@@ -504,4 +534,39 @@ fn survey_seeds() {
             println!("goal ({gx},{gy}) wall end {wall_end} steps {steps}: shooting-only reached {ok}/20, raw hits {hits}, dist {d:?} sd {sd:?}");
         }
     }
+}
+
+/// Median wall time of a 10,000-candidate, 6-step plan on the maze; `--ignored` to run.
+#[test]
+#[ignore]
+fn timing_10000_candidates() {
+    let model = SyntheticPrimitives::new();
+    let maze = maze();
+    let spec = maze_spec(6, 10_000);
+    let mut times: Vec<f64> = (0..7)
+        .map(|seed| {
+            let t = std::time::Instant::now();
+            let plan = plan(&model, &maze, &spec, seed).unwrap();
+            assert!(plan.candidates_tried == 10_000);
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    eprintln!(
+        "synthetic model, 10,000 candidates x 6 steps: median {:.1} ms (min {:.1}, max {:.1})",
+        times[3], times[0], times[6]
+    );
+    let mut shooting_only: Vec<f64> = (0..7)
+        .map(|seed| {
+            let t = std::time::Instant::now();
+            let options = PlanOptions {
+                refine_rounds: 0,
+                ..PlanOptions::default()
+            };
+            plan_with(&model, &maze, &spec, seed, &options).unwrap();
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    shooting_only.sort_by(f64::total_cmp);
+    eprintln!("  shooting only: median {:.1} ms", shooting_only[3]);
 }
