@@ -570,3 +570,55 @@ fn timing_10000_candidates() {
     shooting_only.sort_by(f64::total_cmp);
     eprintln!("  shooting only: median {:.1} ms", shooting_only[3]);
 }
+
+mod random_mazes {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn wall() -> impl Strategy<Value = Segment> {
+        (
+            -30.0..130.0f64,
+            -30.0..130.0f64,
+            -30.0..130.0f64,
+            -30.0..130.0f64,
+        )
+            .prop_map(|(ax, ay, bx, by)| seg(ax, ay, bx, by))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+
+        /// Whatever the walls, a returned plan's sampled path keeps the footprint clearance.
+        #[test]
+        fn plans_never_cross_walls(walls in prop::collection::vec(wall(), 1..8), seed in 0u64..1000) {
+            let mut maze = maze();
+            maze.walls.extend(walls);
+            match plan(&SyntheticPrimitives::new(), &maze, &maze_spec(4, 200), seed) {
+                Ok(plan) => {
+                    prop_assert!(path_clear(&plan.path, &maze.walls, FOOTPRINT_RADIUS_MM));
+                    prop_assert!(plan.predicted_goal_distance_mm.is_finite());
+                }
+                Err(PlanError::StartBlocked { .. }) | Err(PlanError::NoClearPath { .. }) => {}
+                Err(e) => prop_assert!(false, "unexpected error {e}"),
+            }
+        }
+
+        /// The exact distance agrees with brute force: never above the sampled minimum, and
+        /// within the sampling resolution of it.
+        #[test]
+        fn segment_distance_matches_brute_force(a in wall(), b in wall()) {
+            let exact = segment_distance(&a, &b);
+            let n = 400;
+            let at = |s: &Segment, t: f64| p(s.a.x + t * (s.b.x - s.a.x), s.a.y + t * (s.b.y - s.a.y));
+            let mut sampled = f64::INFINITY;
+            for i in 0..=n {
+                let q = at(&a, i as f64 / n as f64);
+                sampled = sampled.min(point_segment_distance(q, b.a, b.b));
+            }
+            let len = (a.b.x - a.a.x).hypot(a.b.y - a.a.y);
+            prop_assert!(exact <= sampled + 1e-9);
+            prop_assert!(sampled - exact <= len / n as f64 + 1e-9);
+            prop_assert!((exact - segment_distance(&b, &a)).abs() < 1e-9);
+        }
+    }
+}

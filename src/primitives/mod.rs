@@ -35,7 +35,7 @@ pub const FOOTPRINT_RADIUS_MM: f64 = 8.08;
 
 /// One predicted primitive step: displacement and heading change in the robot's frame at the
 /// step's start (mm, mm, rad), with the model's predictive variances (mm², mm², rad²).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct StepPrediction {
     pub dx: f64,
     pub dy: f64,

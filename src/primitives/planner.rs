@@ -47,7 +47,7 @@ impl Default for PlanOptions {
 }
 
 /// A planned sequence of primitives and its predicted outcome.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Plan {
     /// θ per step, display units.
     pub steps: Vec<Vec<f64>>,

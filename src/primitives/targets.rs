@@ -40,7 +40,7 @@ pub fn target_grid(extent_mm: f64, n: usize) -> Vec<Point2> {
 }
 
 /// Parameters the model predicts reach a target, and how close.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TargetSolution {
     pub theta: Vec<f64>,
     pub predicted: Point2,
