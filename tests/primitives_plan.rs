@@ -510,6 +510,13 @@ fn survey_seeds() {
         maze.goal.center = p(gx, gy);
         maze.walls[4] = seg(-25.0, 45.0, wall_end, 45.0);
         for steps in [4, 5, 6] {
+            let mut refined_ok = 0;
+            for seed in 0..20 {
+                refined_ok += plan(&model, &maze, &maze_spec(steps, 10_000), seed)
+                    .unwrap()
+                    .reached_goal as usize;
+            }
+            println!("goal ({gx},{gy}) wall end {wall_end} steps {steps}: with refinement reached {refined_ok}/20");
             let mut ok = 0;
             let mut hits = 0;
             let mut d = vec![];

@@ -371,19 +371,27 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
             tried: spec.candidates,
         });
     };
-    let mut best_thetas = candidates[best_index][..best_scored.len].to_vec();
+    // Refinement works on the whole candidate, so a better plan may also use more of its
+    // steps than the best prefix did; the plan keeps the best prefix at the end.
+    let mut best_thetas = candidates[best_index].clone();
     let mut best_scored = best_scored.clone();
     let shooting_distance = best_scored.distance;
 
-    // Local refinement: Gaussian perturbations of every step, shrinking from 10% to 1% of
-    // each parameter's range; a perturbed sequence may stop earlier if it reaches the goal.
+    // Local refinement: Gaussian perturbations shrinking from 10% to 1% of each parameter's
+    // range; even rounds perturb every step, odd rounds one step drawn at random (in many
+    // dimensions a joint perturbation rarely improves). Only improvements are kept.
     let mut refine_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_9A7E_u64);
     let rounds = options.refine_rounds;
     for round in 0..rounds {
         let fraction = 0.1 - 0.09 * round as f64 / rounds.max(1) as f64;
+        let only = (round % 2 == 1).then(|| refine_rng.random_range(0..best_thetas.len()));
         let trial: Vec<Vec<f64>> = best_thetas
             .iter()
-            .map(|theta| {
+            .enumerate()
+            .map(|(k, theta)| {
+                if only.is_some_and(|j| j != k) {
+                    return theta.clone();
+                }
                 theta
                     .iter()
                     .zip(&bounds)
@@ -396,7 +404,7 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
             .collect();
         if let Some(s) = evaluator.evaluate(&trial) {
             if s.score < best_scored.score {
-                best_thetas = trial[..s.len].to_vec();
+                best_thetas = trial;
                 best_scored = Scored {
                     fully_clear: true,
                     ..s
@@ -404,6 +412,7 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
             }
         }
     }
+    best_thetas.truncate(best_scored.len);
     Ok(evaluator.build(
         &best_thetas,
         &best_scored,
