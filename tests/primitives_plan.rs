@@ -629,3 +629,86 @@ mod random_mazes {
         }
     }
 }
+
+/// A 4-parameter stand-in for the hexapod's (freq, phase, amp_l, amp_r): step length scales
+/// with frequency, mean amplitude and phase efficiency, so most of the box walks little.
+struct FourParam {
+    bounds: Vec<(f64, f64)>,
+}
+
+impl PrimitiveModel for FourParam {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn bounds(&self) -> &[(f64, f64)] {
+        &self.bounds
+    }
+    fn predict(&self, t: &[f64]) -> StepPrediction {
+        let (freq, phase, l, r) = (t[0], t[1], t[2], t[3]);
+        let efficiency = 0.5 + 0.5 * (phase - 1.0).cos();
+        let length = 70.0 * (freq / 60.0) * (l + r) / 2.0 * efficiency;
+        let turn = 60f64.to_radians() * (r - l) * (freq / 60.0);
+        let (f, g) = if turn.abs() < 1e-9 {
+            (1.0, 0.0)
+        } else {
+            (turn.sin() / turn, (1.0 - turn.cos()) / turn)
+        };
+        let sd = 0.05 * length + 0.5;
+        StepPrediction {
+            dx: length * f,
+            dy: length * g,
+            dheading: turn,
+            var_dx: sd * sd,
+            var_dy: sd * sd,
+            var_dheading: 2f64.to_radians().powi(2),
+        }
+    }
+}
+
+/// Survey with the 4-parameter stand-in; `--ignored --nocapture` to print.
+#[test]
+#[ignore]
+fn survey_four_parameters() {
+    let model = FourParam {
+        bounds: vec![(1.0, 60.0), (-PI, PI), (0.0, 1.0), (0.0, 1.0)],
+    };
+    for (name, maze) in [("spec maze", maze()), ("easier maze", easier_maze())] {
+        for steps in [4, 6] {
+            let (mut ok, mut raw, mut d) = (0, 0, vec![]);
+            for seed in 0..10 {
+                let plan = plan(&model, &maze, &maze_spec(steps, 10_000), seed).unwrap();
+                ok += plan.reached_goal as usize;
+                raw += plan.candidates_reached_goal;
+                d.push(plan.predicted_goal_distance_mm.round());
+            }
+            println!("{name} steps {steps}: reached {ok}/10, raw hits {raw}, dist {d:?}");
+        }
+    }
+}
+
+#[test]
+fn geodesic_scoring_escapes_the_wall_trap() {
+    // With mostly short steps, the straight-distance score parks in front of the wall; the
+    // distance measured round the walls rewards walking round its end.
+    let model = FourParam {
+        bounds: vec![(1.0, 60.0), (-PI, PI), (0.0, 1.0), (0.0, 1.0)],
+    };
+    let maze = maze();
+    let straight = PlanOptions {
+        geodesic_cell_mm: None,
+        ..PlanOptions::default()
+    };
+    let (mut geodesic_sum, mut straight_sum) = (0.0, 0.0);
+    for seed in 0..4 {
+        let g = plan(&model, &maze, &maze_spec(6, 4000), seed).unwrap();
+        let s = plan_with(&model, &maze, &maze_spec(6, 4000), seed, &straight).unwrap();
+        assert_plan_is_clear(&g, &maze);
+        assert_plan_is_clear(&s, &maze);
+        geodesic_sum += g.predicted_goal_distance_mm;
+        straight_sum += s.predicted_goal_distance_mm;
+    }
+    assert!(
+        geodesic_sum < straight_sum,
+        "geodesic {geodesic_sum} vs straight {straight_sum}"
+    );
+}

@@ -12,6 +12,7 @@
 //! - the accuracy-map helpers ([`target_grid`], [`solve_target`]).
 
 mod data;
+mod field;
 mod geometry;
 mod learned;
 mod planner;

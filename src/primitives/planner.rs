@@ -7,13 +7,17 @@
 //! plan ("up to `steps` primitives"): a candidate stops at the first prefix whose predicted
 //! position is inside the goal region (early termination, so the shortest such prefix is
 //! kept) or at its first step that would touch a wall. A prefix scores
-//! `|position − goal centre| + uncertainty_weight · position sd`; the best-scoring clear prefix
-//! over all candidates wins (ties: lowest candidate index), then random local perturbation
-//! rounds try to improve it.
+//! `distance to the goal centre + uncertainty_weight · position sd`, the distance measured
+//! round the walls (a geodesic field, see `field.rs`; Euclidean when
+//! `PlanOptions::geodesic_cell_mm` is `None`), so that walking round a wall's end beats
+//! stopping in front of the wall; the best-scoring clear prefix over all candidates wins (ties:
+//! lowest candidate index), then random local perturbation rounds try to improve it. The
+//! reported `predicted_goal_distance_mm` is always the straight distance.
 //!
 //! Determinism: candidates are drawn sequentially from `ChaCha8Rng::seed_from_u64(seed)`, then
 //! scored in parallel (rayon) into an indexed vector; refinement uses its own seeded stream.
 
+use super::field::GoalField;
 use super::geometry::{arc_sagitta, path_clear, position_sd, propagate, step_arc, PoseCov};
 use super::{PrimitiveModel, StepPrediction, FOOTPRINT_RADIUS_MM};
 use crate::spec::{Maze, PlanSpec, Point2, Pose2};
@@ -33,6 +37,9 @@ pub struct PlanOptions {
     pub arc_segments: usize,
     /// Local perturbation rounds on the best candidate (0: none).
     pub refine_rounds: usize,
+    /// Cell size (mm) of the geodesic distance-to-goal field used in the score; `None`
+    /// scores the straight distance (the paper's "expected error").
+    pub geodesic_cell_mm: Option<f64>,
 }
 
 impl Default for PlanOptions {
@@ -42,6 +49,7 @@ impl Default for PlanOptions {
             uncertainty_weight: 0.1,
             arc_segments: 4,
             refine_rounds: 200,
+            geodesic_cell_mm: Some(2.5),
         }
     }
 }
@@ -63,7 +71,8 @@ pub struct Plan {
     pub shooting_goal_distance_mm: f64,
     /// The final predicted position is inside the goal region.
     pub reached_goal: bool,
-    /// The score minimised (mm).
+    /// The score minimised (mm): distance to the goal centre (round the walls by default)
+    /// plus the uncertainty penalty.
     pub score: f64,
     pub candidates_tried: usize,
     /// Candidates whose whole sequence (up to early termination) stayed clear of the walls.
@@ -152,6 +161,7 @@ struct Evaluator<'a, M: ?Sized> {
     model: &'a M,
     maze: &'a Maze,
     options: &'a PlanOptions,
+    field: Option<GoalField>,
 }
 
 impl<M: PrimitiveModel + ?Sized> Evaluator<'_, M> {
@@ -164,9 +174,19 @@ impl<M: PrimitiveModel + ?Sized> Evaluator<'_, M> {
     fn score(&self, pose: Pose2, cov: &PoseCov) -> (f64, f64) {
         let goal = self.maze.goal.center;
         let distance = (pose.x - goal.x).hypot(pose.y - goal.y);
+        let to_goal = match &self.field {
+            Some(field) => field.distance(
+                Point2 {
+                    x: pose.x,
+                    y: pose.y,
+                },
+                distance,
+            ),
+            None => distance,
+        };
         (
             distance,
-            distance + self.options.uncertainty_weight * position_sd(cov),
+            to_goal + self.options.uncertainty_weight * position_sd(cov),
         )
     }
 
@@ -344,10 +364,18 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
                 .collect()
         })
         .collect();
+    let field = match options.geodesic_cell_mm {
+        Some(cell) if !(cell.is_finite() && cell > 0.0) => {
+            return Err(PlanError::BadOption(format!("geodesic cell {cell} mm")));
+        }
+        Some(cell) => GoalField::new(maze, options.clearance_mm, cell),
+        None => None,
+    };
     let evaluator = Evaluator {
         model,
         maze,
         options,
+        field,
     };
     let scored = evaluator.evaluate_all(&candidates, spec.steps);
     let clear = scored
