@@ -1,1 +1,144 @@
-//! (placeholder: command line)
+//! The command line: `flik check FILE…` and `flik run FILE …` (clap derive). Diagnostics go to
+//! stderr; the return value is the process exit code (0 ok, 1 spec errors, 2 usage errors).
+
+use crate::diag::{exit, Diagnostics};
+use crate::spec::Spec;
+use clap::{Parser, Subcommand};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+const EXAMPLES: &str = "\
+Examples:
+  flik check specs/*.flik
+  flik run specs/walk_straight.flik --set repeat=3 --set optimizer.iterations=10
+  flik run specs/maze.flik --out runs/maze --jobs 2 --seed 7
+
+--set keys: repeat, seed, trial, timeout, on_failure, design, optimizer.init,
+  optimizer.iterations, optimizer.acquisition, optimizer.kernel, optimizer.design,
+  optimizer.beta, optimizer.candidates, optimizer.rho, plan.steps, plan.candidates, plan.grid";
+
+/// flik: a declarative experiment language for learning legged locomotion.
+#[derive(Debug, Parser)]
+#[command(name = "flik", version, about, after_help = EXAMPLES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Parse and check spec files; report every error.
+    Check {
+        /// Spec files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    /// Check a spec file and run its experiments.
+    Run {
+        /// The spec file.
+        file: PathBuf,
+        /// Output folder (default runs/<experiment>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Base seed (overrides the spec's `seed`).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Parallel studies (default: number of CPUs).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// Override a setting, e.g. --set repeat=3 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+        /// Ignore existing trials in the output folder and start over.
+        #[arg(long)]
+        fresh: bool,
+    },
+}
+
+/// `flik run` arguments after parsing (`jobs` 0 = number of CPUs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunArgs {
+    pub file: PathBuf,
+    pub out: Option<PathBuf>,
+    pub seed: Option<u64>,
+    pub jobs: usize,
+    pub sets: Vec<String>,
+    pub quiet: bool,
+    pub fresh: bool,
+}
+
+/// Entry point for the binary: parses `std::env::args`.
+pub fn main() -> i32 {
+    run(std::env::args_os())
+}
+
+/// Runs the CLI on the given arguments (first = program name) and returns the exit code.
+pub fn run<I, T>(args: I) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { exit::USAGE } else { exit::OK };
+        }
+    };
+    match cli.command {
+        Command::Check { files } => check_files(&files),
+        Command::Run {
+            file,
+            out,
+            seed,
+            jobs,
+            sets,
+            quiet,
+            fresh,
+        } => {
+            let opts = RunArgs {
+                file,
+                out,
+                seed,
+                jobs,
+                sets,
+                quiet,
+                fresh,
+            };
+            match crate::check::load(&opts.file, &opts.sets) {
+                Ok((spec, _)) => dispatch_run(spec, &opts.file.clone(), &opts),
+                Err(d) => report(&d),
+            }
+        }
+    }
+}
+
+fn report(d: &Diagnostics) -> i32 {
+    let _ = write!(std::io::stderr(), "{d}");
+    d.exit_code()
+}
+
+fn check_files(files: &[PathBuf]) -> i32 {
+    let mut code = exit::OK;
+    for f in files {
+        match crate::check::load(f, &[]) {
+            Ok((spec, _)) => {
+                let names: Vec<&str> = spec.experiments.iter().map(|e| e.name.as_str()).collect();
+                println!("{}: ok ({})", f.display(), names.join(", "));
+            }
+            Err(d) => code = code.max(report(&d)),
+        }
+    }
+    code
+}
+
+/// Hands a checked spec to the interpreter. The interpreter (`flik::run::run_file`) is built
+/// in another issue; until then this reports so and exits 3.
+pub fn dispatch_run(spec: Spec, path: &Path, opts: &RunArgs) -> i32 {
+    let _ = (spec, path, opts);
+    eprintln!("flik run: the interpreter is not built yet");
+    exit::NOT_BUILT
+}

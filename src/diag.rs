@@ -31,6 +31,9 @@ pub mod exit {
     pub const NOT_BUILT: i32 = 3;
 }
 
+/// Name prefix of `--set` argument sources; errors in them are usage errors (exit 2).
+pub const SET_SOURCE_PREFIX: &str = "--set #";
+
 /// A text that diagnostics point into: a spec file, or one `--set` argument.
 pub struct SourceFile {
     /// What the renderer prints before `:line:col` (a path, or `--set #2`).
@@ -267,7 +270,7 @@ pub enum Error {
         reason: String,
     },
     #[error("constraint excludes every point of the parameter box")]
-    #[diagnostic(code(flik::E037), help("its left side is at least {min} inside the box"))]
+    #[diagnostic(code(flik::E037), help("{min}"))]
     Infeasible {
         min: String,
         #[label("never satisfied")]
@@ -399,11 +402,10 @@ impl Diagnostics {
     pub fn exit_code(&self) -> i32 {
         if self.items.is_empty() {
             exit::OK
-        } else if self
-            .items
-            .iter()
-            .any(|l| l.error.class() == ErrorClass::Usage)
-        {
+        } else if self.items.iter().any(|l| {
+            l.error.class() == ErrorClass::Usage
+                || l.source.as_ref().is_some_and(|s| s.name.starts_with(SET_SOURCE_PREFIX))
+        }) {
             exit::USAGE
         } else {
             exit::SPEC

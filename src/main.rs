@@ -1,1 +1,5 @@
-fn main() {}
+//! The `flik` binary: everything lives in [`flik::cli`].
+
+fn main() {
+    std::process::exit(flik::cli::main())
+}

@@ -135,7 +135,7 @@ pub fn load_bytes(
     }
     let (ast, syntax_errors) = syntax::parse_recovering(name, text);
     diags.extend(syntax_errors);
-    match check_inner(&ast, &overrides) {
+    match check_inner(&ast, &overrides, !diags.is_empty()) {
         Ok(spec) if diags.is_empty() => Ok((spec, ast.source.clone())),
         Ok(_) => Err(diags),
         Err(d) => {
@@ -147,7 +147,7 @@ pub fn load_bytes(
 
 /// Checks a parsed file, applying overrides to every experiment.
 pub fn check(ast: &Ast, overrides: &[Override]) -> Result<Spec, Diagnostics> {
-    check_inner(ast, overrides).map_err(dedup)
+    check_inner(ast, overrides, false).map_err(dedup)
 }
 
 fn dedup(d: Diagnostics) -> Diagnostics {
@@ -169,7 +169,7 @@ fn dedup(d: Diagnostics) -> Diagnostics {
     out
 }
 
-fn check_inner(ast: &Ast, overrides: &[Override]) -> Result<Spec, Diagnostics> {
+fn check_inner(ast: &Ast, overrides: &[Override], syntax_failed: bool) -> Result<Spec, Diagnostics> {
     let mut cx = Cx {
         src: ast.source.clone(),
         diags: Diagnostics::new(),
@@ -206,7 +206,7 @@ fn check_inner(ast: &Ast, overrides: &[Override]) -> Result<Spec, Diagnostics> {
         .items
         .iter()
         .any(|i| matches!(i, Item::Experiment(e) if e.incomplete));
-    if names.is_empty() && cx.diags.is_empty() && !any_incomplete {
+    if names.is_empty() && cx.diags.is_empty() && !any_incomplete && !syntax_failed {
         let end = ast.source.text.len();
         cx.err(Error::Conflict {
             what: "the file has no experiment".into(),
@@ -734,6 +734,7 @@ impl Cx {
                     None => EvalKind::Command,
                 }
             }
+            _ if e.failed.iter().any(|w| w == "evaluator") => EvalKind::Command,
             _ => EvalKind::Hexapod,
         };
 
@@ -898,6 +899,11 @@ impl Cx {
             }
         }
         let ctx_dims: Vec<ContextDim> = ctx_spec.as_ref().map(|c| c.dims.clone()).unwrap_or_default();
+        // Names declared as contexts, even when the context itself had errors (no follow-ons).
+        let mut ctx_names: Vec<String> = ctx_ast.map(|c| c.dims.iter().map(|(n, _)| n.name.clone()).collect()).unwrap_or_default();
+        if e.failed.iter().any(|w| w == "context") {
+            ctx_names.extend(HEXAPOD_CONTEXTS.iter().map(|(n, _, _)| n.to_string()));
+        }
         for d in &ctx_dims {
             if param_spans.contains_key(&d.name) {
                 if let Some(c) = ctx_ast {
@@ -928,7 +934,7 @@ impl Cx {
                 }
             }
             (_, EvalKind::Benchmark(b)) => EvaluatorSpec::Benchmark(b),
-            _ => EvaluatorSpec::Hexapod(self.robot(robot, &ctx_dims, &mut used_contexts)),
+            _ => EvaluatorSpec::Hexapod(self.robot(robot, &ctx_names, &mut used_contexts)),
         };
 
         // Objectives.
@@ -942,10 +948,10 @@ impl Cx {
         for st in &objectives {
             let K::Objective { sense, expr } = &st.kind else { continue };
             let mut names = Vec::new();
-            if let Some(x) = self.objective_expr(expr, eval_kind, &metrics, &ctx_dims, &out_params, &mut names) {
+            if let Some(x) = self.objective_expr(expr, eval_kind, &metrics, &ctx_names, &out_params, &mut names) {
                 self.unit_consistency(expr, &metrics, &ctx_dims);
                 for n in names {
-                    if ctx_dims.iter().any(|d| d.name == n) && !used_contexts.contains(&n) {
+                    if ctx_names.contains(&n) && !used_contexts.contains(&n) {
                         used_contexts.push(n);
                     }
                 }
@@ -1040,7 +1046,10 @@ impl Cx {
             _ => None,
         });
         if let Some(st) = plan {
-            if !matches!(&evaluator_spec, EvaluatorSpec::Hexapod(r) if matches!(r.terrain, Terrain::Maze(_))) {
+            let declares_maze = matches!(robot.map(|r| &r.kind), Some(K::Robot { settings, .. })
+                if settings.iter().any(|s| s.key.name == "terrain" && matches!(s.value, ast::Value::Maze(_))));
+            let robot_failed = declares_maze || e.failed.iter().any(|w| w == "robot");
+            if !robot_failed && !matches!(&evaluator_spec, EvaluatorSpec::Hexapod(r) if matches!(r.terrain, Terrain::Maze(_))) {
                 self.err(Error::Conflict {
                     what: "a plan needs a maze".into(),
                     span: st.keyword.miette(),
@@ -1211,7 +1220,7 @@ impl Cx {
         }
     }
 
-    fn robot(&mut self, robot: Option<&ast::Statement>, ctx: &[ContextDim], used: &mut Vec<String>) -> RobotSpec {
+    fn robot(&mut self, robot: Option<&ast::Statement>, ctx: &[String], used: &mut Vec<String>) -> RobotSpec {
         let mut spec = RobotSpec {
             model: "hexapod".into(),
             terrain: Terrain::Flat,
@@ -1280,7 +1289,7 @@ impl Cx {
         spec
     }
 
-    fn terrain(&mut self, v: &ast::Value, ctx: &[ContextDim], used: &mut Vec<String>) -> Option<Terrain> {
+    fn terrain(&mut self, v: &ast::Value, ctx: &[String], used: &mut Vec<String>) -> Option<Terrain> {
         const TERRAINS: [&str; 3] = ["flat", "incline", "maze"];
         match v {
             ast::Value::Maze(m) => self.maze(m).map(Terrain::Maze),
@@ -1319,7 +1328,7 @@ impl Cx {
                     };
                     if let Some(id) = a.as_name() {
                         if id.name != "pi" {
-                            if ctx.iter().any(|d| d.name == id.name) {
+                            if ctx.contains(&id.name) {
                                 used.push(id.name.clone());
                                 return Some(Terrain::Incline(spec::Quantity::Context(id.name)));
                             }
@@ -1327,7 +1336,7 @@ impl Cx {
                                 what: "context",
                                 name: id.name.clone(),
                                 span: id.span.miette(),
-                                help: did_you_mean(&id.name, ctx.iter().map(|c| c.name.as_str())).or_else(|| {
+                                help: did_you_mean(&id.name, ctx.iter().map(String::as_str)).or_else(|| {
                                     Some(format!(
                                         "declare it: `context {} in [0 deg, 30 deg] train [...]`",
                                         id.name
@@ -1745,7 +1754,7 @@ impl Cx {
         e: &ast::Expr,
         eval: EvalKind,
         metrics: &[(String, Unit)],
-        ctx: &[ContextDim],
+        ctx: &[String],
         params: &[Param],
         names: &mut Vec<String>,
     ) -> Option<Expr> {
@@ -1765,10 +1774,10 @@ impl Cx {
             E::Var(n) => {
                 let known = eval == EvalKind::Command
                     || metrics.iter().any(|(m, _)| m == n)
-                    || ctx.iter().any(|d| &d.name == n);
+                    || ctx.contains(n);
                 if !known {
                     let mut cands: Vec<&str> = metrics.iter().map(|(m, _)| m.as_str()).collect();
-                    cands.extend(ctx.iter().map(|d| d.name.as_str()));
+                    cands.extend(ctx.iter().map(String::as_str));
                     let help = did_you_mean(n, cands.iter().copied()).or_else(|| {
                         Some(if params.iter().any(|p| &p.name == n) {
                             format!("'{n}' is a parameter; objectives are over trial metrics: {}", cands.join(", "))
@@ -1920,7 +1929,10 @@ impl Cx {
             .sum();
         if min > rhs_v + 1e-12 {
             self.err(Error::Infeasible {
-                min: format!("{} > {}", fmt_num(min), fmt_num(rhs_v)),
+                min: format!(
+                    "even at its best corner of the parameter box the constraint misses by {}",
+                    fmt_num(min - rhs_v)
+                ),
                 span: span.miette(),
             });
             return None;

@@ -63,6 +63,9 @@ pub struct ExperimentAst {
     pub span: Span,
     /// Some statements failed to parse (recovery mode): the checker skips "missing" errors.
     pub incomplete: bool,
+    /// First words of the statements that failed to parse (recovery mode), so the checker
+    /// can avoid follow-on errors (e.g. a broken `evaluator` line).
+    pub failed: Vec<String>,
 }
 
 #[derive(Debug, Clone)]

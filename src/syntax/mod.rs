@@ -328,6 +328,7 @@ fn recover_experiment(text: &str, s: usize, e: usize, items: &mut Vec<Item>, err
     cuts.push(body.len());
     let mut statements = Vec::new();
     let mut incomplete = false;
+    let mut failed = Vec::new();
     for w in cuts.windows(2) {
         let piece = &body[w[0]..w[1]];
         let off = body_start + w[0];
@@ -335,6 +336,7 @@ fn recover_experiment(text: &str, s: usize, e: usize, items: &mut Vec<Item>, err
             Ok(mut st) => statements.append(&mut st),
             Err(err) => {
                 incomplete = true;
+                failed.push(first_word(&strip_comments_prefix(piece)).to_string());
                 errors.push(err);
             }
         }
@@ -345,6 +347,7 @@ fn recover_experiment(text: &str, s: usize, e: usize, items: &mut Vec<Item>, err
             statements,
             span: ast::Span::new(s + head_span.start(), close + 1),
             incomplete,
+            failed,
         }));
     }
     // Whatever follows the closing brace in this chunk.
@@ -395,10 +398,10 @@ fn parse_statements(piece: &str, offset: usize) -> Result<Vec<Statement>, Error>
                             rest_start += at;
                             continue;
                         }
-                        Err(_) => return Err(pest_error(err, rest, offset + rest_start)),
+                        Err(_) => return Err(pest_error_in(err, rest, offset + rest_start, true)),
                     }
                 }
-                return Err(pest_error(err, rest, offset + rest_start));
+                return Err(pest_error_in(err, rest, offset + rest_start, true));
             }
         }
     }
@@ -450,6 +453,11 @@ fn rule_description(rule: Rule) -> Option<String> {
 }
 
 fn pest_error(err: pest::error::Error<Rule>, input: &str, offset: usize) -> Error {
+    pest_error_in(err, input, offset, false)
+}
+
+/// `piece`: the input is one statement (recovery), so its end is the statement's end.
+fn pest_error_in(err: pest::error::Error<Rule>, input: &str, offset: usize, piece: bool) -> Error {
     let (pos, end) = match err.location {
         pest::error::InputLocation::Pos(p) => (p, p),
         pest::error::InputLocation::Span((a, b)) => (a, b),
@@ -467,7 +475,12 @@ fn pest_error(err: pest::error::Error<Rule>, input: &str, offset: usize) -> Erro
                         statement_kws += 1;
                     }
                 }
-                if let Some(d) = rule_description(*r) {
+                let d = if *r == Rule::EOI && piece {
+                    Some("the next statement".to_string())
+                } else {
+                    rule_description(*r)
+                };
+                if let Some(d) = d {
                     if !seen.contains(&d) {
                         seen.push(d);
                     }
@@ -507,8 +520,19 @@ fn pest_error(err: pest::error::Error<Rule>, input: &str, offset: usize) -> Erro
         }
         _ => ("unexpected end of file".to_string(), 0, None),
     };
-    let help = word.and_then(|w| did_you_mean(&w, keywords.iter().map(String::as_str)));
-    let end = end.max(pos + word_len);
+    // At the end of a statement piece, point at its last character rather than the next line.
+    let rest_blank = input.get(pos..).is_none_or(|r| trimmed_len(r) == 0);
+    let (pos, label, end) = if piece && rest_blank {
+        let stop = trimmed_len(input);
+        let last = input[..stop].chars().next_back().map_or(0, char::len_utf8);
+        (stop - last, "the statement ends here, incomplete".to_string(), stop)
+    } else {
+        (pos, label, end.max(pos + word_len))
+    };
+    let help = word.and_then(|w| {
+        did_you_mean(&w, keywords.iter().map(String::as_str))
+            .or_else(|| did_you_mean(&w, STATEMENT_KEYWORDS))
+    });
     Error::Syntax {
         message,
         span: crate::diag::span(offset + pos, offset + end),
@@ -545,9 +569,38 @@ fn next<'a>(it: &mut Pairs<'a, Rule>, offset: usize) -> B<Pair<'a, Rule>> {
     it.next().ok_or_else(|| internal(offset))
 }
 
+/// A pair's span without the whitespace and comments pest's implicit skipping leaves at its end.
 fn sp(pair: &Pair<'_, Rule>, offset: usize) -> ast::Span {
     let s = pair.as_span();
-    ast::Span::new(s.start() + offset, s.end() + offset)
+    let len = trimmed_len(pair.as_str());
+    ast::Span::new(s.start() + offset, s.start() + len + offset)
+}
+
+fn trimmed_len(text: &str) -> usize {
+    let mut t = text.trim_end();
+    loop {
+        let line_start = t.rfind('\n').map_or(0, |i| i + 1);
+        let mut in_string = false;
+        let mut cut = None;
+        let mut chars = t[line_start..].char_indices();
+        while let Some((i, c)) = chars.next() {
+            match c {
+                '\\' if in_string => {
+                    chars.next();
+                }
+                '"' => in_string = !in_string,
+                '#' if !in_string => {
+                    cut = Some(line_start + i);
+                    break;
+                }
+                _ => {}
+            }
+        }
+        match cut {
+            Some(c) => t = t[..c].trim_end(),
+            None => return t.len(),
+        }
+    }
 }
 
 fn ident(pair: &Pair<'_, Rule>, offset: usize) -> Ident {
@@ -571,6 +624,7 @@ fn build_experiment(pair: Pair<'_, Rule>, off: usize) -> B<ExperimentAst> {
         statements,
         span,
         incomplete: false,
+        failed: Vec::new(),
     })
 }
 

@@ -1,0 +1,160 @@
+//! The `flik` binary, driven as a user would: exit codes, stdout/stderr, help and version.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::{Command, Output};
+
+/// A builder for one CLI invocation and its expectations.
+struct Test {
+    args: Vec<String>,
+}
+
+impl Test {
+    fn new() -> Self {
+        Test { args: Vec::new() }
+    }
+    fn args(mut self, args: &[&str]) -> Self {
+        self.args.extend(args.iter().map(|s| s.to_string()));
+        self
+    }
+    fn run(self) -> Done {
+        let out = Command::new(env!("CARGO_BIN_EXE_flik"))
+            .args(&self.args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        Done { out }
+    }
+}
+
+struct Done {
+    out: Output,
+}
+
+impl Done {
+    fn code(self, code: i32) -> Self {
+        assert_eq!(self.out.status.code(), Some(code), "stderr:\n{}", self.stderr_text());
+        self
+    }
+    fn stdout(self, needle: &str) -> Self {
+        let s = String::from_utf8_lossy(&self.out.stdout).to_string();
+        assert!(s.contains(needle), "stdout lacks {needle:?}:\n{s}");
+        self
+    }
+    fn stderr(self, needle: &str) -> Self {
+        let s = self.stderr_text();
+        assert!(s.contains(needle), "stderr lacks {needle:?}:\n{s}");
+        self
+    }
+    fn stderr_text(&self) -> String {
+        String::from_utf8_lossy(&self.out.stderr).to_string()
+    }
+}
+
+#[test]
+fn check_accepts_every_shipped_spec() {
+    let mut args = vec!["check".to_string()];
+    for dir in ["specs", "examples/specs"] {
+        let mut files: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "flik"))
+            .collect();
+        files.sort();
+        args.extend(files.iter().map(|p| p.display().to_string()));
+    }
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    Test::new()
+        .args(&refs)
+        .run()
+        .code(0)
+        .stdout("specs/maze.flik: ok (maze)")
+        .stdout("specs/walk_straight.flik: ok (walk_straight)");
+}
+
+#[test]
+fn check_reports_a_bad_file_with_exit_1() {
+    Test::new()
+        .args(&["check", "tests/bad/01_unknown_gait.flik"])
+        .run()
+        .code(1)
+        .stderr("tests/bad/01_unknown_gait.flik:3:8")
+        .stderr("did you mean 'ripple'?");
+}
+
+#[test]
+fn check_keeps_going_after_a_bad_file() {
+    Test::new()
+        .args(&["check", "tests/bad/04_empty_range.flik", "specs/incline.flik"])
+        .run()
+        .code(1)
+        .stdout("specs/incline.flik: ok")
+        .stderr("empty range");
+}
+
+#[test]
+fn missing_file_is_a_usage_error() {
+    Test::new()
+        .args(&["check", "no/such/file.flik"])
+        .run()
+        .code(2)
+        .stderr("cannot read 'no/such/file.flik'");
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    Test::new().args(&["frobnicate"]).run().code(2).stderr("Usage");
+    Test::new().args(&["check"]).run().code(2);
+    Test::new()
+        .args(&["run", "specs/incline.flik", "--jobs", "many"])
+        .run()
+        .code(2)
+        .stderr("--jobs");
+}
+
+#[test]
+fn help_lists_commands_and_examples() {
+    Test::new()
+        .args(&["--help"])
+        .run()
+        .code(0)
+        .stdout("check")
+        .stdout("run")
+        .stdout("Examples:")
+        .stdout("--set repeat=3");
+    Test::new().args(&["run", "--help"]).run().code(0).stdout("--fresh").stdout("--out");
+}
+
+#[test]
+fn version_prints_the_crate_version() {
+    Test::new()
+        .args(&["--version"])
+        .run()
+        .code(0)
+        .stdout(env!("CARGO_PKG_VERSION"));
+}
+
+#[test]
+fn bad_set_is_located_and_a_usage_error() {
+    Test::new()
+        .args(&["run", "specs/incline.flik", "--set", "optimizer.iteratons=5"])
+        .run()
+        .code(2)
+        .stderr("--set #1:1:1")
+        .stderr("did you mean 'optimizer.iterations'?");
+    Test::new()
+        .args(&["run", "specs/incline.flik", "--set", "repeat=2", "--set", "repeat=-1"])
+        .run()
+        .code(2)
+        .stderr("--set #2:1:8");
+}
+
+#[test]
+fn run_checks_then_hands_over() {
+    // The interpreter is wired in another issue; until then `run` reports it and exits 3.
+    let done = Test::new()
+        .args(&["run", "specs/walk_straight.flik", "--set", "repeat=1", "--seed", "3", "--quiet"])
+        .run();
+    let code = done.out.status.code();
+    assert!(code == Some(3) || code == Some(0), "exit {code:?}: {}", done.stderr_text());
+    Test::new().args(&["run", "tests/bad/01_unknown_gait.flik"]).run().code(1).stderr("rippel");
+}

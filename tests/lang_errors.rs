@@ -1,0 +1,91 @@
+//! Every bad input in tests/bad/ (glob-driven) is rejected with a located message; the rendered
+//! message is pinned as a snapshot. Also `--set` errors.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::collections::BTreeSet;
+
+fn located(rendered: &str, name: &str) -> bool {
+    rendered.lines().any(|l| {
+        l.trim_start()
+            .strip_prefix("--> ")
+            .and_then(|rest| rest.strip_prefix(name))
+            .and_then(|rest| rest.strip_prefix(':'))
+            .is_some_and(|lc| {
+                let mut it = lc.split(':');
+                it.next().is_some_and(|x| x.parse::<usize>().is_ok())
+                    && it.next().is_some_and(|x| x.parse::<usize>().is_ok())
+            })
+    })
+}
+
+#[test]
+fn bad_inputs_are_located_and_pinned() {
+    let mut codes = BTreeSet::new();
+    let mut files = 0;
+    insta::glob!("bad/*.flik", |path| {
+        let name = format!("bad/{}", path.file_name().unwrap().to_string_lossy());
+        let bytes = std::fs::read(path).unwrap();
+        let err = match flik::check::load_bytes(&name, &bytes, &[]) {
+            Ok(_) => panic!("{name} was accepted"),
+            Err(e) => e,
+        };
+        assert_eq!(err.exit_code(), 1, "{name}");
+        let rendered = err.to_string();
+        assert!(located(&rendered, &name), "{name} has no file:line:col:\n{rendered}");
+        codes.extend(err.codes());
+        files += 1;
+        insta::assert_snapshot!(rendered);
+    });
+    assert!(files >= 25, "only {files} bad inputs");
+    assert!(codes.len() >= 25, "only {} error kinds: {codes:?}", codes.len());
+}
+
+#[test]
+fn set_errors_point_into_the_argument() {
+    let path = std::path::Path::new("specs/walk_straight.flik");
+    let cases = [
+        "repeat",
+        "repaet=3",
+        "repeat=",
+        "repeat=0",
+        "optimizer.iterations=ten",
+        "optimizer.acquisition=eii",
+        "trial=3 mm",
+        "optimizer.init=(((",
+        "optimizer.rho=0.1",
+    ];
+    let mut out = String::new();
+    for (i, c) in cases.iter().enumerate() {
+        let err = flik::check::load(path, &[c.to_string()]).expect_err(c);
+        let rendered = err.to_string();
+        assert!(
+            located(&rendered, &format!("--set #{}", 1)),
+            "--set {c} not located:\n{rendered}"
+        );
+        let _ = i;
+        out.push_str(&format!("$ --set {c}\n{rendered}\n"));
+    }
+    insta::assert_snapshot!(out);
+}
+
+#[test]
+fn every_error_in_a_file_is_reported() {
+    let text = std::fs::read("tests/bad/29_several_syntax_errors.flik").unwrap();
+    let err = flik::check::load_bytes("x.flik", &text, &[]).unwrap_err();
+    assert_eq!(err.len(), 4);
+    let text = std::fs::read("tests/bad/13_missing_everything.flik").unwrap();
+    let err = flik::check::load_bytes("x.flik", &text, &[]).unwrap_err();
+    assert_eq!(err.codes(), ["flik::E031", "flik::E031", "flik::E031"]);
+}
+
+#[test]
+fn hostile_inputs_are_rejected_without_panicking() {
+    let long_line = format!("experiment a {{ param x in [0, 1] # {} }}", "x".repeat(1 << 20));
+    let nested = format!("experiment a {{ maximize {}speed{} }}", "[".repeat(10_000), "]".repeat(10_000));
+    let negs = format!("experiment a {{ maximize {}speed }}", "-".repeat(100_000));
+    let garbage: Vec<u8> = (0..100_000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+    for bytes in [long_line.as_bytes(), nested.as_bytes(), negs.as_bytes(), &garbage[..]] {
+        let err = flik::check::load_bytes("h.flik", bytes, &[]).unwrap_err();
+        assert!(located(&err.to_string(), "h.flik"), "{}", err);
+    }
+}
