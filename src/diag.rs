@@ -94,7 +94,10 @@ pub enum Error {
         help: Option<String>,
     },
     #[error("the file is not valid UTF-8")]
-    #[diagnostic(code(flik::E002), help("flik files are UTF-8 text; is this a binary file?"))]
+    #[diagnostic(
+        code(flik::E002),
+        help("flik files are UTF-8 text; is this a binary file?")
+    )]
     InvalidUtf8 {
         #[label("invalid byte here")]
         span: SourceSpan,
@@ -196,7 +199,10 @@ pub enum Error {
         span: SourceSpan,
     },
     #[error("this number is not finite")]
-    #[diagnostic(code(flik::E025), help("numbers must be finite; check for overflow or division by zero"))]
+    #[diagnostic(
+        code(flik::E025),
+        help("numbers must be finite; check for overflow or division by zero")
+    )]
     NotFinite {
         #[label("evaluates to {value}")]
         span: SourceSpan,
@@ -234,7 +240,10 @@ pub enum Error {
         help: String,
     },
     #[error("contexts need the contextual optimizer (cbo), not {optimizer}")]
-    #[diagnostic(code(flik::E033), help("write `optimizer cbo {{ ... }}`, or remove the context"))]
+    #[diagnostic(
+        code(flik::E033),
+        help("write `optimizer cbo {{ ... }}`, or remove the context")
+    )]
     ContextWithoutCbo {
         optimizer: String,
         #[label("a context")]
@@ -243,7 +252,9 @@ pub enum Error {
     #[error("cbo needs a context")]
     #[diagnostic(
         code(flik::E034),
-        help("add e.g. `context slope in [0 deg, 30 deg] train [5 deg, 10 deg, 15 deg]`, or use bo")
+        help(
+            "add e.g. `context slope in [0 deg, 30 deg] train [5 deg, 10 deg, 15 deg]`, or use bo"
+        )
     )]
     CboWithoutContext {
         #[label("contextual optimizer")]
@@ -404,7 +415,9 @@ impl Diagnostics {
             exit::OK
         } else if self.items.iter().any(|l| {
             l.error.class() == ErrorClass::Usage
-                || l.source.as_ref().is_some_and(|s| s.name.starts_with(SET_SOURCE_PREFIX))
+                || l.source
+                    .as_ref()
+                    .is_some_and(|s| s.name.starts_with(SET_SOURCE_PREFIX))
         }) {
             exit::USAGE
         } else {
@@ -445,7 +458,8 @@ fn render(f: &mut fmt::Formatter<'_>, item: &Located) -> fmt::Result {
     let err = &item.error;
     let code = err.code().map(|c| c.to_string()).unwrap_or_default();
     writeln!(f, "error[{code}]: {err}")?;
-    let mut labels: Vec<miette::LabeledSpan> = err.labels().map(|l| l.collect()).unwrap_or_default();
+    let mut labels: Vec<miette::LabeledSpan> =
+        err.labels().map(|l| l.collect()).unwrap_or_default();
     labels.sort_by_key(|l| l.offset());
     match &item.source {
         Some(src) if !labels.is_empty() => {
@@ -500,7 +514,10 @@ fn render_label(
         .collect();
     let col0 = col - 1;
     // Underline only up to the end of the first line of the span.
-    let span_chars = text[start..end.min(line_end).max(start)].chars().count().max(1);
+    let span_chars = text[start..end.min(line_end).max(start)]
+        .chars()
+        .count()
+        .max(1);
     let (from, to) = if line_text.len() <= MAX_SHOWN {
         (0, line_text.len())
     } else {
@@ -559,7 +576,10 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// The closest candidate within a distance that scales with the name's length.
-pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<String> {
     let limit = (name.chars().count() / 3).max(1) + 1;
     candidates
         .into_iter()
@@ -578,7 +598,10 @@ mod tests {
         assert_eq!(edit_distance("rippel", "ripple"), 2);
         assert_eq!(edit_distance("", "abc"), 3);
         assert_eq!(edit_distance("tripod", "tripod"), 0);
-        assert_eq!(did_you_mean("rippel", ["tripod", "ripple", "wave"]).as_deref(), Some("did you mean 'ripple'?"));
+        assert_eq!(
+            did_you_mean("rippel", ["tripod", "ripple", "wave"]).as_deref(),
+            Some("did you mean 'ripple'?")
+        );
         assert_eq!(did_you_mean("zzzzzz", ["tripod", "ripple"]), None);
     }
 

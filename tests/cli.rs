@@ -32,7 +32,12 @@ struct Done {
 
 impl Done {
     fn code(self, code: i32) -> Self {
-        assert_eq!(self.out.status.code(), Some(code), "stderr:\n{}", self.stderr_text());
+        assert_eq!(
+            self.out.status.code(),
+            Some(code),
+            "stderr:\n{}",
+            self.stderr_text()
+        );
         self
     }
     fn stdout(self, needle: &str) -> Self {
@@ -84,7 +89,11 @@ fn check_reports_a_bad_file_with_exit_1() {
 #[test]
 fn check_keeps_going_after_a_bad_file() {
     Test::new()
-        .args(&["check", "tests/bad/04_empty_range.flik", "specs/incline.flik"])
+        .args(&[
+            "check",
+            "tests/bad/04_empty_range.flik",
+            "specs/incline.flik",
+        ])
         .run()
         .code(1)
         .stdout("specs/incline.flik: ok")
@@ -102,7 +111,11 @@ fn missing_file_is_a_usage_error() {
 
 #[test]
 fn usage_errors_exit_2() {
-    Test::new().args(&["frobnicate"]).run().code(2).stderr("Usage");
+    Test::new()
+        .args(&["frobnicate"])
+        .run()
+        .code(2)
+        .stderr("Usage");
     Test::new().args(&["check"]).run().code(2);
     Test::new()
         .args(&["run", "specs/incline.flik", "--jobs", "many"])
@@ -121,7 +134,12 @@ fn help_lists_commands_and_examples() {
         .stdout("run")
         .stdout("Examples:")
         .stdout("--set repeat=3");
-    Test::new().args(&["run", "--help"]).run().code(0).stdout("--fresh").stdout("--out");
+    Test::new()
+        .args(&["run", "--help"])
+        .run()
+        .code(0)
+        .stdout("--fresh")
+        .stdout("--out");
 }
 
 #[test]
@@ -136,13 +154,25 @@ fn version_prints_the_crate_version() {
 #[test]
 fn bad_set_is_located_and_a_usage_error() {
     Test::new()
-        .args(&["run", "specs/incline.flik", "--set", "optimizer.iteratons=5"])
+        .args(&[
+            "run",
+            "specs/incline.flik",
+            "--set",
+            "optimizer.iteratons=5",
+        ])
         .run()
         .code(2)
         .stderr("--set #1:1:1")
         .stderr("did you mean 'optimizer.iterations'?");
     Test::new()
-        .args(&["run", "specs/incline.flik", "--set", "repeat=2", "--set", "repeat=-1"])
+        .args(&[
+            "run",
+            "specs/incline.flik",
+            "--set",
+            "repeat=2",
+            "--set",
+            "repeat=-1",
+        ])
         .run()
         .code(2)
         .stderr("--set #2:1:8");
@@ -152,9 +182,25 @@ fn bad_set_is_located_and_a_usage_error() {
 fn run_checks_then_hands_over() {
     // The interpreter is wired in another issue; until then `run` reports it and exits 3.
     let done = Test::new()
-        .args(&["run", "specs/walk_straight.flik", "--set", "repeat=1", "--seed", "3", "--quiet"])
+        .args(&[
+            "run",
+            "specs/walk_straight.flik",
+            "--set",
+            "repeat=1",
+            "--seed",
+            "3",
+            "--quiet",
+        ])
         .run();
     let code = done.out.status.code();
-    assert!(code == Some(3) || code == Some(0), "exit {code:?}: {}", done.stderr_text());
-    Test::new().args(&["run", "tests/bad/01_unknown_gait.flik"]).run().code(1).stderr("rippel");
+    assert!(
+        code == Some(3) || code == Some(0),
+        "exit {code:?}: {}",
+        done.stderr_text()
+    );
+    Test::new()
+        .args(&["run", "tests/bad/01_unknown_gait.flik"])
+        .run()
+        .code(1)
+        .stderr("rippel");
 }

@@ -31,13 +31,20 @@ fn bad_inputs_are_located_and_pinned() {
         };
         assert_eq!(err.exit_code(), 1, "{name}");
         let rendered = err.to_string();
-        assert!(located(&rendered, &name), "{name} has no file:line:col:\n{rendered}");
+        assert!(
+            located(&rendered, &name),
+            "{name} has no file:line:col:\n{rendered}"
+        );
         codes.extend(err.codes());
         files += 1;
         insta::assert_snapshot!(rendered);
     });
     assert!(files >= 25, "only {files} bad inputs");
-    assert!(codes.len() >= 25, "only {} error kinds: {codes:?}", codes.len());
+    assert!(
+        codes.len() >= 25,
+        "only {} error kinds: {codes:?}",
+        codes.len()
+    );
 }
 
 #[test]
@@ -80,11 +87,25 @@ fn every_error_in_a_file_is_reported() {
 
 #[test]
 fn hostile_inputs_are_rejected_without_panicking() {
-    let long_line = format!("experiment a {{ param x in [0, 1] # {} }}", "x".repeat(1 << 20));
-    let nested = format!("experiment a {{ maximize {}speed{} }}", "[".repeat(10_000), "]".repeat(10_000));
+    let long_line = format!(
+        "experiment a {{ param x in [0, 1] # {} }}",
+        "x".repeat(1 << 20)
+    );
+    let nested = format!(
+        "experiment a {{ maximize {}speed{} }}",
+        "[".repeat(10_000),
+        "]".repeat(10_000)
+    );
     let negs = format!("experiment a {{ maximize {}speed }}", "-".repeat(100_000));
-    let garbage: Vec<u8> = (0..100_000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
-    for bytes in [long_line.as_bytes(), nested.as_bytes(), negs.as_bytes(), &garbage[..]] {
+    let garbage: Vec<u8> = (0..100_000u32)
+        .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8)
+        .collect();
+    for bytes in [
+        long_line.as_bytes(),
+        nested.as_bytes(),
+        negs.as_bytes(),
+        &garbage[..],
+    ] {
         let err = flik::check::load_bytes("h.flik", bytes, &[]).unwrap_err();
         assert!(located(&err.to_string(), "h.flik"), "{}", err);
     }

@@ -52,11 +52,19 @@ fn example_specs() {
 fn load_reads_and_checks_with_sets() {
     let (spec, _) = flik::check::load(
         std::path::Path::new("specs/walk_straight.flik"),
-        &["repeat=3".into(), "optimizer.iterations=10".into(), "trial=0.5".into(), "seed=7".into()],
+        &[
+            "repeat=3".into(),
+            "optimizer.iterations=10".into(),
+            "trial=0.5".into(),
+            "seed=7".into(),
+        ],
     )
     .unwrap_or_else(|d| panic!("{d}"));
     let e = &spec.experiments[0];
-    assert_eq!((e.repeat, e.optimizer.iterations, e.trial_seconds, e.seed), (3, 10, 0.5, 7));
+    assert_eq!(
+        (e.repeat, e.optimizer.iterations, e.trial_seconds, e.seed),
+        (3, 10, 0.5, 7)
+    );
     assert_eq!(e.gaits.len(), 4);
 }
 

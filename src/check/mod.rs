@@ -69,8 +69,14 @@ pub fn parse_override(index: usize, arg: &str) -> Result<Override, Diagnostics> 
             message: format!("unknown key '{key}'"),
             span: key_span.miette(),
             label: "not a settable key".into(),
-            help: did_you_mean(key, OVERRIDE_KEYS.iter().copied().chain([PLAN_GRID_KEY]))
-                .or_else(|| Some(format!("keys: {}, {PLAN_GRID_KEY}", OVERRIDE_KEYS.join(", ")))),
+            help: did_you_mean(key, OVERRIDE_KEYS.iter().copied().chain([PLAN_GRID_KEY])).or_else(
+                || {
+                    Some(format!(
+                        "keys: {}, {PLAN_GRID_KEY}",
+                        OVERRIDE_KEYS.join(", ")
+                    ))
+                },
+            ),
         }));
     }
     if arg[eq + 1..].trim().is_empty() {
@@ -169,7 +175,11 @@ fn dedup(d: Diagnostics) -> Diagnostics {
     out
 }
 
-fn check_inner(ast: &Ast, overrides: &[Override], syntax_failed: bool) -> Result<Spec, Diagnostics> {
+fn check_inner(
+    ast: &Ast,
+    overrides: &[Override],
+    syntax_failed: bool,
+) -> Result<Spec, Diagnostics> {
     let mut cx = Cx {
         src: ast.source.clone(),
         diags: Diagnostics::new(),
@@ -336,7 +346,13 @@ impl Cx {
 
     /// A quantity's value in its written unit (or `default` when none is written), checking
     /// the dimension.
-    fn quantity(&mut self, q: &ast::Quantity, what: &str, want: Dim, default: Unit) -> Option<(f64, Unit)> {
+    fn quantity(
+        &mut self,
+        q: &ast::Quantity,
+        what: &str,
+        want: Dim,
+        default: Unit,
+    ) -> Option<(f64, Unit)> {
         let v = self.constant(&q.expr);
         let unit = match &q.unit {
             None => default,
@@ -369,13 +385,18 @@ impl Cx {
 
     /// A range; the unit is the lower bound's (or the upper's, or `default`). For names without
     /// a fixed dimension (`want == None` and `free`), the written unit decides.
-    fn range(&mut self, r: &ast::RangeAst, what: &str, want: Option<Dim>, default: Unit) -> Option<(f64, f64, Unit)> {
-        let written = r
-            .lo
-            .unit
-            .as_ref()
-            .or(r.hi.unit.as_ref())
-            .map(|u| unit_from_symbol(&u.symbol));
+    fn range(
+        &mut self,
+        r: &ast::RangeAst,
+        what: &str,
+        want: Option<Dim>,
+        default: Unit,
+    ) -> Option<(f64, f64, Unit)> {
+        let written =
+            r.lo.unit
+                .as_ref()
+                .or(r.hi.unit.as_ref())
+                .map(|u| unit_from_symbol(&u.symbol));
         let want = want.unwrap_or_else(|| written.map_or(Dim::None, dim));
         let unit = match written {
             Some(u) if dim(u) == want => u,
@@ -401,7 +422,14 @@ impl Cx {
         self.integer_value(v, q.span, what, lo, hi)
     }
 
-    fn integer_value(&mut self, v: f64, span: ast::Span, what: &str, lo: u64, hi: u64) -> Option<u64> {
+    fn integer_value(
+        &mut self,
+        v: f64,
+        span: ast::Span,
+        what: &str,
+        lo: u64,
+        hi: u64,
+    ) -> Option<u64> {
         if v.fract() != 0.0 {
             self.err(Error::NotInteger {
                 what: what.to_string(),
@@ -422,13 +450,25 @@ impl Cx {
         Some(v as u64)
     }
 
-    fn number_in(&mut self, q: &ast::Quantity, what: &str, lo: f64, hi: f64, lo_open: bool) -> Option<f64> {
+    fn number_in(
+        &mut self,
+        q: &ast::Quantity,
+        what: &str,
+        lo: f64,
+        hi: f64,
+        lo_open: bool,
+    ) -> Option<f64> {
         let (v, _) = self.quantity(q, what, Dim::None, Unit::None)?;
         if v > hi || v < lo || (lo_open && v == lo) {
             self.err(Error::OutOfRange {
                 what: what.to_string(),
                 value: fmt_num(v),
-                range: format!("{}{}, {}]", if lo_open { "(" } else { "[" }, fmt_num(lo), fmt_num(hi)),
+                range: format!(
+                    "{}{}, {}]",
+                    if lo_open { "(" } else { "[" },
+                    fmt_num(lo),
+                    fmt_num(hi)
+                ),
                 span: q.span.miette(),
             });
             return None;
@@ -492,7 +532,12 @@ impl Cx {
         }
     }
 
-    fn choice<T: Copy>(&mut self, id: &ast::Ident, option: &str, choices: &[(&str, T)]) -> Option<T> {
+    fn choice<T: Copy>(
+        &mut self,
+        id: &ast::Ident,
+        option: &str,
+        choices: &[(&str, T)],
+    ) -> Option<T> {
         if let Some((_, v)) = choices.iter().find(|(n, _)| *n == id.name) {
             return Some(*v);
         }
@@ -527,7 +572,8 @@ impl Cx {
                     first: first.miette(),
                 });
             } else {
-                self.tables.insert(t.name.name.clone(), (phases, t.name.span));
+                self.tables
+                    .insert(t.name.name.clone(), (phases, t.name.span));
             }
         }
     }
@@ -553,7 +599,11 @@ impl Cx {
         ok.then_some(out)
     }
 
-    fn gait_by_name(&mut self, id: &ast::Ident, free_params: &mut Option<([String; 6], ast::Span)>) -> Option<Gait> {
+    fn gait_by_name(
+        &mut self,
+        id: &ast::Ident,
+        free_params: &mut Option<([String; 6], ast::Span)>,
+    ) -> Option<Gait> {
         if let Some((_, phases)) = builtin_gaits().iter().find(|(n, _)| *n == id.name) {
             return Some(Gait::Table {
                 name: id.name.clone(),
@@ -574,7 +624,8 @@ impl Cx {
                 phase_params: names,
             });
         }
-        let mut candidates: Vec<String> = builtin_gaits().iter().map(|(n, _)| n.to_string()).collect();
+        let mut candidates: Vec<String> =
+            builtin_gaits().iter().map(|(n, _)| n.to_string()).collect();
         candidates.extend(self.tables.keys().cloned());
         candidates.push("free".into());
         self.err(Error::UnknownName {
@@ -605,7 +656,12 @@ impl Cx {
         }
     }
 
-    fn singleton(&mut self, seen: &mut BTreeMap<&'static str, ast::Span>, key: &'static str, st: &ast::Statement) -> bool {
+    fn singleton(
+        &mut self,
+        seen: &mut BTreeMap<&'static str, ast::Span>,
+        key: &'static str,
+        st: &ast::Statement,
+    ) -> bool {
         if let Some(first) = seen.get(key) {
             let first = *first;
             self.err(Error::Duplicate {
@@ -621,7 +677,11 @@ impl Cx {
         }
     }
 
-    fn experiment_inner(&mut self, e: &ast::ExperimentAst, overrides: &[Override]) -> Option<Experiment> {
+    fn experiment_inner(
+        &mut self,
+        e: &ast::ExperimentAst,
+        overrides: &[Override],
+    ) -> Option<Experiment> {
         use ast::Statement as S;
         let mut seen: BTreeMap<&'static str, ast::Span> = BTreeMap::new();
         let mut robot: Option<&S> = None;
@@ -637,7 +697,8 @@ impl Cx {
         let mut figures: Vec<&S> = Vec::new();
         let mut plan: Option<&S> = None;
         let mut data: Option<&S> = None;
-        let (mut trial, mut repeat, mut seed, mut on_failure, mut timeout) = (None, None, None, None, None);
+        let (mut trial, mut repeat, mut seed, mut on_failure, mut timeout) =
+            (None, None, None, None, None);
         for st in &e.statements {
             match &st.kind {
                 K::Robot { .. } => {
@@ -729,7 +790,15 @@ impl Cx {
         let eval_kind = match evaluator.map(|s| &s.kind) {
             Some(K::EvaluatorCommand(_)) => EvalKind::Command,
             Some(K::EvaluatorBenchmark(id)) => {
-                match self.choice(id, "benchmark", &[("branin", Benchmark::Branin), ("hartmann6", Benchmark::Hartmann6), ("zdt1", Benchmark::Zdt1)]) {
+                match self.choice(
+                    id,
+                    "benchmark",
+                    &[
+                        ("branin", Benchmark::Branin),
+                        ("hartmann6", Benchmark::Hartmann6),
+                        ("zdt1", Benchmark::Zdt1),
+                    ],
+                ) {
                     Some(b) => EvalKind::Benchmark(b),
                     None => EvalKind::Command,
                 }
@@ -752,7 +821,9 @@ impl Cx {
             }
             if let K::Gait(g) = &st.kind {
                 match g {
-                    ast::GaitAst::Named(id) => gaits.extend(self.gait_by_name(id, &mut free_params)),
+                    ast::GaitAst::Named(id) => {
+                        gaits.extend(self.gait_by_name(id, &mut free_params))
+                    }
                     ast::GaitAst::Each(ids) => {
                         let mut names: BTreeMap<&str, ast::Span> = BTreeMap::new();
                         for id in ids {
@@ -773,7 +844,9 @@ impl Cx {
                     ast::GaitAst::Free { span, params } => {
                         let names: [String; 6] = match params {
                             None => FREE_PHASE_PARAMS.map(String::from),
-                            Some(ids) if ids.len() == 6 => std::array::from_fn(|i| ids[i].name.clone()),
+                            Some(ids) if ids.len() == 6 => {
+                                std::array::from_fn(|i| ids[i].name.clone())
+                            }
                             Some(ids) => {
                                 self.err(Error::WrongCount {
                                     what: "a free gait".into(),
@@ -803,7 +876,9 @@ impl Cx {
         let mut out_params: Vec<Param> = Vec::new();
         let mut param_spans: BTreeMap<String, ast::Span> = BTreeMap::new();
         for st in &params {
-            let K::Param { name, range } = &st.kind else { continue };
+            let K::Param { name, range } = &st.kind else {
+                continue;
+            };
             if let Some(first) = param_spans.get(&name.name) {
                 let first = *first;
                 self.err(Error::Duplicate {
@@ -817,12 +892,17 @@ impl Cx {
             param_spans.insert(name.name.clone(), name.span);
             let (want, default) = match eval_kind {
                 EvalKind::Hexapod => {
-                    if let Some((_, d, u)) = HEXAPOD_PARAMS.iter().find(|(n, _, _)| *n == name.name) {
+                    if let Some((_, d, u)) = HEXAPOD_PARAMS.iter().find(|(n, _, _)| *n == name.name)
+                    {
                         (Some(*d), *u)
-                    } else if free_params.as_ref().is_some_and(|(names, _)| names.contains(&name.name)) {
+                    } else if free_params
+                        .as_ref()
+                        .is_some_and(|(names, _)| names.contains(&name.name))
+                    {
                         (Some(Dim::Angle), Unit::Rad)
                     } else {
-                        let mut known: Vec<&str> = HEXAPOD_PARAMS.iter().map(|(n, _, _)| *n).collect();
+                        let mut known: Vec<&str> =
+                            HEXAPOD_PARAMS.iter().map(|(n, _, _)| *n).collect();
                         if let Some((names, _)) = &free_params {
                             known.extend(names.iter().map(String::as_str));
                         }
@@ -846,7 +926,10 @@ impl Cx {
             };
             let what = format!("parameter '{}'", name.name);
             if let Some((lo, hi, unit)) = self.range(range, &what, want, default) {
-                if eval_kind == EvalKind::Hexapod && name.name.starts_with("amp") && (lo < 0.0 || hi > 1.0) {
+                if eval_kind == EvalKind::Hexapod
+                    && name.name.starts_with("amp")
+                    && (lo < 0.0 || hi > 1.0)
+                {
                     self.err(Error::OutOfRange {
                         what: format!("the range of '{}'", name.name),
                         value: format!("[{}, {}]", fmt_num(lo), fmt_num(hi)),
@@ -898,9 +981,14 @@ impl Cx {
                 ctx_spec = self.context(c, eval_kind);
             }
         }
-        let ctx_dims: Vec<ContextDim> = ctx_spec.as_ref().map(|c| c.dims.clone()).unwrap_or_default();
+        let ctx_dims: Vec<ContextDim> = ctx_spec
+            .as_ref()
+            .map(|c| c.dims.clone())
+            .unwrap_or_default();
         // Names declared as contexts, even when the context itself had errors (no follow-ons).
-        let mut ctx_names: Vec<String> = ctx_ast.map(|c| c.dims.iter().map(|(n, _)| n.name.clone()).collect()).unwrap_or_default();
+        let mut ctx_names: Vec<String> = ctx_ast
+            .map(|c| c.dims.iter().map(|(n, _)| n.name.clone()).collect())
+            .unwrap_or_default();
         if e.failed.iter().any(|w| w == "context") {
             ctx_names.extend(HEXAPOD_CONTEXTS.iter().map(|(n, _, _)| n.to_string()));
         }
@@ -939,16 +1027,30 @@ impl Cx {
 
         // Objectives.
         let metrics: Vec<(String, Unit)> = match eval_kind {
-            EvalKind::Hexapod => HEXAPOD_METRICS.iter().map(|(n, u)| (n.to_string(), *u)).collect(),
-            EvalKind::Benchmark(Benchmark::Zdt1) => vec![("f1".into(), Unit::None), ("f2".into(), Unit::None)],
+            EvalKind::Hexapod => HEXAPOD_METRICS
+                .iter()
+                .map(|(n, u)| (n.to_string(), *u))
+                .collect(),
+            EvalKind::Benchmark(Benchmark::Zdt1) => {
+                vec![("f1".into(), Unit::None), ("f2".into(), Unit::None)]
+            }
             EvalKind::Benchmark(_) => vec![("y".into(), Unit::None)],
             EvalKind::Command => Vec::new(),
         };
         let mut out_objectives = Vec::new();
         for st in &objectives {
-            let K::Objective { sense, expr } = &st.kind else { continue };
+            let K::Objective { sense, expr } = &st.kind else {
+                continue;
+            };
             let mut names = Vec::new();
-            if let Some(x) = self.objective_expr(expr, eval_kind, &metrics, &ctx_names, &out_params, &mut names) {
+            if let Some(x) = self.objective_expr(
+                expr,
+                eval_kind,
+                &metrics,
+                &ctx_names,
+                &out_params,
+                &mut names,
+            ) {
                 self.unit_consistency(expr, &metrics, &ctx_dims);
                 for n in names {
                     if ctx_names.contains(&n) && !used_contexts.contains(&n) {
@@ -986,7 +1088,9 @@ impl Cx {
         // Constraints.
         let mut out_constraints = Vec::new();
         for st in &constraints {
-            let K::Constraint { lhs, op, rhs } = &st.kind else { continue };
+            let K::Constraint { lhs, op, rhs } = &st.kind else {
+                continue;
+            };
             if let Some(c) = self.constraint(lhs, *op, rhs, &out_params, st.span) {
                 out_constraints.push(c);
             }
@@ -1016,11 +1120,21 @@ impl Cx {
         }
 
         // Budget and run settings.
-        let mut trial_seconds = trial.and_then(|q| self.seconds(q, "the trial length", 3600.0)).unwrap_or(5.0);
-        let mut repeat_n = repeat.and_then(|q| self.integer(q, "repeat", 1, 100_000)).unwrap_or(1) as usize;
-        let mut seed_n = seed.and_then(|q| self.integer(q, "seed", 0, u64::MAX)).unwrap_or(0);
-        let mut timeout_s = timeout.and_then(|q| self.seconds(q, "the timeout", 86_400.0)).unwrap_or(30.0);
-        let mut failure = on_failure.and_then(|id| self.choice(id, "on_failure", FAILURES)).unwrap_or(FailurePolicy::Penalize);
+        let mut trial_seconds = trial
+            .and_then(|q| self.seconds(q, "the trial length", 3600.0))
+            .unwrap_or(5.0);
+        let mut repeat_n = repeat
+            .and_then(|q| self.integer(q, "repeat", 1, 100_000))
+            .unwrap_or(1) as usize;
+        let mut seed_n = seed
+            .and_then(|q| self.integer(q, "seed", 0, u64::MAX))
+            .unwrap_or(0);
+        let mut timeout_s = timeout
+            .and_then(|q| self.seconds(q, "the timeout", 86_400.0))
+            .unwrap_or(30.0);
+        let mut failure = on_failure
+            .and_then(|id| self.choice(id, "on_failure", FAILURES))
+            .unwrap_or(FailurePolicy::Penalize);
 
         // Plan and reuse.
         let mut plan_spec = plan.and_then(|st| match &st.kind {
@@ -1049,12 +1163,17 @@ impl Cx {
             let declares_maze = matches!(robot.map(|r| &r.kind), Some(K::Robot { settings, .. })
                 if settings.iter().any(|s| s.key.name == "terrain" && matches!(s.value, ast::Value::Maze(_))));
             let robot_failed = declares_maze || e.failed.iter().any(|w| w == "robot");
-            if !robot_failed && !matches!(&evaluator_spec, EvaluatorSpec::Hexapod(r) if matches!(r.terrain, Terrain::Maze(_))) {
+            if !robot_failed
+                && !matches!(&evaluator_spec, EvaluatorSpec::Hexapod(r) if matches!(r.terrain, Terrain::Maze(_)))
+            {
                 self.err(Error::Conflict {
                     what: "a plan needs a maze".into(),
                     span: st.keyword.miette(),
                     label: "plan without a maze".into(),
-                    help: Some("write `robot hexapod { terrain = maze { wall ... start ... goal ... } }`".into()),
+                    help: Some(
+                        "write `robot hexapod { terrain = maze { wall ... start ... goal ... } }`"
+                            .into(),
+                    ),
                 });
             }
             if data.is_none() && !self.suppress_missing {
@@ -1070,7 +1189,16 @@ impl Cx {
         // Overrides.
         for ov in overrides {
             let saved = std::mem::replace(&mut self.src, ov.source.clone());
-            self.apply_override(ov, &mut opt, &mut plan_spec, &mut trial_seconds, &mut repeat_n, &mut seed_n, &mut timeout_s, &mut failure);
+            self.apply_override(
+                ov,
+                &mut opt,
+                &mut plan_spec,
+                &mut trial_seconds,
+                &mut repeat_n,
+                &mut seed_n,
+                &mut timeout_s,
+                &mut failure,
+            );
             self.src = saved;
         }
 
@@ -1124,7 +1252,9 @@ impl Cx {
                 }
             }
             if o.kind == OptimizerKind::Cbo && context.is_none() {
-                self.err(Error::CboWithoutContext { span: span.miette() });
+                self.err(Error::CboWithoutContext {
+                    span: span.miette(),
+                });
             }
             if o.kind != OptimizerKind::Cbo {
                 if let Some(c) = context {
@@ -1147,7 +1277,9 @@ impl Cx {
         // Comparisons.
         let mut out_compares = Vec::new();
         for st in &compares {
-            let K::Compare { optimizer: o, at } = &st.kind else { continue };
+            let K::Compare { optimizer: o, at } = &st.kind else {
+                continue;
+            };
             if let Some(c) = self.compare(o, at, ctx_ast, ctx_spec.as_ref(), st) {
                 out_compares.push(c);
             }
@@ -1157,7 +1289,9 @@ impl Cx {
         let mut out_figures = Vec::new();
         let mut fig_spans: BTreeMap<String, ast::Span> = BTreeMap::new();
         for st in &figures {
-            let K::Figure { kind, settings } = &st.kind else { continue };
+            let K::Figure { kind, settings } = &st.kind else {
+                continue;
+            };
             if let Some(first) = fig_spans.get(&kind.name) {
                 let first = *first;
                 self.err(Error::Duplicate {
@@ -1196,7 +1330,13 @@ impl Cx {
         })
     }
 
-    fn benchmark_params(&mut self, b: Benchmark, params: &[Param], stmts: &[&ast::Statement], e: &ast::ExperimentAst) {
+    fn benchmark_params(
+        &mut self,
+        b: Benchmark,
+        params: &[Param],
+        stmts: &[&ast::Statement],
+        e: &ast::ExperimentAst,
+    ) {
         let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
         let (expected, ok) = match b {
             Benchmark::Branin => ("x1, x2".to_string(), names == ["x1", "x2"]),
@@ -1206,7 +1346,11 @@ impl Cx {
             ),
             Benchmark::Zdt1 => (
                 "x1 .. xn, n >= 2, in order".to_string(),
-                names.len() >= 2 && names.iter().enumerate().all(|(i, n)| *n == format!("x{}", i + 1)),
+                names.len() >= 2
+                    && names
+                        .iter()
+                        .enumerate()
+                        .all(|(i, n)| *n == format!("x{}", i + 1)),
             ),
         };
         if !ok && names.len() == stmts.len() {
@@ -1214,13 +1358,22 @@ impl Cx {
             self.err(Error::BenchmarkParams {
                 benchmark: format!("{b:?}").to_lowercase(),
                 expected,
-                found: if names.is_empty() { "none".into() } else { names.join(", ") },
+                found: if names.is_empty() {
+                    "none".into()
+                } else {
+                    names.join(", ")
+                },
                 span: span.miette(),
             });
         }
     }
 
-    fn robot(&mut self, robot: Option<&ast::Statement>, ctx: &[String], used: &mut Vec<String>) -> RobotSpec {
+    fn robot(
+        &mut self,
+        robot: Option<&ast::Statement>,
+        ctx: &[String],
+        used: &mut Vec<String>,
+    ) -> RobotSpec {
         let mut spec = RobotSpec {
             model: "hexapod".into(),
             terrain: Terrain::Flat,
@@ -1258,8 +1411,11 @@ impl Cx {
                 }
                 continue;
             }
-            let Some((_, d, u)) = HEXAPOD_OVERRIDES.iter().find(|(n, _, _)| *n == s.key.name) else {
-                let known: Vec<&str> = std::iter::once("terrain").chain(HEXAPOD_OVERRIDES.iter().map(|(n, _, _)| *n)).collect();
+            let Some((_, d, u)) = HEXAPOD_OVERRIDES.iter().find(|(n, _, _)| *n == s.key.name)
+            else {
+                let known: Vec<&str> = std::iter::once("terrain")
+                    .chain(HEXAPOD_OVERRIDES.iter().map(|(n, _, _)| *n))
+                    .collect();
                 self.err(Error::UnknownName {
                     what: "robot setting",
                     name: s.key.name.clone(),
@@ -1289,7 +1445,12 @@ impl Cx {
         spec
     }
 
-    fn terrain(&mut self, v: &ast::Value, ctx: &[String], used: &mut Vec<String>) -> Option<Terrain> {
+    fn terrain(
+        &mut self,
+        v: &ast::Value,
+        ctx: &[String],
+        used: &mut Vec<String>,
+    ) -> Option<Terrain> {
         const TERRAINS: [&str; 3] = ["flat", "incline", "maze"];
         match v {
             ast::Value::Maze(m) => self.maze(m).map(Terrain::Maze),
@@ -1302,8 +1463,9 @@ impl Cx {
                         what: "terrain",
                         name: id.name.clone(),
                         span: id.span.miette(),
-                        help: did_you_mean(&id.name, TERRAINS)
-                            .or_else(|| Some("terrains: flat, incline(ANGLE or CONTEXT), maze { ... }".into())),
+                        help: did_you_mean(&id.name, TERRAINS).or_else(|| {
+                            Some("terrains: flat, incline(ANGLE or CONTEXT), maze { ... }".into())
+                        }),
                     });
                     return None;
                 }
@@ -1336,12 +1498,13 @@ impl Cx {
                                 what: "context",
                                 name: id.name.clone(),
                                 span: id.span.miette(),
-                                help: did_you_mean(&id.name, ctx.iter().map(String::as_str)).or_else(|| {
-                                    Some(format!(
+                                help: did_you_mean(&id.name, ctx.iter().map(String::as_str))
+                                    .or_else(|| {
+                                        Some(format!(
                                         "declare it: `context {} in [0 deg, 30 deg] train [...]`",
                                         id.name
                                     ))
-                                }),
+                                    }),
                             });
                             return None;
                         }
@@ -1407,7 +1570,8 @@ impl Cx {
         let mut ok = true;
         let mut walls = Vec::new();
         for (pts, _) in &m.walls {
-            let pts: Vec<Option<Point2>> = pts.iter().map(|p| self.point2(p, "a wall point")).collect();
+            let pts: Vec<Option<Point2>> =
+                pts.iter().map(|p| self.point2(p, "a wall point")).collect();
             for w in pts.windows(2) {
                 match (w[0], w[1]) {
                     (Some(a), Some(b)) => walls.push(Segment { a, b }),
@@ -1439,7 +1603,11 @@ impl Cx {
                     };
                     (xy, h)
                 };
-                xy.zip(h).map(|(p, h)| Pose2 { x: p.x, y: p.y, heading: h })
+                xy.zip(h).map(|(p, h)| Pose2 {
+                    x: p.x,
+                    y: p.y,
+                    heading: h,
+                })
             }
             list => {
                 self.err(Error::WrongCount {
@@ -1466,7 +1634,8 @@ impl Cx {
                         ok = false;
                     }
                 }
-                c.zip(radius).map(|(center, radius)| Goal { center, radius })
+                c.zip(radius)
+                    .map(|(center, radius)| Goal { center, radius })
             }
             list => {
                 self.err(Error::WrongCount {
@@ -1509,15 +1678,14 @@ impl Cx {
                 match HEXAPOD_CONTEXTS.iter().find(|(n, _, _)| *n == name.name) {
                     Some((_, d, u)) => (Some(*d), *u),
                     None => {
-                        let known: Vec<&str> = HEXAPOD_CONTEXTS.iter().map(|(n, _, _)| *n).collect();
+                        let known: Vec<&str> =
+                            HEXAPOD_CONTEXTS.iter().map(|(n, _, _)| *n).collect();
                         self.err(Error::UnknownName {
                             what: "context",
                             name: name.name.clone(),
                             span: name.span.miette(),
                             help: did_you_mean(&name.name, known.iter().copied()).or_else(|| {
-                                Some(format!(
-                                    "the hexapod's contexts: slope, and target_x/target_y as `context target (target_x in [..], target_y in [..])`"
-                                ))
+                                Some("the hexapod's contexts: slope, and target_x/target_y as `context target (target_x in [..], target_y in [..])`".to_string())
                             }),
                         });
                         ok = false;
@@ -1560,7 +1728,12 @@ impl Cx {
     }
 
     /// One point (`12 deg`, `(40 mm, 0 mm)`, `polar(4 cm, 10 deg)`) in the dims' units.
-    fn context_point(&mut self, v: &ast::ItemValue, dims: &[ContextDim], what: &str) -> Option<Vec<Vec<f64>>> {
+    fn context_point(
+        &mut self,
+        v: &ast::ItemValue,
+        dims: &[ContextDim],
+        what: &str,
+    ) -> Option<Vec<Vec<f64>>> {
         match v {
             ast::ItemValue::Point(p) => {
                 if p.coords.len() != dims.len() {
@@ -1588,20 +1761,33 @@ impl Cx {
                 if dims.len() != 1 {
                     self.err(Error::WrongCount {
                         what: what.to_string(),
-                        expected: format!("{} coordinates, e.g. (40 mm, 0 mm) or polar(4 cm, 0 deg)", dims.len()),
+                        expected: format!(
+                            "{} coordinates, e.g. (40 mm, 0 mm) or polar(4 cm, 0 deg)",
+                            dims.len()
+                        ),
                         found: 1,
                         span: q.span.miette(),
                     });
                     return None;
                 }
                 let d = &dims[0];
-                Some(vec![vec![self.quantity_as(q, &format!("context '{}'", d.name), d.unit)?]])
+                Some(vec![vec![self.quantity_as(
+                    q,
+                    &format!("context '{}'", d.name),
+                    d.unit,
+                )?]])
             }
         }
     }
 
     /// `polar(r, angle)` or `polar(r, a .. b, n)`: points at radius r, angles from +x.
-    fn polar(&mut self, f: &ast::Ident, args: &[ast::Arg], dims: &[ContextDim], span: ast::Span) -> Option<Vec<Vec<f64>>> {
+    fn polar(
+        &mut self,
+        f: &ast::Ident,
+        args: &[ast::Arg],
+        dims: &[ContextDim],
+        span: ast::Span,
+    ) -> Option<Vec<Vec<f64>>> {
         if dims.len() != 2 {
             self.err(Error::WrongCount {
                 what: "polar()".into(),
@@ -1625,7 +1811,9 @@ impl Cx {
                 let av = self.quantity_as(a, "the angle", Unit::Rad);
                 (rv?, vec![av?])
             }
-            [ast::Arg::Quantity(r), ast::Arg::Interval(iv), ast::Arg::Quantity(n)] if iv.step.is_none() => {
+            [ast::Arg::Quantity(r), ast::Arg::Interval(iv), ast::Arg::Quantity(n)]
+                if iv.step.is_none() =>
+            {
                 let rv = self.quantity_as(r, "the radius", Unit::Millimetre);
                 let lo = self.quantity_as(&iv.lo, "the angle", Unit::Rad);
                 let hi = self.quantity_as(&iv.hi, "the angle", Unit::Rad);
@@ -1634,7 +1822,9 @@ impl Cx {
                 let angles = if n == 1 {
                     vec![lo]
                 } else {
-                    (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect()
+                    (0..n)
+                        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+                        .collect()
                 };
                 (rv, angles)
             }
@@ -1646,12 +1836,22 @@ impl Cx {
         Some(
             angles
                 .into_iter()
-                .map(|a| vec![r * a.cos() / dims[0].unit.scale(), r * a.sin() / dims[1].unit.scale()])
+                .map(|a| {
+                    vec![
+                        r * a.cos() / dims[0].unit.scale(),
+                        r * a.sin() / dims[1].unit.scale(),
+                    ]
+                })
                 .collect(),
         )
     }
 
-    fn context_values(&mut self, v: &ast::Values, dims: &[ContextDim], what: &str) -> Option<Vec<Vec<f64>>> {
+    fn context_values(
+        &mut self,
+        v: &ast::Values,
+        dims: &[ContextDim],
+        what: &str,
+    ) -> Option<Vec<Vec<f64>>> {
         let points: Vec<(Vec<f64>, ast::Span)> = match v {
             ast::Values::List(items, _) => {
                 let mut out = Vec::new();
@@ -1714,7 +1914,9 @@ impl Cx {
                     });
                     return None;
                 }
-                (0..n as usize).map(|i| (vec![lo + step * i as f64], iv.span)).collect()
+                (0..n as usize)
+                    .map(|i| (vec![lo + step * i as f64], iv.span))
+                    .collect()
             }
         };
         let mut ok = true;
@@ -1780,7 +1982,10 @@ impl Cx {
                     cands.extend(ctx.iter().map(String::as_str));
                     let help = did_you_mean(n, cands.iter().copied()).or_else(|| {
                         Some(if params.iter().any(|p| &p.name == n) {
-                            format!("'{n}' is a parameter; objectives are over trial metrics: {}", cands.join(", "))
+                            format!(
+                                "'{n}' is a parameter; objectives are over trial metrics: {}",
+                                cands.join(", ")
+                            )
                         } else {
                             format!("metrics: {}", cands.join(", "))
                         })
@@ -1796,7 +2001,9 @@ impl Cx {
                 names.push(n.clone());
                 Expr::Var(n.clone())
             }
-            E::Neg(x) => Expr::Neg(Box::new(self.objective_expr(x, eval, metrics, ctx, params, names)?)),
+            E::Neg(x) => Expr::Neg(Box::new(
+                self.objective_expr(x, eval, metrics, ctx, params, names)?,
+            )),
             E::Bin(op, a, b) => {
                 let a = self.objective_expr(a, eval, metrics, ctx, params, names);
                 let b = self.objective_expr(b, eval, metrics, ctx, params, names);
@@ -1825,9 +2032,10 @@ impl Cx {
                     }
                 };
                 match args.as_slice() {
-                    [ast::Arg::Quantity(q)] if q.unit.is_none() => {
-                        Expr::Call(func, Box::new(self.objective_expr(&q.expr, eval, metrics, ctx, params, names)?))
-                    }
+                    [ast::Arg::Quantity(q)] if q.unit.is_none() => Expr::Call(
+                        func,
+                        Box::new(self.objective_expr(&q.expr, eval, metrics, ctx, params, names)?),
+                    ),
                     [ast::Arg::Quantity(q)] => {
                         let u = q.unit.as_ref().map_or(q.span, |u| u.span);
                         self.err(Error::UnitMismatch {
@@ -1835,7 +2043,9 @@ impl Cx {
                             expected: "plain numbers".into(),
                             found: q.unit.as_ref().map_or(String::new(), |u| u.symbol.clone()),
                             span: u.miette(),
-                            help: Some("objectives are in the metrics' own units; remove the unit".into()),
+                            help: Some(
+                                "objectives are in the metrics' own units; remove the unit".into(),
+                            ),
                         });
                         return None;
                     }
@@ -1856,7 +2066,11 @@ impl Cx {
     /// `a ± b` where both sides are (abs/neg of) names with known, different units.
     fn unit_consistency(&mut self, e: &ast::Expr, metrics: &[(String, Unit)], ctx: &[ContextDim]) {
         use ast::ExprKind as E;
-        fn unit_of(e: &ast::Expr, metrics: &[(String, Unit)], ctx: &[ContextDim]) -> Option<(String, Unit)> {
+        fn unit_of(
+            e: &ast::Expr,
+            metrics: &[(String, Unit)],
+            ctx: &[ContextDim],
+        ) -> Option<(String, Unit)> {
             match &e.kind {
                 E::Var(n) => metrics
                     .iter()
@@ -1876,7 +2090,9 @@ impl Cx {
         match &e.kind {
             E::Bin(op, a, b) => {
                 if matches!(op, ast::BinOpAst::Add | ast::BinOpAst::Sub) {
-                    if let (Some((an, au)), Some((bn, bu))) = (unit_of(a, metrics, ctx), unit_of(b, metrics, ctx)) {
+                    if let (Some((an, au)), Some((bn, bu))) =
+                        (unit_of(a, metrics, ctx), unit_of(b, metrics, ctx))
+                    {
                         if au != bu {
                             self.err(Error::MixedUnits {
                                 left: an,
@@ -1903,7 +2119,14 @@ impl Cx {
         }
     }
 
-    fn constraint(&mut self, lhs: &ast::Expr, op: ast::CmpOp, rhs: &ast::Expr, params: &[Param], span: ast::Span) -> Option<LinearConstraint> {
+    fn constraint(
+        &mut self,
+        lhs: &ast::Expr,
+        op: ast::CmpOp,
+        rhs: &ast::Expr,
+        params: &[Param],
+        span: ast::Span,
+    ) -> Option<LinearConstraint> {
         let l = self.linear(lhs, params);
         let r = self.linear(rhs, params);
         let (mut terms, mut c) = l?;
@@ -1914,7 +2137,11 @@ impl Cx {
         c -= rc;
         // terms + c (<= or >=) 0
         let sign = if op == ast::CmpOp::Le { 1.0 } else { -1.0 };
-        let terms: Vec<(usize, f64)> = terms.into_iter().filter(|(_, v)| *v != 0.0).map(|(i, v)| (i, v * sign)).collect();
+        let terms: Vec<(usize, f64)> = terms
+            .into_iter()
+            .filter(|(_, v)| *v != 0.0)
+            .map(|(i, v)| (i, v * sign))
+            .collect();
         let rhs_v = -c * sign;
         if terms.is_empty() {
             self.err(Error::NonLinear {
@@ -1925,7 +2152,13 @@ impl Cx {
         }
         let min: f64 = terms
             .iter()
-            .map(|(i, a)| if *a > 0.0 { a * params[*i].lo } else { a * params[*i].hi })
+            .map(|(i, a)| {
+                if *a > 0.0 {
+                    a * params[*i].lo
+                } else {
+                    a * params[*i].hi
+                }
+            })
             .sum();
         if min > rhs_v + 1e-12 {
             self.err(Error::Infeasible {
@@ -2042,18 +2275,30 @@ impl Cx {
     }
 
     fn optimizer_option(&mut self, spec: &mut OptimizerSpec, key: &ast::Ident, value: &ast::Value) {
-        const OPTIONS: [&str; 8] = ["init", "iterations", "acquisition", "kernel", "design", "beta", "candidates", "rho"];
+        const OPTIONS: [&str; 8] = [
+            "init",
+            "iterations",
+            "acquisition",
+            "kernel",
+            "design",
+            "beta",
+            "candidates",
+            "rho",
+        ];
         let k = spec.kind;
         let applicable = match key.name.as_str() {
             "iterations" => true,
-            "init" | "acquisition" | "kernel" | "design" | "beta" | "candidates" => k != OptimizerKind::Random,
+            "init" | "acquisition" | "kernel" | "design" | "beta" | "candidates" => {
+                k != OptimizerKind::Random
+            }
             "rho" => k == OptimizerKind::Parego,
             _ => {
                 self.err(Error::UnknownName {
                     what: "optimizer option",
                     name: key.name.clone(),
                     span: key.span.miette(),
-                    help: did_you_mean(&key.name, OPTIONS).or_else(|| Some(format!("options: {}", OPTIONS.join(", ")))),
+                    help: did_you_mean(&key.name, OPTIONS)
+                        .or_else(|| Some(format!("options: {}", OPTIONS.join(", ")))),
                 });
                 return;
             }
@@ -2073,7 +2318,9 @@ impl Cx {
         let what = format!("optimizer option '{}'", key.name);
         match key.name.as_str() {
             "init" | "iterations" | "candidates" => {
-                let Some(q) = self.quantity_value(value, &what) else { return };
+                let Some(q) = self.quantity_value(value, &what) else {
+                    return;
+                };
                 let (lo, hi) = match key.name.as_str() {
                     "init" => (0, 100_000),
                     "iterations" => (0, 1_000_000),
@@ -2088,7 +2335,9 @@ impl Cx {
                 }
             }
             "beta" | "rho" => {
-                let Some(q) = self.quantity_value(value, &what) else { return };
+                let Some(q) = self.quantity_value(value, &what) else {
+                    return;
+                };
                 let hi = if key.name == "beta" { 100.0 } else { 1.0 };
                 if let Some(v) = self.number_in(q, &what, 0.0, hi, true) {
                     if key.name == "beta" {
@@ -2100,14 +2349,26 @@ impl Cx {
             }
             "acquisition" => {
                 if let Some(id) = self.name_value(value, &what) {
-                    if let Some(a) = self.choice(&id, "acquisition", &[("ei", AcquisitionKind::Ei), ("ucb", AcquisitionKind::Ucb), ("pi", AcquisitionKind::Pi)]) {
+                    if let Some(a) = self.choice(
+                        &id,
+                        "acquisition",
+                        &[
+                            ("ei", AcquisitionKind::Ei),
+                            ("ucb", AcquisitionKind::Ucb),
+                            ("pi", AcquisitionKind::Pi),
+                        ],
+                    ) {
                         spec.acquisition = a;
                     }
                 }
             }
             "kernel" => {
                 if let Some(id) = self.name_value(value, &what) {
-                    if let Some(a) = self.choice(&id, "kernel", &[("matern52", KernelKind::Matern52), ("se", KernelKind::Se)]) {
+                    if let Some(a) = self.choice(
+                        &id,
+                        "kernel",
+                        &[("matern52", KernelKind::Matern52), ("se", KernelKind::Se)],
+                    ) {
                         spec.kernel = a;
                     }
                 }
@@ -2163,7 +2424,9 @@ impl Cx {
             }
         };
         let what = format!("plan option '{}'", key.name);
-        let Some(q) = self.quantity_value(value, &what) else { return };
+        let Some(q) = self.quantity_value(value, &what) else {
+            return;
+        };
         if let Some(v) = self.integer(q, &what, lo, hi) {
             match key.name.as_str() {
                 "steps" => spec.steps = v as usize,
@@ -2173,11 +2436,21 @@ impl Cx {
         }
     }
 
-    fn figure(&mut self, kind: &ast::Ident, settings: &[ast::Setting], opt: Option<OptimizerKind>, has_plan: bool) -> Option<FigureSpec> {
+    fn figure(
+        &mut self,
+        kind: &ast::Ident,
+        settings: &[ast::Setting],
+        opt: Option<OptimizerKind>,
+        has_plan: bool,
+    ) -> Option<FigureSpec> {
         let k = self.choice(kind, "figure", FIGURES)?;
         let needs = match k {
-            FigureKind::ParetoFront => (opt != Some(OptimizerKind::Parego)).then_some("optimizer parego"),
-            FigureKind::ContextGeneralisation | FigureKind::CompareCurve => (opt != Some(OptimizerKind::Cbo)).then_some("optimizer cbo"),
+            FigureKind::ParetoFront => {
+                (opt != Some(OptimizerKind::Parego)).then_some("optimizer parego")
+            }
+            FigureKind::ContextGeneralisation | FigureKind::CompareCurve => {
+                (opt != Some(OptimizerKind::Cbo)).then_some("optimizer cbo")
+            }
             FigureKind::AccuracyMap | FigureKind::MazePath => (!has_plan).then_some("a plan"),
             _ => None,
         };
@@ -2198,15 +2471,24 @@ impl Cx {
             match s.key.name.as_str() {
                 "stat" => {
                     if let Some(id) = self.name_value(&s.value, "stat") {
-                        if let Some(st) = self.choice(&id, "stat", &[("median", Stat::Median), ("mean", Stat::Mean)]) {
+                        if let Some(st) = self.choice(
+                            &id,
+                            "stat",
+                            &[("median", Stat::Median), ("mean", Stat::Mean)],
+                        ) {
                             spec.stat = st;
                         }
                     }
                 }
                 "band" => {
-                    let Some(q) = self.quantity_value(&s.value, "band") else { continue };
+                    let Some(q) = self.quantity_value(&s.value, "band") else {
+                        continue;
+                    };
                     if let Some(id) = q.as_name() {
-                        let pct = id.name.strip_prefix('p').and_then(|d| d.parse::<u32>().ok());
+                        let pct = id
+                            .name
+                            .strip_prefix('p')
+                            .and_then(|d| d.parse::<u32>().ok());
                         match pct {
                             Some(p) if (1..100).contains(&p) => spec.band = f64::from(p) / 100.0,
                             _ => self.err(Error::WrongKind {
@@ -2224,11 +2506,12 @@ impl Cx {
                     what: "figure option",
                     name: s.key.name.clone(),
                     span: s.key.span.miette(),
-                    help: did_you_mean(&s.key.name, ["stat", "band"]).or_else(|| Some("figure options: stat, band".into())),
+                    help: did_you_mean(&s.key.name, ["stat", "band"])
+                        .or_else(|| Some("figure options: stat, band".into())),
                 }),
             }
         }
-        (!needs.is_some()).then_some(spec)
+        needs.is_none().then_some(spec)
     }
 
     fn compare(
@@ -2239,14 +2522,20 @@ impl Cx {
         ctx: Option<&ContextSpec>,
         st: &ast::Statement,
     ) -> Option<Compare> {
-        let kind = self.choice(o, "compare", &[("bo", OptimizerKind::Bo), ("random", OptimizerKind::Random)])?;
+        let kind = self.choice(
+            o,
+            "compare",
+            &[("bo", OptimizerKind::Bo), ("random", OptimizerKind::Random)],
+        )?;
         let (Some(c_ast), Some(ctx)) = (ctx_ast, ctx) else {
             if ctx_ast.is_none() {
                 self.err(Error::Conflict {
                     what: "compare needs a context to fix".into(),
                     span: st.keyword.miette(),
                     label: "no context in this experiment".into(),
-                    help: Some("compare runs a baseline at one context point of a cbo experiment".into()),
+                    help: Some(
+                        "compare runs a baseline at one context point of a cbo experiment".into(),
+                    ),
                 });
             }
             return None;
@@ -2314,7 +2603,14 @@ impl Cx {
                 None => {
                     self.err(Error::WrongCount {
                         what: "compare".into(),
-                        expected: format!("a value for every context dimension ({})", ctx.dims.iter().map(|d| d.name.as_str()).collect::<Vec<_>>().join(", ")),
+                        expected: format!(
+                            "a value for every context dimension ({})",
+                            ctx.dims
+                                .iter()
+                                .map(|d| d.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
                         found: at.len(),
                         span: st.span.miette(),
                     });
@@ -2322,7 +2618,10 @@ impl Cx {
                 }
             }
         }
-        Some(Compare { optimizer: kind, at: out })
+        Some(Compare {
+            optimizer: kind,
+            at: out,
+        })
     }
 
     #[allow(clippy::too_many_arguments)]

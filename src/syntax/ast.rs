@@ -1,6 +1,9 @@
 //! The spanned syntax tree: the shape of the text, nothing resolved. Spans are byte offsets
 //! into the source the tree was parsed from.
 
+// Trees are small and short-lived; boxing variants would only add noise.
+#![allow(clippy::large_enum_variant)]
+
 use crate::diag::SourceFile;
 use std::fmt;
 use std::sync::Arc;

@@ -73,7 +73,8 @@ pub fn parse_value(source: &Arc<SourceFile>, start: usize) -> Result<Value, Erro
     if let Some(e) = nesting_guard(text) {
         return Err(shift(e, start));
     }
-    let mut pairs = FlikParser::parse(Rule::value_only, text).map_err(|e| pest_error(e, text, start))?;
+    let mut pairs =
+        FlikParser::parse(Rule::value_only, text).map_err(|e| pest_error(e, text, start))?;
     let top = next(&mut pairs, start)?;
     let mut inner = top.into_inner();
     build_value(next(&mut inner, start)?, start)
@@ -126,31 +127,29 @@ impl<'a> Scanner<'a> {
         }
     }
     fn next_code_char(&mut self) -> Option<(usize, char)> {
-        loop {
-            let (pos, c) = self.chars.next()?;
-            match c {
-                '#' => {
-                    for (_, c) in self.chars.by_ref() {
-                        if c == '\n' {
-                            break;
-                        }
+        let (pos, c) = self.chars.next()?;
+        match c {
+            '#' => {
+                for (_, c) in self.chars.by_ref() {
+                    if c == '\n' {
+                        break;
                     }
-                    return Some((pos, '\n'));
                 }
-                '"' => {
-                    while let Some((_, c)) = self.chars.next() {
-                        match c {
-                            '\\' => {
-                                self.chars.next();
-                            }
-                            '"' | '\n' => break,
-                            _ => {}
-                        }
-                    }
-                    return Some((pos, '"'));
-                }
-                _ => return Some((pos, c)),
+                Some((pos, '\n'))
             }
+            '"' => {
+                while let Some((_, c)) = self.chars.next() {
+                    match c {
+                        '\\' => {
+                            self.chars.next();
+                        }
+                        '"' | '\n' => break,
+                        _ => {}
+                    }
+                }
+                Some((pos, '"'))
+            }
+            _ => Some((pos, c)),
         }
     }
 }
@@ -273,7 +272,13 @@ fn strip_comments_prefix(chunk: &str) -> String {
     }
 }
 
-fn recover_experiment(text: &str, s: usize, e: usize, items: &mut Vec<Item>, errors: &mut Vec<Error>) {
+fn recover_experiment(
+    text: &str,
+    s: usize,
+    e: usize,
+    items: &mut Vec<Item>,
+    errors: &mut Vec<Error>,
+) {
     let chunk = &text[s..e];
     let head = match FlikParser::parse(Rule::experiment_head, chunk) {
         Ok(mut p) => match p.next() {
@@ -487,12 +492,11 @@ fn pest_error_in(err: pest::error::Error<Rule>, input: &str, offset: usize, piec
                 }
             }
             if statement_kws > 4 {
-                seen.retain(|d| {
-                    !STATEMENT_KEYWORDS
-                        .iter()
-                        .any(|k| *d == format!("'{k}'"))
-                });
-                seen.insert(0, "a statement (robot, gait, param, maximize, optimizer, ...)".into());
+                seen.retain(|d| !STATEMENT_KEYWORDS.iter().any(|k| *d == format!("'{k}'")));
+                seen.insert(
+                    0,
+                    "a statement (robot, gait, param, maximize, optimizer, ...)".into(),
+                );
             }
             let msg = match seen.len() {
                 0 => "unexpected input".to_string(),
@@ -514,7 +518,11 @@ fn pest_error_in(err: pest::error::Error<Rule>, input: &str, offset: usize, piec
                 (format!("unexpected '{w}'"), w.len(), Some(w.to_string()))
             } else {
                 let c = rest.chars().next().unwrap_or(' ');
-                let shown = if c == '\n' { "end of line".to_string() } else { format!("'{}'", c.escape_default()) };
+                let shown = if c == '\n' {
+                    "end of line".to_string()
+                } else {
+                    format!("'{}'", c.escape_default())
+                };
                 (format!("unexpected {shown}"), c.len_utf8(), None)
             }
         }
@@ -525,7 +533,11 @@ fn pest_error_in(err: pest::error::Error<Rule>, input: &str, offset: usize, piec
     let (pos, label, end) = if piece && rest_blank {
         let stop = trimmed_len(input);
         let last = input[..stop].chars().next_back().map_or(0, char::len_utf8);
-        (stop - last, "the statement ends here, incomplete".to_string(), stop)
+        (
+            stop - last,
+            "the statement ends here, incomplete".to_string(),
+            stop,
+        )
     } else {
         (pos, label, end.max(pos + word_len))
     };
@@ -758,7 +770,11 @@ fn build_statement(pair: Pair<'_, Rule>, off: usize) -> B<Statement> {
         Rule::constraint_stmt => {
             let lhs = build_expr(next(&mut inner, off)?, off)?;
             let op = next(&mut inner, off)?;
-            let op = if op.as_str() == "<=" { CmpOp::Le } else { CmpOp::Ge };
+            let op = if op.as_str() == "<=" {
+                CmpOp::Le
+            } else {
+                CmpOp::Ge
+            };
             let rhs = build_expr(next(&mut inner, off)?, off)?;
             StatementKind::Constraint { lhs, op, rhs }
         }
@@ -1147,7 +1163,11 @@ experiment incline {
 
     #[test]
     fn deep_nesting_is_rejected() {
-        let text = format!("experiment a {{ maximize {}x{} }}", "(".repeat(10_000), ")".repeat(10_000));
+        let text = format!(
+            "experiment a {{ maximize {}x{} }}",
+            "(".repeat(10_000),
+            ")".repeat(10_000)
+        );
         let err = parse("x.flik", &text).unwrap_err();
         assert_eq!(err.codes(), vec!["flik::E003"]);
     }
