@@ -113,7 +113,15 @@ where
                 fresh,
             };
             match crate::check::load(&opts.file, &opts.sets) {
-                Ok((spec, _)) => dispatch_run(spec, &opts.file.clone(), &opts),
+                Ok((mut spec, _)) => {
+                    // --seed replaces every experiment's base seed (exact u64, no float trip).
+                    if let Some(seed) = opts.seed {
+                        for e in &mut spec.experiments {
+                            e.seed = seed;
+                        }
+                    }
+                    dispatch_run(spec, &opts.file.clone(), &opts)
+                }
                 Err(d) => report(&d),
             }
         }
