@@ -110,3 +110,21 @@ fn hostile_inputs_are_rejected_without_panicking() {
         assert!(located(&err.to_string(), "h.flik"), "{}", err);
     }
 }
+
+#[test]
+fn backtracking_bombs_stop_quickly() {
+    // Points inside calls inside points make a PEG re-parse each level twice; the parser's
+    // call limit turns that into a located error instead of a hang.
+    let mut s = String::from("x");
+    for _ in 0..30 {
+        s = format!("(f({s}), 1)");
+    }
+    let text = format!(
+        "experiment a {{\n  evaluator command \"x\"\n  param x in [0, 1]\n  context c in [0, 1] train [{s}]\n  maximize y\n  optimizer cbo\n}}\n"
+    );
+    let start = std::time::Instant::now();
+    let err = flik::check::load_bytes("b.flik", text.as_bytes(), &[]).unwrap_err();
+    assert!(located(&err.to_string(), "b.flik"));
+    assert_eq!(err.codes(), ["flik::E001"], "{err}");
+    assert!(start.elapsed().as_secs() < 20);
+}

@@ -683,6 +683,7 @@ impl Cx {
         overrides: &[Override],
     ) -> Option<Experiment> {
         use ast::Statement as S;
+        let failed = |word: &str| e.failed.iter().any(|w| w == word);
         let mut seen: BTreeMap<&'static str, ast::Span> = BTreeMap::new();
         let mut robot: Option<&S> = None;
         let mut evaluator: Option<&S> = None;
@@ -1067,7 +1068,8 @@ impl Cx {
                 });
             }
         }
-        if eval_kind == EvalKind::Hexapod {
+        let usage_failed = failed("robot") || failed("maximize") || failed("minimize");
+        if eval_kind == EvalKind::Hexapod && !usage_failed {
             if let Some(c) = ctx_ast {
                 for d in &ctx_dims {
                     if !used_contexts.contains(&d.name) {
@@ -1236,7 +1238,8 @@ impl Cx {
                 OptimizerKind::Parego => (n < 2).then_some("2 or more"),
                 _ => (n != 1 && (n > 1 || !self.suppress_missing)).then_some("exactly 1"),
             };
-            if let Some(expected) = bad {
+            let objective_failed = failed("maximize") || failed("minimize");
+            if let Some(expected) = bad.filter(|_| !objective_failed) {
                 if n > 0 || !self.suppress_missing {
                     self.err(Error::ObjectiveCount {
                         optimizer: name.into(),
@@ -1251,7 +1254,7 @@ impl Cx {
                     });
                 }
             }
-            if o.kind == OptimizerKind::Cbo && context.is_none() {
+            if o.kind == OptimizerKind::Cbo && context.is_none() && !failed("context") {
                 self.err(Error::CboWithoutContext {
                     span: span.miette(),
                 });

@@ -26,6 +26,13 @@ use parser::{FlikParser, Rule};
 pub const MAX_NESTING: usize = 64;
 /// Most operands in one expression (the tree is as deep as its operator chain).
 pub const MAX_OPERANDS: usize = 256;
+/// Most pest rule calls per parse: a backstop against inputs that make the PEG backtrack
+/// heavily (legitimate specs take a few thousand; a 1 MB comment about three million).
+pub const MAX_PARSER_CALLS: usize = 10_000_000;
+
+fn limit_parser_calls() {
+    pest::set_call_limit(std::num::NonZeroUsize::new(MAX_PARSER_CALLS));
+}
 
 /// Parses a whole file; every syntax error in it is reported.
 pub fn parse(path: &str, text: &str) -> Result<Ast, Diagnostics> {
@@ -40,6 +47,7 @@ pub fn parse(path: &str, text: &str) -> Result<Ast, Diagnostics> {
 /// Parses what it can: the tree of everything that parsed, plus all syntax errors.
 /// Experiments with a broken statement are marked `incomplete`.
 pub fn parse_recovering(path: &str, text: &str) -> (Ast, Diagnostics) {
+    limit_parser_calls();
     let source = SourceFile::new(path, text);
     let mut diags = Diagnostics::new();
     let mut ast = Ast {
@@ -69,6 +77,7 @@ pub fn parse_recovering(path: &str, text: &str) -> (Ast, Diagnostics) {
 
 /// Parses a `--set` value (`10`, `ei`, `0.5 s`, `[5 deg, 10 deg]`) from its own source.
 pub fn parse_value(source: &Arc<SourceFile>, start: usize) -> Result<Value, Error> {
+    limit_parser_calls();
     let text = &source.text[start..];
     if let Some(e) = nesting_guard(text) {
         return Err(shift(e, start));
@@ -436,7 +445,7 @@ fn rule_description(rule: Rule) -> Option<String> {
             Rule::range => "a range like [0, 1]",
             Rule::point => "a point like (0 mm, 40 mm)",
             Rule::list => "a list like [1, 2]",
-            Rule::interval => "an interval like 0 deg .. 30 deg step 1 deg",
+            Rule::interval_tail => "'..'",
             Rule::settings => "settings in braces",
             Rule::setting => "a setting 'name = value'",
             Rule::experiment | Rule::experiment_head => "'experiment'",
@@ -508,7 +517,10 @@ fn pest_error_in(err: pest::error::Error<Rule>, input: &str, offset: usize, piec
             };
             (msg, keywords)
         }
-        pest::error::ErrorVariant::CustomError { message } => (message.clone(), Vec::new()),
+        pest::error::ErrorVariant::CustomError { message } => (
+            format!("the input is too complex to parse ({message})"),
+            Vec::new(),
+        ),
     };
     // The text at the error: the word there, or one character.
     let (label, word_len, word) = match input.get(pos..) {
@@ -894,25 +906,27 @@ fn build_item_value(pair: Pair<'_, Rule>, off: usize) -> B<ItemValue> {
 }
 
 fn build_values(pair: Pair<'_, Rule>, off: usize) -> B<Values> {
-    let p = next(&mut pair.into_inner(), off)?;
-    Ok(match p.as_rule() {
-        Rule::list => {
-            let span = sp(&p, off);
-            let mut items = Vec::new();
-            for i in p.into_inner() {
-                items.push(build_item_value(i, off)?);
-            }
-            Values::List(items, span)
+    let span = sp(&pair, off);
+    let mut inner = pair.into_inner();
+    let p = next(&mut inner, off)?;
+    if p.as_rule() == Rule::list {
+        let lspan = sp(&p, off);
+        let mut items = Vec::new();
+        for i in p.into_inner() {
+            items.push(build_item_value(i, off)?);
         }
-        Rule::interval => Values::Interval(build_interval(p, off)?),
-        _ => Values::One(build_quantity(p, off)?),
+        return Ok(Values::List(items, lspan));
+    }
+    let q = build_quantity(p, off)?;
+    Ok(match inner.next() {
+        Some(tail) => Values::Interval(build_interval(q, tail, span, off)?),
+        None => Values::One(q),
     })
 }
 
-fn build_interval(pair: Pair<'_, Rule>, off: usize) -> B<Interval> {
-    let span = sp(&pair, off);
-    let mut inner = pair.into_inner();
-    let lo = build_quantity(next(&mut inner, off)?, off)?;
+/// An interval from its first quantity and its `.. hi [step s]` tail.
+fn build_interval(lo: Quantity, tail: Pair<'_, Rule>, span: ast::Span, off: usize) -> B<Interval> {
+    let mut inner = tail.into_inner();
     let hi = build_quantity(next(&mut inner, off)?, off)?;
     let step = match inner.next() {
         Some(_kw) => Some(build_quantity(next(&mut inner, off)?, off)?),
@@ -1110,11 +1124,18 @@ fn expr_atom(pair: Pair<'_, Rule>, off: usize, count: &mut usize) -> B<Expr> {
             let name = ident(&next(&mut inner, off)?, off);
             let mut args = Vec::new();
             for a in inner {
-                let a = next(&mut a.into_inner(), off)?;
-                args.push(match a.as_rule() {
-                    Rule::point => Arg::Point(build_point(a, off)?),
-                    Rule::interval => Arg::Interval(build_interval(a, off)?),
-                    _ => Arg::Quantity(build_quantity(a, off)?),
+                let aspan = sp(&a, off);
+                let mut ai = a.into_inner();
+                let first = next(&mut ai, off)?;
+                args.push(match first.as_rule() {
+                    Rule::point => Arg::Point(build_point(first, off)?),
+                    _ => {
+                        let q = build_quantity(first, off)?;
+                        match ai.next() {
+                            Some(tail) => Arg::Interval(build_interval(q, tail, aspan, off)?),
+                            None => Arg::Quantity(q),
+                        }
+                    }
                 });
             }
             Expr {
