@@ -128,3 +128,17 @@ fn backtracking_bombs_stop_quickly() {
     assert_eq!(err.codes(), ["flik::E001"], "{err}");
     assert!(start.elapsed().as_secs() < 20);
 }
+
+#[test]
+fn reuse_is_checked_against_the_other_file() {
+    let err =
+        flik::check::load(std::path::Path::new("tests/reuse/bad_reuse.flik"), &[]).unwrap_err();
+    assert_eq!(
+        err.codes(),
+        ["flik::E052", "flik::E052", "flik::E052"],
+        "{err}"
+    );
+    insta::assert_snapshot!(err.to_string());
+    // The paper's maze reuses curve.flik, which checks and has the same parameters.
+    flik::check::load(std::path::Path::new("specs/maze.flik"), &[]).unwrap();
+}

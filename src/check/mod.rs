@@ -108,7 +108,116 @@ pub fn load(path: &Path, sets: &[String]) -> Result<(Spec, Arc<SourceFile>), Dia
             },
         )
     })?;
-    load_bytes(&name, &bytes, sets)
+    let (spec, source) = load_bytes(&name, &bytes, sets)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let errors = check_reuse(&spec, &source, dir);
+    if errors.is_empty() {
+        Ok((spec, source))
+    } else {
+        Err(errors)
+    }
+}
+
+/// `data from "FILE"`: the file must exist next to the spec, check cleanly, contain the named
+/// (or a single) experiment, and declare the same parameters as the reusing experiment.
+fn check_reuse(spec: &Spec, source: &Arc<SourceFile>, dir: &Path) -> Diagnostics {
+    let mut diags = Diagnostics::new();
+    let Ok(ast) = syntax::parse(&source.name, &source.text) else {
+        return diags;
+    };
+    for item in &ast.items {
+        let Item::Experiment(e) = item else { continue };
+        let Some(x) = spec.experiments.iter().find(|x| x.name == e.name.name) else {
+            continue;
+        };
+        for st in &e.statements {
+            let K::Data { path, experiment } = &st.kind else {
+                continue;
+            };
+            let mut fail = |message: String, label: &str, span: ast::Span| {
+                diags.push(
+                    source,
+                    Error::Reuse {
+                        message,
+                        span: span.miette(),
+                        label: label.to_string(),
+                    },
+                );
+            };
+            let file = dir.join(&path.value);
+            let Ok(bytes) = std::fs::read(&file) else {
+                fail(
+                    format!("cannot read '{}'", file.display()),
+                    "no such file next to this spec",
+                    path.span,
+                );
+                continue;
+            };
+            let other = match load_bytes(&file.display().to_string(), &bytes, &[]) {
+                Ok((other, _)) => other,
+                Err(d) => {
+                    fail(
+                        format!(
+                            "'{}' has {} error(s); run `flik check {}`",
+                            path.value,
+                            d.len(),
+                            file.display()
+                        ),
+                        "does not check",
+                        path.span,
+                    );
+                    continue;
+                }
+            };
+            let names: Vec<&str> = other.experiments.iter().map(|o| o.name.as_str()).collect();
+            let source_exp = match experiment {
+                Some(id) => match other.experiments.iter().find(|o| o.name == id.name) {
+                    Some(o) => o,
+                    None => {
+                        fail(
+                            format!(
+                                "'{}' has no experiment '{}' (it has: {})",
+                                path.value,
+                                id.name,
+                                names.join(", ")
+                            ),
+                            "not in that file",
+                            id.span,
+                        );
+                        continue;
+                    }
+                },
+                None if other.experiments.len() == 1 => &other.experiments[0],
+                None => {
+                    fail(
+                        format!(
+                            "'{}' has several experiments ({}); name one",
+                            path.value,
+                            names.join(", ")
+                        ),
+                        "which experiment?",
+                        path.span,
+                    );
+                    continue;
+                }
+            };
+            let mine: Vec<&str> = x.params.iter().map(|p| p.name.as_str()).collect();
+            let theirs: Vec<&str> = source_exp.params.iter().map(|p| p.name.as_str()).collect();
+            if mine != theirs {
+                fail(
+                    format!(
+                        "parameters differ from '{}': here [{}], there [{}]",
+                        source_exp.name,
+                        mine.join(", "),
+                        theirs.join(", ")
+                    ),
+                    "reused trials must have the same parameters",
+                    st.span,
+                );
+            }
+        }
+    }
+    diags
 }
 
 /// [`load`] on bytes already read (tests, fuzzing).
