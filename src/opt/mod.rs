@@ -57,6 +57,9 @@ pub enum OptError {
     ContextArity { expected: usize, got: usize },
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// The problem or the optimizer settings cannot work (e.g. ParEGO with one objective).
+    #[error("invalid problem: {0}")]
+    InvalidProblem(String),
 }
 
 /// Ask/tell optimizer.
@@ -71,4 +74,109 @@ pub trait Optimizer: Send {
     /// contexts never trained): the model's best predicted point, or the best observed one
     /// for model-free optimizers. For several objectives: the best of the first.
     fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError>;
+}
+
+pub mod acquisition;
+pub mod bench_functions;
+mod bo;
+mod cbo;
+pub mod design;
+pub mod maximize;
+mod model;
+mod parego;
+pub mod pareto;
+mod qp;
+mod random;
+
+pub use bo::Bo;
+pub use cbo::Cbo;
+pub use parego::Parego;
+pub use random::RandomSearch;
+
+use crate::spec::{OptimizerKind, OptimizerSpec};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// SplitMix64 finaliser: decorrelates nearby seeds.
+pub(crate) fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The RNG of the ask made after `told` observations: a pure function of (seed, told).
+pub(crate) fn ask_rng(seed: u64, told: usize) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed ^ splitmix64(told as u64 ^ 0xA5A5_5A5A_0F0F_F0F0))
+}
+
+impl Problem {
+    /// A box-constrained problem with one objective of the given sense, skipping failures.
+    pub fn new(bounds: Vec<(f64, f64)>, senses: Vec<Sense>) -> Self {
+        Problem {
+            bounds,
+            context_bounds: Vec::new(),
+            constraints: Vec::new(),
+            senses,
+            on_failure: FailurePolicy::Skip,
+        }
+    }
+
+    pub(crate) fn check_context(&self, context: &[f64]) -> Result<(), OptError> {
+        if context.len() != self.context_bounds.len() {
+            return Err(OptError::ContextArity {
+                expected: self.context_bounds.len(),
+                got: context.len(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The optimizer a spec asks for, on `problem`, seeded with `seed`.
+///
+/// - `random`: [`RandomSearch`] (`init` ignored).
+/// - `bo`: [`Bo`]; needs one objective.
+/// - `cbo`: [`Cbo`]; needs one objective (contexts may be empty, then it is BO).
+/// - `parego`: [`Parego`]; needs two or more objectives.
+pub fn build(
+    spec: &OptimizerSpec,
+    problem: Problem,
+    seed: u64,
+) -> Result<Box<dyn Optimizer>, OptError> {
+    validate(&problem)?;
+    Ok(match spec.kind {
+        OptimizerKind::Random => Box::new(RandomSearch::new(problem, seed)),
+        OptimizerKind::Bo => Box::new(Bo::new(spec, problem, seed)?),
+        OptimizerKind::Cbo => Box::new(Cbo::new(spec, problem, seed)?),
+        OptimizerKind::Parego => Box::new(Parego::new(spec, problem, seed)?),
+    })
+}
+
+/// Problem sanity checks shared by every optimizer.
+pub(crate) fn validate(problem: &Problem) -> Result<(), OptError> {
+    let bad_box = problem
+        .bounds
+        .iter()
+        .chain(&problem.context_bounds)
+        .any(|&(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo < hi));
+    if bad_box || problem.bounds.is_empty() {
+        return Err(OptError::InvalidProblem(
+            "bounds must be finite with lo < hi, and at least one parameter".into(),
+        ));
+    }
+    let bad_constraint = problem.constraints.iter().any(|c| {
+        c.coefficients.len() != problem.bounds.len()
+            || !c.rhs.is_finite()
+            || c.coefficients.iter().any(|a| !a.is_finite())
+    });
+    if bad_constraint {
+        return Err(OptError::InvalidProblem(
+            "each constraint needs one finite coefficient per parameter and a finite bound".into(),
+        ));
+    }
+    if problem.senses.is_empty() {
+        return Err(OptError::InvalidProblem("no objective".into()));
+    }
+    Ok(())
 }
