@@ -78,7 +78,6 @@ pub trait Optimizer: Send {
     fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError>;
 }
 
-pub mod acquisition;
 pub mod bench_functions;
 mod bo;
 mod cbo;
@@ -181,4 +180,39 @@ pub(crate) fn validate(problem: &Problem) -> Result<(), OptError> {
         return Err(OptError::InvalidProblem("no objective".into()));
     }
     Ok(())
+}
+
+/// An [`OptimizerSpec`] with the design.md §5 defaults (EI, Matérn 5/2, Sobol design,
+/// ρ = 0.05, β = 2, 2000 candidates), for library users and tests.
+pub fn default_spec(kind: OptimizerKind, init: usize, iterations: usize) -> OptimizerSpec {
+    OptimizerSpec {
+        kind,
+        init,
+        iterations,
+        acquisition: crate::spec::AcquisitionKind::Ei,
+        kernel: crate::spec::KernelKind::Matern52,
+        design: crate::spec::InitialDesign::Sobol,
+        rho: 0.05,
+        beta: 2.0,
+        candidates: 2000,
+    }
+}
+
+/// Runs the ask/tell loop `trials` times on a context-free single- or multi-objective
+/// function (failures as `None`), returning everything told. A convenience for examples,
+/// tests and benches.
+pub fn run_loop(
+    optimizer: &mut dyn Optimizer,
+    trials: usize,
+    mut objective: impl FnMut(&[f64]) -> Option<Vec<f64>>,
+) -> Result<Vec<Observation>, OptError> {
+    for _ in 0..trials {
+        let x = optimizer.ask(&[])?;
+        let outcome = match objective(&x) {
+            Some(v) if v.iter().all(|f| f.is_finite()) => Outcome::Values(v),
+            _ => Outcome::Failed,
+        };
+        optimizer.tell(Observation { x, context: Vec::new(), outcome });
+    }
+    Ok(optimizer.observations().to_vec())
 }

@@ -199,12 +199,22 @@ impl SingleObjective {
 
     /// The GP on everything told (None while fewer than two values are usable).
     pub fn model(&mut self) -> Result<Option<&Gp>, OptError> {
+        self.ensure_model()?;
+        Ok(self.fitted())
+    }
+
+    fn ensure_model(&mut self) -> Result<(), OptError> {
         let told = self.observations.len();
         if self.model.as_ref().is_none_or(|(n, _)| *n != told) {
             let gp = self.fit_at(told)?;
             self.model = Some((told, gp));
         }
-        Ok(self.model.as_ref().and_then(|(_, gp)| gp.as_ref()))
+        Ok(())
+    }
+
+    /// The model fitted by the last `ensure_model`.
+    fn fitted(&self) -> Option<&Gp> {
+        self.model.as_ref().and_then(|(_, gp)| gp.as_ref())
     }
 
     fn fit_at(&mut self, told: usize) -> Result<Option<Gp>, OptError> {
@@ -252,7 +262,8 @@ impl SingleObjective {
             Some(v) => v,
             None => return self.fallback(&failed, &mut rng),
         };
-        let Some(gp) = self.model()? else {
+        self.ensure_model()?;
+        let Some(gp) = self.fitted() else {
             return self.fallback(&failed, &mut rng);
         };
         let fixed = if self.contextual { context.to_vec() } else { Vec::new() };
@@ -325,13 +336,13 @@ impl SingleObjective {
             };
         };
         let mut rng = ask_rng(self.seed ^ RECOMMEND_SALT, told);
-        let problem = self.problem.clone();
-        let Some(gp) = self.model()? else {
+        self.ensure_model()?;
+        let Some(gp) = self.fitted() else {
             return Err(OptError::Numerical("model vanished".into()));
         };
         let space = Space {
-            bounds: &problem.bounds,
-            constraints: &problem.constraints,
+            bounds: &self.problem.bounds,
+            constraints: &self.problem.constraints,
             fixed: &fixed,
             avoid: &[],
             incumbents: &incumbents,

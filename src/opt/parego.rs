@@ -1,0 +1,256 @@
+//! ParEGO (Knowles 2006): each ask normalises the observed objectives to [0, 1] by their
+//! observed ranges (in minimisation form), draws a weight vector λ, scalarises with the
+//! augmented Tchebycheff function `f_λ = max_j λ_j f_j + ρ Σ_j λ_j f_j`, fits a GP to `-f_λ`
+//! and proposes the EI maximiser (one BO step).
+//!
+//! Weights: uniformly one of the simplex-lattice vectors with components in {0, 1/s, …, 1},
+//! s = 10 (11 vectors for 2 objectives, 66 for 3), as in the paper; above 5 objectives the
+//! lattice is large, so λ is drawn uniformly on the simplex instead.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Exp1};
+
+use super::acquisition::Acquisition;
+use super::design::initial_design;
+use super::maximize::{maximize, Score, Space};
+use super::model::{fit_gp, to_max, training_set, Settings};
+use super::random::best_observed;
+use super::{ask_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem};
+use crate::spec::{OptimizerSpec, Sense};
+
+/// Lattice resolution `s` of the weight vectors.
+pub const LATTICE_STEPS: usize = 10;
+const MAX_LATTICE_OBJECTIVES: usize = 5;
+
+#[derive(Debug, Clone)]
+pub struct Parego {
+    problem: Problem,
+    settings: Settings,
+    rho: f64,
+    seed: u64,
+    design: Vec<Vec<f64>>,
+    observations: Vec<Observation>,
+}
+
+impl Parego {
+    pub fn new(spec: &OptimizerSpec, problem: Problem, seed: u64) -> Result<Self, OptError> {
+        super::validate(&problem)?;
+        if problem.senses.len() < 2 {
+            return Err(OptError::InvalidProblem(
+                "ParEGO needs two or more objectives".into(),
+            ));
+        }
+        if !(spec.rho.is_finite() && spec.rho >= 0.0) {
+            return Err(OptError::InvalidProblem("rho must be finite and ≥ 0".into()));
+        }
+        let mut settings = Settings::from_spec(spec);
+        // The scalarisation is an expected-improvement problem whatever the spec says for
+        // single-objective BO; ParEGO is defined with EI.
+        settings.acquisition = Acquisition::from_spec(crate::spec::AcquisitionKind::Ei, spec.beta);
+        let design = initial_design(
+            settings.design,
+            settings.init,
+            &problem.bounds,
+            &problem.constraints,
+            seed,
+        )?;
+        Ok(Parego { problem, settings, rho: spec.rho, seed, design, observations: Vec::new() })
+    }
+
+    /// Indices of the told observations on the Pareto front (raw values, problem senses).
+    pub fn pareto_front(&self) -> Vec<usize> {
+        let (indices, values) = self.successes();
+        pareto::non_dominated(&values, &self.problem.senses)
+            .into_iter()
+            .map(|i| indices[i])
+            .collect()
+    }
+
+    /// The hypervolume of the told values w.r.t. `reference` (see [`pareto::hypervolume`]).
+    pub fn hypervolume(&self, reference: &[f64]) -> f64 {
+        let (_, values) = self.successes();
+        pareto::hypervolume(&values, &self.problem.senses, reference)
+    }
+
+    fn successes(&self) -> (Vec<usize>, Vec<Vec<f64>>) {
+        let k = self.problem.senses.len();
+        self.observations
+            .iter()
+            .enumerate()
+            .filter_map(|(i, o)| match &o.outcome {
+                Outcome::Values(v) if v.len() == k && v.iter().all(|x| x.is_finite()) => {
+                    Some((i, v.clone()))
+                }
+                _ => None,
+            })
+            .unzip()
+    }
+
+    /// The weight vector of the ask after `told` observations.
+    pub fn weights(&self, told: usize) -> Vec<f64> {
+        let mut rng = ask_rng(self.seed ^ 0x7E16_4735, told);
+        draw_weights(self.problem.senses.len(), &mut rng)
+    }
+}
+
+/// All vectors of `k` non-negative multiples of 1/s summing to 1, in lexicographic order.
+pub fn simplex_lattice(k: usize, s: usize) -> Vec<Vec<f64>> {
+    fn rec(k: usize, left: usize, s: usize, prefix: &mut Vec<usize>, out: &mut Vec<Vec<f64>>) {
+        if prefix.len() + 1 == k {
+            prefix.push(left);
+            out.push(prefix.iter().map(|&c| c as f64 / s as f64).collect());
+            prefix.pop();
+            return;
+        }
+        for c in 0..=left {
+            prefix.push(c);
+            rec(k, left - c, s, prefix, out);
+            prefix.pop();
+        }
+    }
+    let mut out = Vec::new();
+    if k > 0 {
+        rec(k, s, s, &mut Vec::new(), &mut out);
+    }
+    out
+}
+
+fn draw_weights(k: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    if k <= MAX_LATTICE_OBJECTIVES {
+        let lattice = simplex_lattice(k, LATTICE_STEPS);
+        let i = rng.random_range(0..lattice.len());
+        lattice[i].clone()
+    } else {
+        let e: Vec<f64> = (0..k).map(|_| Exp1.sample(rng)).collect();
+        let total: f64 = e.iter().sum();
+        e.iter().map(|v| v / total).collect()
+    }
+}
+
+/// Augmented Tchebycheff of normalised minimisation-form objectives.
+pub fn augmented_tchebycheff(normalised: &[f64], weights: &[f64], rho: f64) -> f64 {
+    let weighted = normalised.iter().zip(weights).map(|(f, w)| f * w);
+    let max = weighted.clone().fold(f64::NEG_INFINITY, f64::max);
+    max + rho * weighted.sum::<f64>()
+}
+
+impl Optimizer for Parego {
+    fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
+        self.problem.check_context(context)?;
+        let told = self.observations.len();
+        if told < self.design.len() {
+            return Ok(self.design[told].clone());
+        }
+        let k = self.problem.senses.len();
+        let weights = self.weights(told);
+        // Minimisation form of each successful observation.
+        let mins: Vec<Option<Vec<f64>>> = self
+            .observations
+            .iter()
+            .map(|o| match &o.outcome {
+                Outcome::Values(v) if v.len() == k => v
+                    .iter()
+                    .zip(&self.problem.senses)
+                    .map(|(&x, &s)| to_max(x, s).map(|m| -m))
+                    .collect::<Option<Vec<f64>>>(),
+                _ => None,
+            })
+            .collect();
+        let mut low = vec![f64::INFINITY; k];
+        let mut high = vec![f64::NEG_INFINITY; k];
+        for m in mins.iter().flatten() {
+            for j in 0..k {
+                low[j] = low[j].min(m[j]);
+                high[j] = high[j].max(m[j]);
+            }
+        }
+        let items: Vec<(Vec<f64>, Option<f64>)> = self
+            .observations
+            .iter()
+            .zip(&mins)
+            .map(|(o, m)| {
+                let value = m.as_ref().map(|m| {
+                    let normalised: Vec<f64> = (0..k)
+                        .map(|j| {
+                            let range = high[j] - low[j];
+                            if range > 0.0 { (m[j] - low[j]) / range } else { 0.0 }
+                        })
+                        .collect();
+                    -augmented_tchebycheff(&normalised, &weights, self.rho)
+                });
+                (o.x.clone(), value)
+            })
+            .collect();
+        let set = training_set(items, self.problem.on_failure);
+        let mut rng = ask_rng(self.seed, told);
+        if set.y.len() < 2 {
+            let mut pts = super::design::uniform_feasible(
+                1,
+                &self.problem.bounds,
+                &self.problem.constraints,
+                &mut rng,
+            )?;
+            return pts.pop().ok_or(OptError::Infeasible);
+        }
+        let gp = fit_gp(
+            &set,
+            &self.problem.bounds,
+            self.settings.kernel,
+            splitmix64(self.seed ^ splitmix64(told as u64 ^ 0x3C6E_F372)),
+            None,
+        )?;
+        let mut order: Vec<usize> = (0..set.y.len()).collect();
+        order.sort_by(|&a, &b| set.y[b].total_cmp(&set.y[a]).then(a.cmp(&b)));
+        let best = set.y[order[0]];
+        let incumbents: Vec<Vec<f64>> = order.iter().take(3).map(|&i| set.z[i].clone()).collect();
+        let space = Space {
+            bounds: &self.problem.bounds,
+            constraints: &self.problem.constraints,
+            fixed: &[],
+            avoid: &set.failed,
+            incumbents: &incumbents,
+        };
+        let score = Score::Acquisition { acquisition: self.settings.acquisition, best };
+        maximize(&gp, &score, &space, &self.settings.maximize, &mut rng).map(|(theta, _)| theta)
+    }
+
+    fn tell(&mut self, observation: Observation) {
+        self.observations.push(observation);
+    }
+
+    fn observations(&self) -> &[Observation] {
+        &self.observations
+    }
+
+    /// The told point best in the first objective (the contract's multi-objective rule).
+    fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
+        self.problem.check_context(context)?;
+        let first: Sense = self.problem.senses[0];
+        match best_observed(&self.observations, first, context) {
+            Some(x) => Ok(x),
+            None => self.ask(context),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lattice_sizes_and_sums() {
+        assert_eq!(simplex_lattice(2, 10).len(), 11);
+        assert_eq!(simplex_lattice(3, 10).len(), 66);
+        for w in simplex_lattice(3, 10) {
+            assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn tchebycheff_by_hand() {
+        // max(0.3·0.2, 0.7·0.5) + 0.05·(0.06 + 0.35) = 0.35 + 0.0205.
+        let v = augmented_tchebycheff(&[0.2, 0.5], &[0.3, 0.7], 0.05);
+        assert!((v - 0.3705).abs() < 1e-12);
+    }
+}
