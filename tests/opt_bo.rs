@@ -3,7 +3,7 @@
 //! policies.
 
 use flik::opt::bench_functions::{branin, hartmann4, BRANIN_BOUNDS, BRANIN_MIN, HARTMANN4_MIN};
-use flik::opt::{build, default_spec, run_loop, Observation, Optimizer, Outcome, Problem};
+use flik::opt::{build, default_spec, run_loop, Observation, Outcome, Problem};
 use flik::spec::{FailurePolicy, OptimizerKind, Sense};
 
 fn best_min(obs: &[Observation]) -> f64 {
@@ -35,4 +35,111 @@ fn bo_branin_median_regret_below_1e_3() {
     let m = median(regrets.clone());
     eprintln!("BO Branin regrets {regrets:?} median {m:e}");
     assert!(m < 1e-3, "median regret {m}");
+}
+
+#[test]
+fn bo_beats_random_search_on_hartmann4() {
+    let run = |kind: OptimizerKind, seed: u64| {
+        let problem = Problem::new(vec![(0.0, 1.0); 4], vec![Sense::Minimize]);
+        let mut opt = build(&default_spec(kind, 10, 30), problem, seed).unwrap();
+        let obs = run_loop(opt.as_mut(), 40, |x| Some(vec![hartmann4(x)])).unwrap();
+        best_min(&obs) - HARTMANN4_MIN
+    };
+    let bo: Vec<f64> = (0..3).map(|s| run(OptimizerKind::Bo, s)).collect();
+    let random: Vec<f64> = (0..3).map(|s| run(OptimizerKind::Random, s)).collect();
+    eprintln!("Hartmann-4 regrets: BO {bo:?}, random {random:?}");
+    assert!(median(bo.clone()) < 0.5 * median(random.clone()));
+    assert!(bo.iter().all(|&r| r > -1e-6), "regret below the known minimum: {bo:?}");
+}
+
+#[test]
+fn maximisation_sense_is_honoured() {
+    // Maximise -branin: the same problem mirrored.
+    let problem = Problem::new(BRANIN_BOUNDS.to_vec(), vec![Sense::Maximize]);
+    let mut opt = build(&default_spec(OptimizerKind::Bo, 8, 17), problem, 3).unwrap();
+    let obs = run_loop(opt.as_mut(), 25, |x| Some(vec![-branin(x)])).unwrap();
+    let best = obs
+        .iter()
+        .filter_map(|o| match &o.outcome {
+            Outcome::Values(v) => Some(v[0]),
+            Outcome::Failed => None,
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(-best - BRANIN_MIN < 0.05, "best {best}");
+    let rec = opt.recommend(&[]).unwrap();
+    assert!(branin(&rec) - BRANIN_MIN < 0.5, "recommended {rec:?}");
+}
+
+/// A resumed optimizer re-told the log proposes exactly what the uninterrupted one does.
+#[test]
+fn resume_is_bit_identical() {
+    for kind in [OptimizerKind::Bo, OptimizerKind::Random] {
+        let problem = Problem::new(BRANIN_BOUNDS.to_vec(), vec![Sense::Minimize]);
+        let spec = default_spec(kind, 5, 20);
+        let mut uninterrupted = build(&spec, problem.clone(), 11).unwrap();
+        let log = run_loop(uninterrupted.as_mut(), 13, |x| Some(vec![branin(x)])).unwrap();
+        let next = uninterrupted.ask(&[]).unwrap();
+        let mut resumed = build(&spec, problem, 11).unwrap();
+        for o in &log {
+            resumed.tell(o.clone());
+        }
+        assert_eq!(resumed.ask(&[]).unwrap(), next, "{kind:?}");
+        // A repeated ask without a tell is the same proposal too.
+        assert_eq!(resumed.ask(&[]).unwrap(), next, "{kind:?}");
+    }
+}
+
+fn failing_branin(x: &[f64]) -> Option<Vec<f64>> {
+    // Fails on the left third of the box.
+    (x[0] > 0.0).then(|| vec![branin(x)])
+}
+
+/// Fails at about a quarter of the points, scattered (a flaky evaluator).
+fn flaky_branin(x: &[f64]) -> Option<Vec<f64>> {
+    let h = (x[0] * 1e6).to_bits() ^ (x[1] * 1e6).to_bits().rotate_left(17);
+    let h = h.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 60;
+    (h >= 4).then(|| vec![branin(x)])
+}
+
+#[test]
+fn skip_policy_never_reproposes_failures_and_still_optimises() {
+    let mut problem = Problem::new(BRANIN_BOUNDS.to_vec(), vec![Sense::Minimize]);
+    problem.on_failure = FailurePolicy::Skip;
+    let mut opt = build(&default_spec(OptimizerKind::Bo, 8, 22), problem, 5).unwrap();
+    let obs = run_loop(opt.as_mut(), 30, flaky_branin).unwrap();
+    let failed: Vec<&Vec<f64>> = obs
+        .iter()
+        .filter(|o| o.outcome == Outcome::Failed)
+        .map(|o| &o.x)
+        .collect();
+    assert!(!failed.is_empty());
+    for (i, a) in failed.iter().enumerate() {
+        for b in &failed[i + 1..] {
+            assert_ne!(a, b, "a failed point was proposed twice");
+        }
+    }
+    assert!(best_min(&obs) - BRANIN_MIN < 0.05, "best {}", best_min(&obs));
+}
+
+#[test]
+fn penalize_policy_steers_away_from_failures() {
+    let mut problem = Problem::new(BRANIN_BOUNDS.to_vec(), vec![Sense::Minimize]);
+    problem.on_failure = FailurePolicy::Penalize;
+    let mut opt = build(&default_spec(OptimizerKind::Bo, 8, 22), problem, 5).unwrap();
+    let obs = run_loop(opt.as_mut(), 30, failing_branin).unwrap();
+    let late_failures = obs[8..].iter().filter(|o| o.outcome == Outcome::Failed).count();
+    let design_failures = obs[..8].iter().filter(|o| o.outcome == Outcome::Failed).count();
+    assert!(design_failures > 0);
+    assert!(late_failures <= 6, "{late_failures} of 22 BO proposals failed");
+    // The penalty cliff at x1 = 0 makes the model rougher; a right-hand basin is still found.
+    assert!(best_min(&obs) - BRANIN_MIN < 0.25, "best {}", best_min(&obs));
+}
+
+#[test]
+fn all_failures_still_give_proposals() {
+    let problem = Problem::new(BRANIN_BOUNDS.to_vec(), vec![Sense::Minimize]);
+    let mut opt = build(&default_spec(OptimizerKind::Bo, 3, 3), problem, 1).unwrap();
+    let obs = run_loop(opt.as_mut(), 6, |_| None).unwrap();
+    assert!(obs.iter().all(|o| o.outcome == Outcome::Failed));
+    assert!(opt.recommend(&[]).is_ok());
 }

@@ -1,0 +1,50 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! ParEGO on ZDT1 (6 variables, both minimised), hypervolume w.r.t. (11, 11).
+
+use flik::opt::bench_functions::{zdt1, ZDT1_HV_REF11};
+use flik::opt::{default_spec, pareto, run_loop, Optimizer, Outcome, Parego, Problem};
+use flik::spec::{OptimizerKind, Sense};
+
+fn hypervolume_after(seed: u64, trials: usize) -> f64 {
+    let problem = Problem::new(vec![(0.0, 1.0); 6], vec![Sense::Minimize, Sense::Minimize]);
+    let spec = default_spec(OptimizerKind::Parego, 10, trials - 10);
+    let mut opt = Parego::new(&spec, problem, seed).unwrap();
+    let obs = run_loop(&mut opt, trials, |x| Some(zdt1(x).to_vec())).unwrap();
+    let values: Vec<Vec<f64>> = obs
+        .iter()
+        .filter_map(|o| match &o.outcome {
+            Outcome::Values(v) => Some(v.clone()),
+            Outcome::Failed => None,
+        })
+        .collect();
+    let senses = [Sense::Minimize, Sense::Minimize];
+    let hv = pareto::hypervolume(&values, &senses, &[11.0, 11.0]);
+    assert!((hv - opt.hypervolume(&[11.0, 11.0])).abs() < 1e-12);
+    assert!(!opt.pareto_front().is_empty());
+    assert!(hv <= ZDT1_HV_REF11 + 1e-9);
+    hv
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    0.5 * (v[(v.len() - 1) / 2] + v[v.len() / 2])
+}
+
+/// The issue's budget: 100 evaluations (10 initial), 10 seeds, median ≥ 116.
+#[test]
+#[ignore = "issue budget; about 80 s in release: cargo test --release --test opt_parego -- --ignored"]
+fn parego_zdt1_median_hypervolume_full_budget() {
+    let hvs: Vec<f64> = (0..10).map(|s| hypervolume_after(s, 100)).collect();
+    let m = median(hvs.clone());
+    eprintln!("ParEGO ZDT1 hypervolumes {hvs:?} median {m}");
+    assert!(m >= 116.0, "median {m}");
+}
+
+/// The dev-profile version: 3 seeds, the same budget.
+#[test]
+fn parego_zdt1_hypervolume_reduced() {
+    let hvs: Vec<f64> = (0..3).map(|s| hypervolume_after(s, 100)).collect();
+    let m = median(hvs.clone());
+    eprintln!("ParEGO ZDT1 hypervolumes (3 seeds) {hvs:?} median {m}");
+    assert!(m >= 115.0, "median {m}");
+}
