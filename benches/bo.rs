@@ -15,7 +15,11 @@ fn history(n: usize, d: usize, f: impl Fn(&[f64]) -> Vec<f64>) -> Vec<Observatio
         .map(|_| {
             let x: Vec<f64> = (0..d).map(|_| rng.random::<f64>()).collect();
             let outcome = Outcome::Values(f(&x));
-            Observation { x, context: vec![], outcome }
+            Observation {
+                x,
+                context: vec![],
+                outcome,
+            }
         })
         .collect()
 }
@@ -42,7 +46,11 @@ fn bo_step(c: &mut Criterion, n: usize, d: usize) {
     c.bench_function(&format!("bo_step_n{n}_d{d}"), |b| {
         // Clone the optimizer each time so every ask refits the GP from scratch (a cold fit
         // at multiples of 5 told, a warm one otherwise: n = 50 and 250 are cold fits).
-        b.iter_batched(|| fresh.clone(), |mut bo| bo.ask(&[]).unwrap(), BatchSize::SmallInput)
+        b.iter_batched(
+            || fresh.clone(),
+            |mut bo| bo.ask(&[]).unwrap(),
+            BatchSize::SmallInput,
+        )
     });
 }
 
@@ -57,7 +65,11 @@ fn bo_step_warm(c: &mut Criterion, n: usize, d: usize) {
     fresh.ask(&[]).unwrap();
     fresh.tell(told[n - 1].clone());
     c.bench_function(&format!("bo_step_warm_n{n}_d{d}"), |b| {
-        b.iter_batched(|| fresh.clone(), |mut bo| bo.ask(&[]).unwrap(), BatchSize::SmallInput)
+        b.iter_batched(
+            || fresh.clone(),
+            |mut bo| bo.ask(&[]).unwrap(),
+            BatchSize::SmallInput,
+        )
     });
 }
 
@@ -69,7 +81,11 @@ fn parego_step(c: &mut Criterion) {
         fresh.tell(o);
     }
     c.bench_function("parego_step_n50_d6", |b| {
-        b.iter_batched(|| fresh.clone(), |mut p| p.ask(&[]).unwrap(), BatchSize::SmallInput)
+        b.iter_batched(
+            || fresh.clone(),
+            |mut p| p.ask(&[]).unwrap(),
+            BatchSize::SmallInput,
+        )
     });
 }
 

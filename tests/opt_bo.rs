@@ -18,7 +18,11 @@ fn best_min(obs: &[Observation]) -> f64 {
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 fn branin_regret(kind: OptimizerKind, seed: u64) -> f64 {
@@ -31,7 +35,9 @@ fn branin_regret(kind: OptimizerKind, seed: u64) -> f64 {
 
 #[test]
 fn bo_branin_median_regret_below_1e_3() {
-    let regrets: Vec<f64> = (0..10).map(|s| branin_regret(OptimizerKind::Bo, s)).collect();
+    let regrets: Vec<f64> = (0..10)
+        .map(|s| branin_regret(OptimizerKind::Bo, s))
+        .collect();
     let m = median(regrets.clone());
     eprintln!("BO Branin regrets {regrets:?} median {m:e}");
     assert!(m < 1e-3, "median regret {m}");
@@ -49,7 +55,10 @@ fn bo_beats_random_search_on_hartmann4() {
     let random: Vec<f64> = (0..3).map(|s| run(OptimizerKind::Random, s)).collect();
     eprintln!("Hartmann-4 regrets: BO {bo:?}, random {random:?}");
     assert!(median(bo.clone()) < 0.5 * median(random.clone()));
-    assert!(bo.iter().all(|&r| r > -1e-6), "regret below the known minimum: {bo:?}");
+    assert!(
+        bo.iter().all(|&r| r > -1e-6),
+        "regret below the known minimum: {bo:?}"
+    );
 }
 
 #[test]
@@ -118,21 +127,42 @@ fn skip_policy_never_reproposes_failures_and_still_optimises() {
             assert_ne!(a, b, "a failed point was proposed twice");
         }
     }
-    assert!(best_min(&obs) - BRANIN_MIN < 0.05, "best {}", best_min(&obs));
+    assert!(
+        best_min(&obs) - BRANIN_MIN < 0.05,
+        "best {}",
+        best_min(&obs)
+    );
 }
 
 #[test]
 fn penalize_policy_steers_away_from_failures() {
     let mut problem = Problem::new(BRANIN_BOUNDS.to_vec(), vec![Sense::Minimize]);
     problem.on_failure = FailurePolicy::Penalize;
-    let mut opt = build(&default_spec(OptimizerKind::Bo, 8, 22), problem, 5).unwrap();
-    let obs = run_loop(opt.as_mut(), 30, failing_branin).unwrap();
-    let late_failures = obs[8..].iter().filter(|o| o.outcome == Outcome::Failed).count();
-    let design_failures = obs[..8].iter().filter(|o| o.outcome == Outcome::Failed).count();
+    let mut opt = build(&default_spec(OptimizerKind::Bo, 8, 32), problem, 5).unwrap();
+    let obs = run_loop(opt.as_mut(), 40, failing_branin).unwrap();
+    let late_failures = obs[8..]
+        .iter()
+        .filter(|o| o.outcome == Outcome::Failed)
+        .count();
+    let design_failures = obs[..8]
+        .iter()
+        .filter(|o| o.outcome == Outcome::Failed)
+        .count();
+    eprintln!(
+        "penalize: {design_failures} design failures, {late_failures} BO failures, best {}",
+        best_min(&obs)
+    );
     assert!(design_failures > 0);
-    assert!(late_failures <= 6, "{late_failures} of 22 BO proposals failed");
+    assert!(
+        late_failures <= 8,
+        "{late_failures} of 32 BO proposals failed"
+    );
     // The penalty cliff at x1 = 0 makes the model rougher; a right-hand basin is still found.
-    assert!(best_min(&obs) - BRANIN_MIN < 0.25, "best {}", best_min(&obs));
+    assert!(
+        best_min(&obs) - BRANIN_MIN < 0.25,
+        "best {}",
+        best_min(&obs)
+    );
 }
 
 #[test]

@@ -34,7 +34,11 @@ fn train(seed: u64, trials: usize) -> Cbo {
         let c = contexts[t % 3];
         let x = cbo.ask(&[c]).unwrap();
         let y = reward(&x, c);
-        cbo.tell(Observation { x, context: vec![c], outcome: Outcome::Values(vec![y]) });
+        cbo.tell(Observation {
+            x,
+            context: vec![c],
+            outcome: Outcome::Values(vec![y]),
+        });
     }
     cbo
 }
@@ -46,7 +50,10 @@ fn cbo_recommends_near_optimum_at_unseen_contexts() {
         let theta = cbo.recommend(&[c]).unwrap();
         let o = optimum(c);
         let dist = ((theta[0] - o[0]).powi(2) + (theta[1] - o[1]).powi(2)).sqrt();
-        eprintln!("context {c}: recommended {theta:?}, optimum {o:?}, distance {dist:.4}, reward {:.4}", reward(&theta, c));
+        eprintln!(
+            "context {c}: recommended {theta:?}, optimum {o:?}, distance {dist:.4}, reward {:.4}",
+            reward(&theta, c)
+        );
         assert!(dist < 0.1, "context {c}: {theta:?} vs {o:?}");
     }
     // The ask at an unseen context is also sensible: the acquisition over θ with c fixed.
@@ -65,5 +72,8 @@ fn cbo_checks_context_arity_and_resumes_identically() {
         resumed.tell(o.clone());
     }
     assert_eq!(resumed.ask(&[0.4]).unwrap(), next);
-    assert_eq!(resumed.recommend(&[0.6]).unwrap(), cbo.recommend(&[0.6]).unwrap());
+    assert_eq!(
+        resumed.recommend(&[0.6]).unwrap(),
+        cbo.recommend(&[0.6]).unwrap()
+    );
 }

@@ -2,15 +2,20 @@
 //! Linear constraints: every proposal satisfies them; an empty feasible set is reported.
 
 use flik::opt::bench_functions::{branin, BRANIN_BOUNDS};
-use flik::opt::{
-    build, default_spec, Constraint, Observation, OptError, Optimizer, Outcome, Problem,
-};
+use flik::opt::{build, default_spec, Constraint, Observation, OptError, Outcome, Problem};
 use flik::spec::{FailurePolicy, OptimizerKind, Sense};
 
 fn satisfies(x: &[f64], p: &Problem) -> bool {
-    x.iter().zip(&p.bounds).all(|(v, (lo, hi))| v >= lo && v <= hi)
+    x.iter()
+        .zip(&p.bounds)
+        .all(|(v, (lo, hi))| v >= lo && v <= hi)
         && p.constraints.iter().all(|c| {
-            c.coefficients.iter().zip(x).map(|(a, v)| a * v).sum::<f64>() <= c.rhs
+            c.coefficients
+                .iter()
+                .zip(x)
+                .map(|(a, v)| a * v)
+                .sum::<f64>()
+                <= c.rhs
         })
 }
 
@@ -19,8 +24,14 @@ fn satisfies(x: &[f64], p: &Problem) -> bool {
 fn constrained_branin() -> Problem {
     let mut p = Problem::new(BRANIN_BOUNDS.to_vec(), vec![Sense::Minimize]);
     p.constraints = vec![
-        Constraint { coefficients: vec![1.0, 1.0], rhs: 4.0 },
-        Constraint { coefficients: vec![-1.0, 0.5], rhs: 4.0 },
+        Constraint {
+            coefficients: vec![1.0, 1.0],
+            rhs: 4.0,
+        },
+        Constraint {
+            coefficients: vec![-1.0, 0.5],
+            rhs: 4.0,
+        },
     ];
     p
 }
@@ -36,7 +47,11 @@ fn every_proposal_satisfies_the_constraints() {
             assert!(satisfies(&x, &problem), "{kind:?} proposed {x:?}");
             let y = branin(&x);
             best = best.min(y);
-            opt.tell(Observation { x, context: vec![], outcome: Outcome::Values(vec![y]) });
+            opt.tell(Observation {
+                x,
+                context: vec![],
+                outcome: Outcome::Values(vec![y]),
+            });
         }
         let rec = opt.recommend(&[]).unwrap();
         assert!(satisfies(&rec, &problem), "{kind:?} recommended {rec:?}");
@@ -49,7 +64,10 @@ fn contextual_proposals_satisfy_constraints() {
     let problem = Problem {
         bounds: vec![(0.0, 1.0), (0.0, 1.0)],
         context_bounds: vec![(0.0, 1.0)],
-        constraints: vec![Constraint { coefficients: vec![1.0, 1.0], rhs: 0.8 }],
+        constraints: vec![Constraint {
+            coefficients: vec![1.0, 1.0],
+            rhs: 0.8,
+        }],
         senses: vec![Sense::Maximize],
         on_failure: FailurePolicy::Skip,
     };
@@ -60,22 +78,36 @@ fn contextual_proposals_satisfy_constraints() {
         assert!(satisfies(&x, &problem), "proposed {x:?}");
         // The unconstrained optimum (0.6, 0.6) is infeasible: proposals crowd the boundary.
         let y = -((x[0] - 0.6).powi(2) + (x[1] - 0.6).powi(2)) + 0.1 * c;
-        opt.tell(Observation { x, context: vec![c], outcome: Outcome::Values(vec![y]) });
+        opt.tell(Observation {
+            x,
+            context: vec![c],
+            outcome: Outcome::Values(vec![y]),
+        });
     }
     let rec = opt.recommend(&[0.5]).unwrap();
     assert!(satisfies(&rec, &problem));
-    assert!(rec[0] + rec[1] > 0.75, "recommended {rec:?} is far from the boundary optimum");
+    assert!(
+        rec[0] + rec[1] > 0.75,
+        "recommended {rec:?} is far from the boundary optimum"
+    );
 }
 
 #[test]
 fn infeasible_constraints_are_reported() {
     let mut problem = Problem::new(vec![(0.0, 1.0), (0.0, 1.0)], vec![Sense::Minimize]);
     problem.constraints = vec![
-        Constraint { coefficients: vec![1.0, 0.0], rhs: 0.2 },
-        Constraint { coefficients: vec![-1.0, 0.0], rhs: -0.5 },
+        Constraint {
+            coefficients: vec![1.0, 0.0],
+            rhs: 0.2,
+        },
+        Constraint {
+            coefficients: vec![-1.0, 0.0],
+            rhs: -0.5,
+        },
     ];
     for kind in [OptimizerKind::Bo, OptimizerKind::Cbo, OptimizerKind::Random] {
-        let result = build(&default_spec(kind, 5, 5), problem.clone(), 0).and_then(|mut o| o.ask(&[]));
+        let result =
+            build(&default_spec(kind, 5, 5), problem.clone(), 0).and_then(|mut o| o.ask(&[]));
         assert_eq!(result.err(), Some(OptError::Infeasible), "{kind:?}");
     }
 }

@@ -2,7 +2,7 @@
 //! ParEGO on ZDT1 (6 variables, both minimised), hypervolume w.r.t. (11, 11).
 
 use flik::opt::bench_functions::{zdt1, ZDT1_HV_REF11};
-use flik::opt::{default_spec, pareto, run_loop, Optimizer, Outcome, Parego, Problem};
+use flik::opt::{default_spec, pareto, run_loop, Outcome, Parego, Problem};
 use flik::spec::{OptimizerKind, Sense};
 
 fn hypervolume_after(seed: u64, trials: usize) -> f64 {

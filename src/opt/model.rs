@@ -60,7 +60,11 @@ pub(crate) fn training_set(
     } else {
         let worst = values.iter().copied().fold(f64::INFINITY, f64::min);
         let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let margin = if top > worst { 0.1 * (top - worst) } else { 0.1 * worst.abs().max(1.0) };
+        let margin = if top > worst {
+            0.1 * (top - worst)
+        } else {
+            0.1 * worst.abs().max(1.0)
+        };
         Some(worst - margin)
     };
     let mut set = TrainingSet::default();
@@ -88,10 +92,12 @@ pub(crate) fn to_max(value: f64, sense: Sense) -> Option<f64> {
     })
 }
 
-/// Multi-start restarts of a full (cold) hyperparameter fit.
-const FULL_RESTARTS: usize = 4;
-/// Restarts of a warm-started fit, on top of the warm start itself.
-const WARM_RESTARTS: usize = 1;
+/// Random restarts of a cold hyperparameter fit (on top of the default first start).
+const COLD_RESTARTS: usize = 2;
+/// A warm-started fit is a single local refinement from the anchor's hyperparameters.
+const WARM_RESTARTS: usize = 0;
+/// L-BFGS iterations of a warm fit: it starts close to an optimum.
+const WARM_ITERATIONS: usize = 20;
 /// Cold fits happen when the number of observations told is a multiple of this; fits in
 /// between start from that fit's hyperparameters. Anchoring warm starts to told counts (not
 /// to whatever was fitted last in this process) keeps resumed runs bit-identical.
@@ -104,8 +110,20 @@ pub(crate) fn fit_gp(
     seed: u64,
     initial: Option<Hyperparameters>,
 ) -> Result<Gp, OptError> {
-    let restarts = if initial.is_some() { WARM_RESTARTS } else { FULL_RESTARTS };
-    let config = GpConfig { kernel, restarts, seed, initial, ..GpConfig::default() };
+    let defaults = GpConfig::default();
+    let (restarts, max_iterations) = if initial.is_some() {
+        (WARM_RESTARTS, WARM_ITERATIONS.min(defaults.max_iterations))
+    } else {
+        (COLD_RESTARTS, defaults.max_iterations)
+    };
+    let config = GpConfig {
+        kernel,
+        restarts,
+        max_iterations,
+        seed,
+        initial,
+        ..defaults
+    };
     Gp::fit(&set.z, &set.y, bounds, &config).map_err(|e| OptError::Numerical(e.to_string()))
 }
 
@@ -124,6 +142,9 @@ pub(crate) struct SingleObjective {
     /// The GP fitted on everything told, keyed by the told count (None: too little data).
     model: Option<(usize, Option<Gp>)>,
 }
+
+/// The incumbent value and the parameters of the best training points.
+type Incumbents = (f64, Vec<Vec<f64>>);
 
 const RECOMMEND_SALT: u64 = 0x5EC0_3E4D;
 
@@ -223,7 +244,13 @@ impl SingleObjective {
         if self.anchor.as_ref().is_none_or(|(n, _)| *n != anchor_told) {
             let set = self.data_at(anchor_told);
             self.anchor = if set.y.len() >= 2 {
-                let gp = fit_gp(&set, &bounds, self.settings.kernel, self.fit_seed(anchor_told), None)?;
+                let gp = fit_gp(
+                    &set,
+                    &bounds,
+                    self.settings.kernel,
+                    self.fit_seed(anchor_told),
+                    None,
+                )?;
                 Some((anchor_told, gp.hyperparameters().clone()))
             } else {
                 None
@@ -266,7 +293,11 @@ impl SingleObjective {
         let Some(gp) = self.fitted() else {
             return self.fallback(&failed, &mut rng);
         };
-        let fixed = if self.contextual { context.to_vec() } else { Vec::new() };
+        let fixed = if self.contextual {
+            context.to_vec()
+        } else {
+            Vec::new()
+        };
         let space = Space {
             bounds: &self.problem.bounds,
             constraints: &self.problem.constraints,
@@ -280,9 +311,10 @@ impl SingleObjective {
 
     /// The plug-in incumbent `max_i μ(θ_i, c)` over the training parameters at the asked
     /// context, and the parameters of the three best by that mean.
-    fn incumbents(&mut self, context: &[f64]) -> Result<Option<(f64, Vec<Vec<f64>>)>, OptError> {
+    fn incumbents(&mut self, context: &[f64]) -> Result<Option<Incumbents>, OptError> {
         let dims = self.problem.bounds.len();
-        let thetas: Vec<Vec<f64>> = self.data_at(self.observations.len())
+        let thetas: Vec<Vec<f64>> = self
+            .data_at(self.observations.len())
             .z
             .iter()
             .map(|z| z[..dims].to_vec())
@@ -292,7 +324,9 @@ impl SingleObjective {
             return Ok(None);
         };
         let means: Vec<f64> = gp.predict_batch(&inputs).iter().map(|p| p.mean).collect();
-        let mut order: Vec<usize> = (0..thetas.len()).filter(|&i| means[i].is_finite()).collect();
+        let mut order: Vec<usize> = (0..thetas.len())
+            .filter(|&i| means[i].is_finite())
+            .collect();
         if order.is_empty() {
             return Ok(None);
         }
@@ -326,12 +360,20 @@ impl SingleObjective {
         let told = self.observations.len();
         let incumbents = self.incumbents(context)?;
         let maximize_config = self.settings.maximize;
-        let fixed = if self.contextual { context.to_vec() } else { Vec::new() };
+        let fixed = if self.contextual {
+            context.to_vec()
+        } else {
+            Vec::new()
+        };
         let Some((_, incumbents)) = incumbents else {
             return match best_observed(&self.observations, self.problem.senses[0], context) {
                 Some(x) => Ok(x),
                 None => Ok(self.design.first().cloned().unwrap_or_else(|| {
-                    self.problem.bounds.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect()
+                    self.problem
+                        .bounds
+                        .iter()
+                        .map(|(lo, hi)| 0.5 * (lo + hi))
+                        .collect()
                 })),
             };
         };
