@@ -98,10 +98,23 @@ const COLD_RESTARTS: usize = 2;
 const WARM_RESTARTS: usize = 0;
 /// L-BFGS iterations of a warm fit: it starts close to an optimum.
 const WARM_ITERATIONS: usize = 20;
-/// Cold fits happen when the number of observations told is a multiple of this; fits in
-/// between start from that fit's hyperparameters. Anchoring warm starts to told counts (not
-/// to whatever was fitted last in this process) keeps resumed runs bit-identical.
-pub(crate) const COLD_FIT_EVERY: usize = 5;
+/// Whether the fit after `told` observations is a cold (multi-start) one: every 5 told
+/// below 50, every 10 below 100, every 25 beyond, since a cold fit costs ~1 s at n = 250.
+/// Fits in between start from the last cold fit's hyperparameters. Anchoring warm starts to
+/// told counts (not to whatever this process fitted last) keeps resumed runs bit-identical.
+pub(crate) fn is_cold_fit(told: usize) -> bool {
+    let every = match told {
+        0..50 => 5,
+        50..100 => 10,
+        _ => 25,
+    };
+    told % every == 0
+}
+
+/// The told count of the cold fit that warm-starts the fit after `told` observations.
+pub(crate) fn cold_anchor(told: usize) -> usize {
+    (0..=told).rev().find(|&k| is_cold_fit(k)).unwrap_or(0)
+}
 
 pub(crate) fn fit_gp(
     set: &TrainingSet,
@@ -240,7 +253,7 @@ impl SingleObjective {
 
     fn fit_at(&mut self, told: usize) -> Result<Option<Gp>, OptError> {
         let bounds = self.gp_bounds();
-        let anchor_told = told - told % COLD_FIT_EVERY;
+        let anchor_told = cold_anchor(told);
         if self.anchor.as_ref().is_none_or(|(n, _)| *n != anchor_told) {
             let set = self.data_at(anchor_told);
             self.anchor = if set.y.len() >= 2 {
@@ -390,5 +403,38 @@ impl SingleObjective {
             incumbents: &incumbents,
         };
         maximize(gp, &Score::Mean, &space, &maximize_config, &mut rng).map(|(theta, _)| theta)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cold_fit_schedule() {
+        assert_eq!(cold_anchor(12), 10);
+        assert_eq!(cold_anchor(49), 45);
+        assert_eq!(cold_anchor(57), 50);
+        assert_eq!(cold_anchor(249), 225);
+        assert!(is_cold_fit(0) && is_cold_fit(250) && !is_cold_fit(255));
+    }
+
+    #[test]
+    fn penalty_is_worst_minus_a_tenth_of_the_range() {
+        let items = vec![
+            (vec![0.0], Some(1.0)),
+            (vec![1.0], None),
+            (vec![2.0], Some(3.0)),
+        ];
+        let set = training_set(items.clone(), FailurePolicy::Penalize);
+        assert_eq!(set.y, vec![1.0, 0.8, 3.0]);
+        assert!(set.failed.is_empty());
+        for policy in [FailurePolicy::Skip, FailurePolicy::Abort] {
+            let set = training_set(items.clone(), policy);
+            assert_eq!(set.y, vec![1.0, 3.0]);
+            assert_eq!(set.failed, vec![vec![1.0]]);
+        }
+        assert_eq!(to_max(f64::NAN, Sense::Minimize), None);
+        assert_eq!(to_max(2.0, Sense::Minimize), Some(-2.0));
     }
 }

@@ -167,4 +167,53 @@ mod tests {
         let senses = [Sense::Minimize; 3];
         assert!((hypervolume(&pts, &senses, &[2.0, 2.0, 2.0]) - 4.0).abs() < 1e-12);
     }
+
+    /// Inclusion–exclusion over all subsets: the union of the boxes [p, r].
+    fn brute_force(points: &[Vec<f64>], reference: &[f64]) -> f64 {
+        let n = points.len();
+        let mut total = 0.0;
+        for mask in 1u32..(1 << n) {
+            let members: Vec<&Vec<f64>> = (0..n)
+                .filter(|i| mask >> i & 1 == 1)
+                .map(|i| &points[i])
+                .collect();
+            let volume: f64 = (0..reference.len())
+                .map(|d| {
+                    let corner = members
+                        .iter()
+                        .map(|p| p[d])
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    (reference[d] - corner).max(0.0)
+                })
+                .product();
+            total += if members.len() % 2 == 1 {
+                volume
+            } else {
+                -volume
+            };
+        }
+        total
+    }
+
+    #[test]
+    fn slicing_matches_inclusion_exclusion_on_random_fronts() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for dims in [2usize, 3, 4] {
+            for _ in 0..20 {
+                let n = rng.random_range(1..=7);
+                let pts: Vec<Vec<f64>> = (0..n)
+                    .map(|_| (0..dims).map(|_| rng.random::<f64>()).collect())
+                    .collect();
+                let reference = vec![1.2; dims];
+                let senses = vec![Sense::Minimize; dims];
+                let exact = hypervolume(&pts, &senses, &reference);
+                let brute = brute_force(&pts, &reference);
+                assert!(
+                    (exact - brute).abs() < 1e-12,
+                    "{dims}-D: {exact} vs {brute}"
+                );
+            }
+        }
+    }
 }
