@@ -173,3 +173,30 @@ fn all_failures_still_give_proposals() {
     assert!(obs.iter().all(|o| o.outcome == Outcome::Failed));
     assert!(opt.recommend(&[]).is_ok());
 }
+
+/// Figures for the notes: 10 seeds each, BO vs random on Branin (50 trials) and Hartmann-4
+/// (40 trials). `cargo test --release --test opt_bo -- --ignored --nocapture`
+#[test]
+#[ignore = "report figures; ~10 s in release"]
+fn report_ten_seed_medians() {
+    let h4 = |kind: OptimizerKind, seed: u64| {
+        let problem = Problem::new(vec![(0.0, 1.0); 4], vec![Sense::Minimize]);
+        let mut opt = build(&default_spec(kind, 10, 30), problem, seed).unwrap();
+        let obs = run_loop(opt.as_mut(), 40, |x| Some(vec![hartmann4(x)])).unwrap();
+        best_min(&obs) - HARTMANN4_MIN
+    };
+    let rb = median(
+        (0..10)
+            .map(|s| branin_regret(OptimizerKind::Random, s))
+            .collect(),
+    );
+    let bb = median(
+        (0..10)
+            .map(|s| branin_regret(OptimizerKind::Bo, s))
+            .collect(),
+    );
+    let rh = median((0..10).map(|s| h4(OptimizerKind::Random, s)).collect());
+    let bh = median((0..10).map(|s| h4(OptimizerKind::Bo, s)).collect());
+    eprintln!("median regret Branin/50: BO {bb:e}, random {rb:e}; Hartmann-4/40: BO {bh:e}, random {rh:e}");
+    assert!(bb < rb && bh < rh);
+}

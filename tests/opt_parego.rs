@@ -30,21 +30,12 @@ fn median(mut v: Vec<f64>) -> f64 {
     0.5 * (v[(v.len() - 1) / 2] + v[v.len() / 2])
 }
 
-/// The issue's budget: 100 evaluations (10 initial), 10 seeds, median ≥ 116.
+/// The issue's budget: 100 evaluations (10 initial), 10 seeds, median ≥ 116 (~30 s in the
+/// dev profile, ~20 s in release).
 #[test]
-#[ignore = "issue budget; about 80 s in release: cargo test --release --test opt_parego -- --ignored"]
-fn parego_zdt1_median_hypervolume_full_budget() {
+fn parego_zdt1_median_hypervolume() {
     let hvs: Vec<f64> = (0..10).map(|s| hypervolume_after(s, 100)).collect();
     let m = median(hvs.clone());
     eprintln!("ParEGO ZDT1 hypervolumes {hvs:?} median {m}");
     assert!(m >= 116.0, "median {m}");
-}
-
-/// The dev-profile version: 3 seeds, the same budget.
-#[test]
-fn parego_zdt1_hypervolume_reduced() {
-    let hvs: Vec<f64> = (0..3).map(|s| hypervolume_after(s, 100)).collect();
-    let m = median(hvs.clone());
-    eprintln!("ParEGO ZDT1 hypervolumes (3 seeds) {hvs:?} median {m}");
-    assert!(m >= 115.0, "median {m}");
 }

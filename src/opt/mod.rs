@@ -10,6 +10,19 @@
 //!   resumed run that re-tells its log proposes exactly what an uninterrupted run would.
 //! - [`Optimizer::tell`] reports the outcome: raw objective values in spec order (the
 //!   optimizer applies the senses), or a failure, handled by the [`FailurePolicy`].
+//!
+//! Implementation notes:
+//! - [`build`] turns an [`OptimizerSpec`] into [`RandomSearch`], [`Bo`], [`Cbo`] or
+//!   [`Parego`]. The model-based ones propose their initial design (`init` points from the
+//!   seed alone, [`design`]) first, then one acquisition maximisation per ask ([`maximize`]).
+//! - Internally every objective is maximised (minimised ones are negated); GP models exposed
+//!   by `Bo::model` / `Cbo::model` are in that form.
+//! - Failures (and non-finite values, which are treated as failures): `Skip` and `Abort`
+//!   keep them out of the GP and never propose a point within 1e-6 (unit-scaled) of one
+//!   again; `Penalize` gives the GP the worst value seen minus 10% of the observed range
+//!   there. Stopping on `Abort` is the interpreter's business.
+//! - GP hyperparameters: a cold multi-start fit at told counts 0, 5, 10, … (sparser beyond
+//!   50), warm-started single-start fits in between, so a resumed run refits identically.
 
 pub mod acquisition;
 
