@@ -111,3 +111,52 @@ fn infeasible_constraints_are_reported() {
         assert_eq!(result.err(), Some(OptError::Infeasible), "{kind:?}");
     }
 }
+
+#[test]
+fn maximiser_reports_an_empty_feasible_set() {
+    use flik::gp::{Gp, GpConfig};
+    use flik::opt::acquisition::Acquisition;
+    use flik::opt::maximize::{maximize, MaximizeConfig, Score, Space};
+    use rand::SeedableRng;
+    let bounds = [(0.0, 1.0), (0.0, 1.0)];
+    let x = vec![
+        vec![0.1, 0.2],
+        vec![0.5, 0.9],
+        vec![0.8, 0.3],
+        vec![0.3, 0.6],
+    ];
+    let y: Vec<f64> = x.iter().map(|p| p[0] - p[1]).collect();
+    let gp = Gp::fit(&x, &y, &bounds, &GpConfig::default()).unwrap();
+    let empty = [Constraint {
+        coefficients: vec![1.0, 1.0],
+        rhs: -0.1,
+    }];
+    let space = Space {
+        bounds: &bounds,
+        constraints: &empty,
+        fixed: &[],
+        avoid: &[],
+        incumbents: &[],
+    };
+    let score = Score::Acquisition {
+        acquisition: Acquisition::LogEi { xi: 0.0 },
+        best: 0.9,
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let result = maximize(&gp, &score, &space, &MaximizeConfig::default(), &mut rng);
+    assert_eq!(result.err(), Some(OptError::Infeasible));
+    // A feasible sliver is found and respected.
+    let sliver = [Constraint {
+        coefficients: vec![1.0, 1.0],
+        rhs: 1e-3,
+    }];
+    let space = Space {
+        constraints: &sliver,
+        ..space
+    };
+    let (theta, _) = maximize(&gp, &score, &space, &MaximizeConfig::default(), &mut rng).unwrap();
+    assert!(
+        theta[0] + theta[1] <= 1e-3 && theta.iter().all(|v| *v >= 0.0),
+        "{theta:?}"
+    );
+}
