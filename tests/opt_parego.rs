@@ -39,3 +39,31 @@ fn parego_zdt1_median_hypervolume() {
     eprintln!("ParEGO ZDT1 hypervolumes {hvs:?} median {m}");
     assert!(m >= 116.0, "median {m}");
 }
+
+/// Three objectives with mixed senses: the front improves on the initial design's.
+#[test]
+fn parego_three_mixed_objectives() {
+    let senses = vec![Sense::Minimize, Sense::Maximize, Sense::Minimize];
+    // Conflicting: distances to three corners, the middle one negated (to be maximised).
+    let f = |x: &[f64]| {
+        let d = |a: f64, b: f64| ((x[0] - a).powi(2) + (x[1] - b).powi(2)).sqrt();
+        vec![d(0.0, 0.0), -d(1.0, 0.0), d(0.0, 1.0)]
+    };
+    let problem = Problem::new(vec![(0.0, 1.0), (0.0, 1.0)], senses.clone());
+    let spec = default_spec(OptimizerKind::Parego, 8, 22);
+    let mut opt = Parego::new(&spec, problem, 3).unwrap();
+    let obs = run_loop(&mut opt, 30, |x| Some(f(x))).unwrap();
+    let values: Vec<Vec<f64>> = obs
+        .iter()
+        .map(|o| match &o.outcome {
+            Outcome::Values(v) => v.clone(),
+            Outcome::Failed => unreachable!(),
+        })
+        .collect();
+    let reference = [2.0, -2.0, 2.0];
+    let design_hv = pareto::hypervolume(&values[..8], &senses, &reference);
+    let final_hv = opt.hypervolume(&reference);
+    eprintln!("3-objective hypervolume: design {design_hv}, after 30 {final_hv}");
+    assert!(final_hv > design_hv);
+    assert!(opt.pareto_front().len() >= 5);
+}
