@@ -67,3 +67,19 @@ fn parego_three_mixed_objectives() {
     assert!(final_hv > design_hv);
     assert!(opt.pareto_front().len() >= 5);
 }
+
+#[test]
+fn parego_resume_is_bit_identical() {
+    use flik::opt::Optimizer;
+    let problem = Problem::new(vec![(0.0, 1.0); 6], vec![Sense::Minimize, Sense::Minimize]);
+    let spec = default_spec(OptimizerKind::Parego, 6, 10);
+    let mut first = Parego::new(&spec, problem.clone(), 8).unwrap();
+    let log = run_loop(&mut first, 12, |x| Some(zdt1(x).to_vec())).unwrap();
+    let next = first.ask(&[]).unwrap();
+    let mut resumed = Parego::new(&spec, problem, 8).unwrap();
+    for o in log {
+        resumed.tell(o);
+    }
+    assert_eq!(resumed.weights(12), first.weights(12));
+    assert_eq!(resumed.ask(&[]).unwrap(), next);
+}
