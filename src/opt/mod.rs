@@ -104,7 +104,7 @@ mod random;
 
 pub use bo::Bo;
 pub use cbo::Cbo;
-pub use parego::Parego;
+pub use parego::{augmented_tchebycheff, simplex_lattice, Parego};
 pub use random::RandomSearch;
 
 use crate::spec::{OptimizerKind, OptimizerSpec};
