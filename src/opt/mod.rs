@@ -10,6 +10,19 @@
 //!   resumed run that re-tells its log proposes exactly what an uninterrupted run would.
 //! - [`Optimizer::tell`] reports the outcome: raw objective values in spec order (the
 //!   optimizer applies the senses), or a failure, handled by the [`FailurePolicy`].
+//!
+//! Implementation notes:
+//! - [`build`] turns an [`OptimizerSpec`] into [`RandomSearch`], [`Bo`], [`Cbo`] or
+//!   [`Parego`]. The model-based ones propose their initial design (`init` points from the
+//!   seed alone, [`design`]) first, then one acquisition maximisation per ask ([`maximize`]).
+//! - Internally every objective is maximised (minimised ones are negated); GP models exposed
+//!   by `Bo::model` / `Cbo::model` are in that form.
+//! - Failures (and non-finite values, which are treated as failures): `Skip` and `Abort`
+//!   keep them out of the GP and never propose a point within 1e-6 (unit-scaled) of one
+//!   again; `Penalize` gives the GP the worst value seen minus 10% of the observed range
+//!   there. Stopping on `Abort` is the interpreter's business.
+//! - GP hyperparameters: a cold multi-start fit at told counts 0, 5, 10, … (sparser beyond
+//!   50), warm-started single-start fits in between, so a resumed run refits identically.
 
 pub mod acquisition;
 
@@ -59,6 +72,9 @@ pub enum OptError {
     ContextArity { expected: usize, got: usize },
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// The problem or the optimizer settings cannot work (e.g. ParEGO with one objective).
+    #[error("invalid problem: {0}")]
+    InvalidProblem(String),
 }
 
 /// Ask/tell optimizer.
@@ -73,4 +89,147 @@ pub trait Optimizer: Send {
     /// contexts never trained): the model's best predicted point, or the best observed one
     /// for model-free optimizers. For several objectives: the best of the first.
     fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError>;
+}
+
+pub mod bench_functions;
+mod bo;
+mod cbo;
+pub mod design;
+pub mod maximize;
+mod model;
+mod parego;
+pub mod pareto;
+mod qp;
+mod random;
+
+pub use bo::Bo;
+pub use cbo::Cbo;
+pub use parego::{augmented_tchebycheff, simplex_lattice, Parego};
+pub use random::RandomSearch;
+
+use crate::spec::{OptimizerKind, OptimizerSpec};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// SplitMix64 finaliser: decorrelates nearby seeds.
+pub(crate) fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The RNG of the ask made after `told` observations: a pure function of (seed, told).
+pub(crate) fn ask_rng(seed: u64, told: usize) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed ^ splitmix64(told as u64 ^ 0xA5A5_5A5A_0F0F_F0F0))
+}
+
+impl Problem {
+    /// A box-constrained problem with one objective of the given sense, skipping failures.
+    pub fn new(bounds: Vec<(f64, f64)>, senses: Vec<Sense>) -> Self {
+        Problem {
+            bounds,
+            context_bounds: Vec::new(),
+            constraints: Vec::new(),
+            senses,
+            on_failure: FailurePolicy::Skip,
+        }
+    }
+
+    pub(crate) fn check_context(&self, context: &[f64]) -> Result<(), OptError> {
+        if context.len() != self.context_bounds.len() {
+            return Err(OptError::ContextArity {
+                expected: self.context_bounds.len(),
+                got: context.len(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The optimizer a spec asks for, on `problem`, seeded with `seed`.
+///
+/// - `random`: [`RandomSearch`] (`init` ignored).
+/// - `bo`: [`Bo`]; needs one objective.
+/// - `cbo`: [`Cbo`]; needs one objective (contexts may be empty, then it is BO).
+/// - `parego`: [`Parego`]; needs two or more objectives.
+pub fn build(
+    spec: &OptimizerSpec,
+    problem: Problem,
+    seed: u64,
+) -> Result<Box<dyn Optimizer>, OptError> {
+    validate(&problem)?;
+    Ok(match spec.kind {
+        OptimizerKind::Random => Box::new(RandomSearch::new(problem, seed)),
+        OptimizerKind::Bo => Box::new(Bo::new(spec, problem, seed)?),
+        OptimizerKind::Cbo => Box::new(Cbo::new(spec, problem, seed)?),
+        OptimizerKind::Parego => Box::new(Parego::new(spec, problem, seed)?),
+    })
+}
+
+/// Problem sanity checks shared by every optimizer.
+pub(crate) fn validate(problem: &Problem) -> Result<(), OptError> {
+    let bad_box = problem
+        .bounds
+        .iter()
+        .chain(&problem.context_bounds)
+        .any(|&(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo < hi));
+    if bad_box || problem.bounds.is_empty() {
+        return Err(OptError::InvalidProblem(
+            "bounds must be finite with lo < hi, and at least one parameter".into(),
+        ));
+    }
+    let bad_constraint = problem.constraints.iter().any(|c| {
+        c.coefficients.len() != problem.bounds.len()
+            || !c.rhs.is_finite()
+            || c.coefficients.iter().any(|a| !a.is_finite())
+    });
+    if bad_constraint {
+        return Err(OptError::InvalidProblem(
+            "each constraint needs one finite coefficient per parameter and a finite bound".into(),
+        ));
+    }
+    if problem.senses.is_empty() {
+        return Err(OptError::InvalidProblem("no objective".into()));
+    }
+    Ok(())
+}
+
+/// An [`OptimizerSpec`] with the design.md §5 defaults (EI, Matérn 5/2, Sobol design,
+/// ρ = 0.05, β = 2, 2000 candidates), for library users and tests.
+pub fn default_spec(kind: OptimizerKind, init: usize, iterations: usize) -> OptimizerSpec {
+    OptimizerSpec {
+        kind,
+        init,
+        iterations,
+        acquisition: crate::spec::AcquisitionKind::Ei,
+        kernel: crate::spec::KernelKind::Matern52,
+        design: crate::spec::InitialDesign::Sobol,
+        rho: 0.05,
+        beta: 2.0,
+        candidates: 2000,
+    }
+}
+
+/// Runs the ask/tell loop `trials` times on a context-free single- or multi-objective
+/// function (failures as `None`), returning everything told. A convenience for examples,
+/// tests and benches.
+pub fn run_loop(
+    optimizer: &mut dyn Optimizer,
+    trials: usize,
+    mut objective: impl FnMut(&[f64]) -> Option<Vec<f64>>,
+) -> Result<Vec<Observation>, OptError> {
+    for _ in 0..trials {
+        let x = optimizer.ask(&[])?;
+        let outcome = match objective(&x) {
+            Some(v) if v.iter().all(|f| f.is_finite()) => Outcome::Values(v),
+            _ => Outcome::Failed,
+        };
+        optimizer.tell(Observation {
+            x,
+            context: Vec::new(),
+            outcome,
+        });
+    }
+    Ok(optimizer.observations().to_vec())
 }
