@@ -1,1 +1,379 @@
-//! (placeholder: run)
+//! The interpreter: a checked [`Spec`] → planned studies → trials run through the evaluator
+//! and optimizer → `trials.jsonl`, `run.json`, `summary.json` and figure tables in the
+//! output folder (design.md §1, §6–8).
+//!
+//! | piece | module |
+//! |---|---|
+//! | studies, repeats, seeds | [`plan`] |
+//! | the ask → evaluate → log → tell loop | [`executor`] |
+//! | trial log, fingerprint sidecar, repair | [`log`] |
+//! | summary.json and figure CSVs | [`outputs`] |
+//! | progress bars / lines | [`progress`] |
+//!
+//! Output folder (default `runs/<experiment>/`; with several experiments in one file,
+//! `<out>/<experiment>/`): `run.json` (fingerprint), `trials.jsonl` (see [`log`]),
+//! `summary.json` and one CSV per figure (see [`outputs`]).
+//!
+//! Resume: rerunning into a folder whose `run.json` has the same fingerprint (hash of the
+//! serialized experiment, the effective seed and the `--set` texts) replays each
+//! (study, repeat)'s logged trials into a fresh optimizer and continues; any other log is
+//! refused unless `fresh`.
+
+pub mod executor;
+pub mod log;
+pub mod outputs;
+pub mod plan;
+pub mod progress;
+
+use crate::eval::{BenchmarkEvaluator, CommandEvaluator, Evaluator};
+use crate::opt::{OptError, Optimizer, Problem};
+use crate::spec::{EvaluatorSpec, Experiment, OptimizerKind, OptimizerSpec, Spec};
+use log::{LogError, LogSink, RunMeta, TrialRecord, RUN_FILE, TRIALS_FILE};
+use plan::{Plan, StudyPlan};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How to run (from the command line).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunOptions {
+    /// Output folder; default `runs/<experiment>/`.
+    pub out: Option<PathBuf>,
+    /// Overrides every experiment's seed.
+    pub seed: Option<u64>,
+    /// Units run in parallel (0 or 1: sequential).
+    pub jobs: usize,
+    pub quiet: bool,
+    /// Discard an existing run in the output folder instead of resuming or refusing.
+    pub fresh: bool,
+    /// The `--set key=value` texts, part of the fingerprint.
+    pub overrides_text: Vec<String>,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunReport {
+    pub experiments: Vec<ExperimentReport>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentReport {
+    pub experiment: String,
+    pub out_dir: PathBuf,
+    pub fingerprint: String,
+    /// Trials in the finished log.
+    pub trials: usize,
+    /// Trials evaluated by this invocation (the rest were replayed from the log).
+    pub new_trials: usize,
+    /// Failed trials in the finished log, total and per study.
+    pub failed: usize,
+    pub failed_by_study: BTreeMap<String, usize>,
+    /// Studies (repeats) that stopped early, with the reason.
+    pub stops: Vec<StudyStop>,
+    /// Files written, relative to `out_dir`.
+    pub files: Vec<String>,
+    pub wall_seconds: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct StudyStop {
+    pub study: String,
+    pub repeat: usize,
+    pub trial: usize,
+    pub reason: String,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Log(#[from] LogError),
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("refused: {dir} holds a run of a different spec; use --fresh")]
+    ResumeRefused { dir: PathBuf },
+    #[error("study '{study}': cannot set up the evaluator: {message}")]
+    EvaluatorSetup { study: String, message: String },
+    #[error("study '{study}': cannot build the optimizer: {source}")]
+    Optimizer { study: String, source: OptError },
+    #[error("the log does not fit this spec ({study} repeat {repeat} trial {trial}): {message}; use --fresh")]
+    LogMismatch {
+        study: String,
+        repeat: usize,
+        trial: usize,
+        message: String,
+    },
+}
+
+/// Builds an optimizer for a study (normally `opt::build`).
+pub type OptimizerFactory =
+    dyn Fn(&OptimizerSpec, Problem, u64) -> Result<Box<dyn Optimizer>, OptError> + Sync;
+/// Builds the evaluator of one (study, repeat).
+pub type EvaluatorFactory =
+    dyn Fn(&Experiment, &StudyPlan, &Path) -> Result<Box<dyn Evaluator>, RunError> + Sync;
+
+/// The pluggable pieces of a run; tests substitute their own.
+pub struct Factories<'a> {
+    pub optimizer: &'a OptimizerFactory,
+    pub evaluator: &'a EvaluatorFactory,
+}
+
+/// The optimizers built into this binary.
+// WIRE: replace the body by `crate::opt::build(spec, problem, seed)` once `opt` is merged.
+pub fn build_optimizer(
+    spec: &OptimizerSpec,
+    _problem: Problem,
+    _seed: u64,
+) -> Result<Box<dyn Optimizer>, OptError> {
+    Err(OptError::Numerical(format!(
+        "optimizer '{}' is not built into this binary yet",
+        plan::kind_name(spec.kind)
+    )))
+}
+
+/// The evaluator of one (study, repeat) of `experiment`; `spec_dir` is the spec file's folder
+/// (the working folder of `evaluator command`).
+pub fn make_evaluator(
+    experiment: &Experiment,
+    study: &StudyPlan,
+    spec_dir: &Path,
+) -> Result<Box<dyn Evaluator>, RunError> {
+    match &experiment.evaluator {
+        EvaluatorSpec::Benchmark(benchmark) => {
+            BenchmarkEvaluator::new(*benchmark, &experiment.params)
+                .map(|e| Box::new(e) as Box<dyn Evaluator>)
+                .map_err(|e| RunError::EvaluatorSetup {
+                    study: study.name.clone(),
+                    message: e.to_string(),
+                })
+        }
+        EvaluatorSpec::Command { command } => Ok(Box::new(CommandEvaluator::new(
+            command,
+            spec_dir,
+            experiment.timeout_seconds,
+        ))),
+        // WIRE: sim::HexapodEvaluator::new(robot, &experiment.gaits[study.gait],
+        // experiment.trial_seconds, &experiment.params, experiment.context.as_ref())
+        EvaluatorSpec::Hexapod(_robot) => Err(RunError::EvaluatorSetup {
+            study: study.name.clone(),
+            message: "the built-in hexapod simulation is not built into this binary yet".into(),
+        }),
+    }
+}
+
+/// Runs every experiment of `spec` (read from `spec_path`) with the built-in optimizers and
+/// evaluators.
+pub fn run_file(
+    spec: &Spec,
+    spec_path: &Path,
+    options: &RunOptions,
+) -> Result<RunReport, RunError> {
+    let factories = Factories {
+        optimizer: &build_optimizer,
+        evaluator: &make_evaluator,
+    };
+    run_file_with(spec, spec_path, options, &factories)
+}
+
+/// [`run_file`] with substitutable optimizers and evaluators.
+pub fn run_file_with(
+    spec: &Spec,
+    spec_path: &Path,
+    options: &RunOptions,
+    factories: &Factories<'_>,
+) -> Result<RunReport, RunError> {
+    let spec_dir = match spec_path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let several = spec.experiments.len() > 1;
+    let mut experiments = Vec::new();
+    for experiment in &spec.experiments {
+        let out_dir = match (&options.out, several) {
+            (Some(out), false) => out.clone(),
+            (Some(out), true) => out.join(&experiment.name),
+            (None, _) => Path::new("runs").join(&experiment.name),
+        };
+        experiments.push(run_experiment(
+            experiment, &spec_dir, &out_dir, options, factories,
+        )?);
+    }
+    Ok(RunReport { experiments })
+}
+
+/// The fingerprint of a resolved experiment: FNV-1a of its JSON, the seed and the overrides.
+pub fn fingerprint(experiment: &Experiment, seed: u64, overrides: &[String]) -> String {
+    let mut text = serde_json::to_string(experiment).unwrap_or_default();
+    text.push_str(&format!("\nseed={seed}"));
+    for o in overrides {
+        text.push_str("\nset ");
+        text.push_str(o);
+    }
+    let a = plan::fnv1a(text.as_bytes());
+    let b = plan::splitmix64(a ^ plan::fnv1a(&text.as_bytes()[text.len() / 2..]));
+    format!("{a:016x}{b:016x}")
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn run_experiment(
+    experiment: &Experiment,
+    spec_dir: &Path,
+    out_dir: &Path,
+    options: &RunOptions,
+    factories: &Factories<'_>,
+) -> Result<ExperimentReport, RunError> {
+    let started = Instant::now();
+    let plan = plan::plan(experiment, options.seed);
+    let fingerprint = fingerprint(experiment, plan.seed, &options.overrides_text);
+    std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
+    let trials_path = out_dir.join(TRIALS_FILE);
+    let meta_path = out_dir.join(RUN_FILE);
+    if options.fresh {
+        for name in outputs::owned_files() {
+            let path = out_dir.join(name);
+            match std::fs::remove_file(&path) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(io_error(&path)(e)),
+            }
+        }
+    }
+    match log::read_meta(&meta_path)? {
+        Some(meta) if meta.fingerprint != fingerprint => {
+            return Err(RunError::ResumeRefused {
+                dir: out_dir.to_path_buf(),
+            })
+        }
+        Some(_) => {}
+        None => {
+            let has_log = std::fs::metadata(&trials_path).is_ok_and(|m| m.len() > 0);
+            if has_log {
+                return Err(RunError::ResumeRefused {
+                    dir: out_dir.to_path_buf(),
+                });
+            }
+        }
+    }
+    log::write_meta(
+        &meta_path,
+        &RunMeta {
+            experiment: experiment.name.clone(),
+            fingerprint: fingerprint.clone(),
+            seed: plan.seed,
+            overrides: options.overrides_text.clone(),
+            flik_version: env!("CARGO_PKG_VERSION").to_string(),
+        },
+    )?;
+
+    let logged = group_logged(&plan, log::load_and_repair(&trials_path)?)?;
+    if let EvaluatorSpec::Command { command } = &experiment.evaluator {
+        let folder = std::fs::canonicalize(spec_dir).unwrap_or_else(|_| spec_dir.to_path_buf());
+        eprintln!(
+            "{}: running `{command}` in {} (one process per study and repeat)",
+            experiment.name,
+            folder.display()
+        );
+    }
+    let sink = LogSink::open(&trials_path)?;
+    let first_sense = experiment.objectives.first().map(|o| o.sense);
+    let progress = progress::Progress::new(&plan, first_sense, options.quiet);
+    let shared = executor::Shared {
+        experiment,
+        plan: &plan,
+        spec_dir,
+        factories,
+        sink: &sink,
+        progress: &progress,
+    };
+    let run_one = |unit: &plan::Unit| executor::run_unit(&shared, unit, &logged);
+    let results: Vec<Result<executor::UnitResult, RunError>> = if options.jobs <= 1 {
+        plan.units.iter().map(run_one).collect()
+    } else {
+        match rayon::ThreadPoolBuilder::new()
+            .num_threads(options.jobs)
+            .build()
+        {
+            Ok(pool) => pool.install(|| plan.units.par_iter().map(run_one).collect()),
+            Err(_) => plan.units.iter().map(run_one).collect(),
+        }
+    };
+    progress.finish();
+    let mut records = Vec::new();
+    let mut stops = Vec::new();
+    let mut new_trials = 0;
+    for result in results {
+        let result = result?;
+        records.extend(result.records);
+        stops.extend(result.stops);
+        new_trials += result.new_trials;
+    }
+    let order = |r: &TrialRecord| (plan.study_index(&r.study).unwrap_or(usize::MAX), r.repeat, r.trial);
+    records.sort_by_key(order);
+    stops.sort_by_key(|s| (plan.study_index(&s.study).unwrap_or(usize::MAX), s.repeat));
+    log::write_canonical(&trials_path, &records)?;
+
+    let mut files = vec![RUN_FILE.to_string(), TRIALS_FILE.to_string()];
+    files.extend(outputs::write_outputs(
+        out_dir,
+        experiment,
+        &plan,
+        &records,
+        &fingerprint,
+        &options.overrides_text,
+        &stops,
+    )?);
+    let mut failed_by_study = BTreeMap::new();
+    for record in records.iter().filter(|r| !r.is_ok()) {
+        *failed_by_study.entry(record.study.clone()).or_insert(0) += 1;
+    }
+    Ok(ExperimentReport {
+        experiment: experiment.name.clone(),
+        out_dir: out_dir.to_path_buf(),
+        fingerprint,
+        trials: records.len(),
+        new_trials,
+        failed: failed_by_study.values().sum(),
+        failed_by_study,
+        stops,
+        files,
+        wall_seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The logged records by (study index, repeat); a record of a study this plan lacks means
+/// the log is not this spec's.
+fn group_logged(
+    plan: &Plan,
+    records: Vec<TrialRecord>,
+) -> Result<BTreeMap<(usize, usize), Vec<TrialRecord>>, RunError> {
+    let mut grouped: BTreeMap<(usize, usize), Vec<TrialRecord>> = BTreeMap::new();
+    for record in records {
+        let known = plan
+            .study_index(&record.study)
+            .filter(|i| record.repeat < plan.studies[*i].seeds.len());
+        let Some(index) = known else {
+            return Err(RunError::LogMismatch {
+                study: record.study.clone(),
+                repeat: record.repeat,
+                trial: record.trial,
+                message: "no such study or repeat in this spec".into(),
+            });
+        };
+        grouped.entry((index, record.repeat)).or_default().push(record);
+    }
+    Ok(grouped)
+}
+
+/// Whether the optimizer kind is model-free (used by figures to label baselines).
+pub fn is_random(kind: OptimizerKind) -> bool {
+    kind == OptimizerKind::Random
+}

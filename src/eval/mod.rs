@@ -4,6 +4,12 @@
 //! all implement [`Evaluator`]. A failure is a typed [`TrialFailure`], never a panic and never
 //! a NaN metric.
 
+pub mod benchmarks;
+pub mod command;
+
+pub use benchmarks::BenchmarkEvaluator;
+pub use command::CommandEvaluator;
+
 use std::collections::BTreeMap;
 
 /// Values by name, in the spec's display units.

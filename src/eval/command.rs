@@ -1,0 +1,378 @@
+//! The external evaluator (`evaluator command "CMD"`, design.md §8): one child process per
+//! study and repeat, spoken to in JSON lines.
+//!
+//! flik writes `{"trial": 7, "params": {...}, "context": {...}}` to the child's stdin and reads
+//! exactly one line back: `{"metrics": {...}}` or `{"error": "..."}`. The child runs through
+//! `sh -c CMD` in the spec file's folder, in its own process group so a timeout kills the
+//! whole pipeline. A crash, a timeout or a malformed reply fails that trial and drops the
+//! process; the next trial starts a fresh one (a malformed reply would otherwise leave the
+//! two sides out of step). stderr is kept (last lines) and quoted in crash reports.
+
+use super::{Evaluator, TrialFailure, TrialInput, TrialOutput, Values};
+use std::collections::VecDeque;
+use std::io::{BufRead, BufReader, Write};
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Lines of stderr kept for error messages.
+const STDERR_KEPT: usize = 20;
+/// Lines of stderr quoted in one failure.
+const STDERR_QUOTED: usize = 5;
+
+/// Drives an external command through the JSON-lines protocol.
+pub struct CommandEvaluator {
+    command: String,
+    dir: PathBuf,
+    timeout: Duration,
+    running: Option<Running>,
+}
+
+struct Running {
+    child: Child,
+    stdin: ChildStdin,
+    lines: Receiver<std::io::Result<String>>,
+    stderr_tail: Arc<Mutex<VecDeque<String>>>,
+    stderr_reader: JoinHandle<()>,
+}
+
+impl CommandEvaluator {
+    /// Nothing is started until the first trial.
+    pub fn new(command: &str, dir: &Path, timeout_seconds: f64) -> Self {
+        let seconds = if timeout_seconds.is_finite() && timeout_seconds > 0.0 {
+            timeout_seconds
+        } else {
+            30.0
+        };
+        Self {
+            command: command.to_string(),
+            dir: dir.to_path_buf(),
+            timeout: Duration::from_secs_f64(seconds),
+            running: None,
+        }
+    }
+
+    fn start(&self) -> Result<Running, TrialFailure> {
+        let mut child = Command::new("sh")
+            .arg("-c")
+            .arg(&self.command)
+            .current_dir(&self.dir)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .process_group(0)
+            .spawn()
+            .map_err(|e| {
+                TrialFailure::Crashed(format!(
+                    "could not start `{}` in {}: {e}",
+                    self.command,
+                    self.dir.display()
+                ))
+            })?;
+        let (Some(stdin), Some(stdout), Some(stderr)) =
+            (child.stdin.take(), child.stdout.take(), child.stderr.take())
+        else {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(TrialFailure::Io("the child's pipes were not opened".into()));
+        };
+        let (sender, lines) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                let stop = line.is_err();
+                if sender.send(line).is_err() || stop {
+                    break;
+                }
+            }
+        });
+        let stderr_tail = Arc::new(Mutex::new(VecDeque::new()));
+        let tail = Arc::clone(&stderr_tail);
+        let stderr_reader = std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines() {
+                let Ok(line) = line else { break };
+                if let Ok(mut tail) = tail.lock() {
+                    if tail.len() == STDERR_KEPT {
+                        tail.pop_front();
+                    }
+                    tail.push_back(line);
+                }
+            }
+        });
+        Ok(Running {
+            child,
+            stdin,
+            lines,
+            stderr_tail,
+            stderr_reader,
+        })
+    }
+
+    /// Ends the process (if any) and describes how it ended.
+    fn stop(&mut self) -> String {
+        let Some(mut running) = self.running.take() else {
+            return String::new();
+        };
+        kill_group(&mut running.child);
+        let status = running
+            .child
+            .wait()
+            .map(|s| s.to_string())
+            .unwrap_or_else(|e| format!("unknown exit status ({e})"));
+        running.describe(status)
+    }
+
+    /// The child exited by itself: wait for it and describe it.
+    fn reap(&mut self) -> String {
+        let Some(mut running) = self.running.take() else {
+            return String::new();
+        };
+        let deadline = Instant::now() + Duration::from_secs(2);
+        let status = loop {
+            match running.child.try_wait() {
+                Ok(Some(status)) => break status.to_string(),
+                Ok(None) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(10))
+                }
+                Ok(None) => {
+                    // stdout closed but the process lives on: it will not answer again.
+                    kill_group(&mut running.child);
+                    let _ = running.child.wait();
+                    break "closed its stdout".to_string();
+                }
+                Err(e) => break format!("unknown exit status ({e})"),
+            }
+        };
+        running.describe(status)
+    }
+}
+
+impl Running {
+    fn describe(self, status: String) -> String {
+        // Give the stderr reader a moment to drain what the child wrote last.
+        let deadline = Instant::now() + Duration::from_millis(500);
+        while !self.stderr_reader.is_finished() && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let tail: Vec<String> = self
+            .stderr_tail
+            .lock()
+            .map(|t| t.iter().cloned().collect())
+            .unwrap_or_default();
+        let quoted = &tail[tail.len().saturating_sub(STDERR_QUOTED)..];
+        if quoted.is_empty() {
+            status
+        } else {
+            format!("{status}; stderr: {}", quoted.join(" | "))
+        }
+    }
+}
+
+/// Kills the child's whole process group (`sh -c` may have forked the real evaluator).
+fn kill_group(child: &mut Child) {
+    let _ = Command::new("kill")
+        .arg("-KILL")
+        .arg("--")
+        .arg(format!("-{}", child.id()))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status();
+    let _ = child.kill();
+}
+
+impl Drop for CommandEvaluator {
+    fn drop(&mut self) {
+        if let Some(running) = self.running.as_mut() {
+            // Closing stdin asks a well-behaved evaluator to finish; then make sure.
+            let _ = running.stdin.flush();
+            let deadline = Instant::now() + Duration::from_millis(200);
+            while Instant::now() < deadline {
+                if let Ok(Some(_)) = running.child.try_wait() {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        }
+        self.stop();
+    }
+}
+
+impl Evaluator for CommandEvaluator {
+    fn evaluate(&mut self, input: &TrialInput) -> Result<TrialOutput, TrialFailure> {
+        if self.running.is_none() {
+            self.running = Some(self.start()?);
+        }
+        let request = serde_json::json!({
+            "trial": input.trial,
+            "params": input.params,
+            "context": input.context,
+        });
+        let line = format!("{request}\n");
+        let Some(running) = self.running.as_mut() else {
+            return Err(TrialFailure::Io("no evaluator process".into()));
+        };
+        // Anything printed since the last reply was not asked for; it must not be taken as
+        // this trial's answer.
+        while running.lines.try_recv().is_ok() {}
+        let sent = running
+            .stdin
+            .write_all(line.as_bytes())
+            .and_then(|()| running.stdin.flush());
+        if sent.is_err() {
+            let how = self.reap();
+            return Err(TrialFailure::Crashed(how));
+        }
+        match running.lines.recv_timeout(self.timeout) {
+            Ok(Ok(reply)) => {
+                let parsed = parse_reply(&reply);
+                if matches!(parsed, Err(TrialFailure::Malformed(_))) {
+                    self.stop();
+                }
+                parsed
+            }
+            Ok(Err(e)) => {
+                self.stop();
+                Err(TrialFailure::Io(e.to_string()))
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                self.stop();
+                Err(TrialFailure::Timeout {
+                    seconds: self.timeout.as_secs_f64(),
+                })
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                let how = self.reap();
+                Err(TrialFailure::Crashed(how))
+            }
+        }
+    }
+}
+
+/// Reads one reply line. Python's `json.dumps` writes `NaN`/`Infinity`, which JSON lacks;
+/// they are recognised so the failure names the metric instead of calling the line garbage.
+pub fn parse_reply(line: &str) -> Result<TrialOutput, TrialFailure> {
+    let value: serde_json::Value = match serde_json::from_str(line) {
+        Ok(v) => v,
+        Err(first) => serde_json::from_str(&non_finite_to_null(line))
+            .map_err(|_| TrialFailure::Malformed(format!("{} ({first})", shorten(line))))?,
+    };
+    let Some(object) = value.as_object() else {
+        return Err(TrialFailure::Malformed(shorten(line)));
+    };
+    if let Some(error) = object.get("error") {
+        let message = match error {
+            serde_json::Value::String(s) => s.clone(),
+            other => other.to_string(),
+        };
+        return Err(TrialFailure::Reported(message));
+    }
+    let Some(metrics) = object.get("metrics").and_then(|m| m.as_object()) else {
+        return Err(TrialFailure::Malformed(format!(
+            "{} (expected {{\"metrics\": {{...}}}} or {{\"error\": \"...\"}})",
+            shorten(line)
+        )));
+    };
+    let mut values = Values::new();
+    for (name, value) in metrics {
+        match value {
+            serde_json::Value::Number(n) => match n.as_f64() {
+                Some(v) if v.is_finite() => {
+                    values.insert(name.clone(), v);
+                }
+                _ => {
+                    return Err(TrialFailure::NonFinite {
+                        metric: name.clone(),
+                    })
+                }
+            },
+            serde_json::Value::Null => {
+                return Err(TrialFailure::NonFinite {
+                    metric: name.clone(),
+                })
+            }
+            _ => {
+                return Err(TrialFailure::Malformed(format!(
+                    "metric '{name}' is not a number: {value}"
+                )))
+            }
+        }
+    }
+    Ok(TrialOutput { metrics: values })
+}
+
+fn shorten(line: &str) -> String {
+    const MAX: usize = 120;
+    if line.chars().count() <= MAX {
+        line.to_string()
+    } else {
+        let cut: String = line.chars().take(MAX).collect();
+        format!("{cut}…")
+    }
+}
+
+/// Replaces the bare tokens NaN, Infinity and -Infinity outside strings by `null`.
+fn non_finite_to_null(line: &str) -> String {
+    let mut out = String::with_capacity(line.len());
+    let mut in_string = false;
+    let mut escaped = false;
+    let mut rest = line;
+    while let Some(c) = rest.chars().next() {
+        if in_string {
+            out.push(c);
+            if escaped {
+                escaped = false;
+            } else if c == '\\' {
+                escaped = true;
+            } else if c == '"' {
+                in_string = false;
+            }
+            rest = &rest[c.len_utf8()..];
+            continue;
+        }
+        if c == '"' {
+            in_string = true;
+        }
+        let token = ["-Infinity", "Infinity", "NaN"]
+            .into_iter()
+            .find(|t| rest.starts_with(t));
+        if let Some(token) = token {
+            out.push_str("null");
+            rest = &rest[token.len()..];
+        } else {
+            out.push(c);
+            rest = &rest[c.len_utf8()..];
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replies() {
+        let ok = parse_reply(r#"{"metrics": {"y": 1.5}}"#).unwrap();
+        assert_eq!(ok.metrics["y"], 1.5);
+        assert_eq!(
+            parse_reply(r#"{"metrics": {"y": NaN}}"#),
+            Err(TrialFailure::NonFinite { metric: "y".into() })
+        );
+        assert_eq!(
+            parse_reply(r#"{"error": "motor stalled"}"#),
+            Err(TrialFailure::Reported("motor stalled".into()))
+        );
+        assert!(matches!(
+            parse_reply("hello"),
+            Err(TrialFailure::Malformed(_))
+        ));
+        assert!(matches!(
+            parse_reply(r#"{"metrics": {"y": "fast"}}"#),
+            Err(TrialFailure::Malformed(_))
+        ));
+        assert_eq!(non_finite_to_null(r#"{"a":"NaN","b":-Infinity}"#), r#"{"a":"NaN","b":null}"#);
+    }
+}

@@ -1,0 +1,619 @@
+//! What a finished run leaves besides the log: `summary.json` and one CSV per figure.
+//!
+//! Figures (data in `summary.json` under `figures`, table in `<kind>.csv`):
+//! - `learning_curve`: per main study and its random baseline, per trial (1-based), the
+//!   statistic (spec's `stat`, median by default) over repeats of the best-so-far value and
+//!   the central band (spec's `band`, 65 % by default). One objective: the raw best value
+//!   (sense applied). Several: the hypervolume so far of the normalised front (below).
+//! - `pareto_front` (two or more objectives): the non-dominated trials (raw values) per study
+//!   over all repeats (`repeat` = "all") and per repeat, plus "combined" over all main
+//!   studies (the gait-comparison figure).
+//! - `context_generalisation` (cBO with test contexts): per test context, the statistic and
+//!   band over repeats of the policy's first objective.
+//! - `compare_curve` (`compare`): learning curves of `cbo@…` and `bo@…` at the fixed context.
+//!
+//! Hypervolume: objectives turned to minimisation, each scaled to [0, 1] by its range over
+//! all ok trials of the study's group, reference point 1.1 per objective; exact for two
+//! objectives, omitted (null) for more.
+//!
+//! Nothing here depends on wall time, so the files are byte-identical across `--jobs`.
+
+use super::log::{write_atomic, LogError, TrialRecord};
+use super::plan::{kind_name, Plan, StudyRole};
+use super::StudyStop;
+use crate::spec::{Experiment, FigureKind, Sense, Stat};
+use serde_json::{json, Value};
+use std::path::Path;
+
+pub const SUMMARY_FILE: &str = "summary.json";
+const REFERENCE: f64 = 1.1;
+
+/// Files the run owns in its folder (removed by `--fresh`).
+pub fn owned_files() -> Vec<&'static str> {
+    vec![
+        super::log::TRIALS_FILE,
+        "trials.jsonl.tmp",
+        super::log::RUN_FILE,
+        "run.json.tmp",
+        SUMMARY_FILE,
+        "summary.json.tmp",
+        "learning_curve.csv",
+        "learning_curve.svg",
+        "pareto_front.csv",
+        "pareto_front.svg",
+        "context_generalisation.csv",
+        "context_generalisation.svg",
+        "compare_curve.csv",
+        "compare_curve.svg",
+    ]
+}
+
+/// A point's summary of several repeats.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    pub stat: f64,
+    pub lo: f64,
+    pub hi: f64,
+    pub n: usize,
+}
+
+/// Linear-interpolation quantile of sorted values.
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let pos = q.clamp(0.0, 1.0) * (sorted.len() - 1) as f64;
+    let lo = pos.floor() as usize;
+    let hi = pos.ceil() as usize;
+    sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
+}
+
+pub fn band(values: &[f64], stat: Stat, coverage: f64) -> Option<Band> {
+    let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    if sorted.is_empty() {
+        return None;
+    }
+    sorted.sort_by(f64::total_cmp);
+    let tail = (1.0 - coverage.clamp(0.0, 1.0)) / 2.0;
+    let center = match stat {
+        Stat::Median => quantile(&sorted, 0.5),
+        Stat::Mean => sorted.iter().sum::<f64>() / sorted.len() as f64,
+    };
+    Some(Band {
+        stat: center,
+        lo: quantile(&sorted, tail),
+        hi: quantile(&sorted, 1.0 - tail),
+        n: sorted.len(),
+    })
+}
+
+/// Objective vectors as minimisation.
+fn to_min(values: &[f64], senses: &[Sense]) -> Vec<f64> {
+    values
+        .iter()
+        .zip(senses)
+        .map(|(v, s)| if *s == Sense::Maximize { -v } else { *v })
+        .collect()
+}
+
+fn dominates(a: &[f64], b: &[f64]) -> bool {
+    a.iter().zip(b).all(|(x, y)| x <= y) && a.iter().zip(b).any(|(x, y)| x < y)
+}
+
+/// Indices of the non-dominated points (minimisation), sorted by the first objective; ties
+/// between identical points keep the first.
+pub fn pareto_indices(points: &[Vec<f64>]) -> Vec<usize> {
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            !points.iter().enumerate().any(|(j, p)| {
+                dominates(p, &points[i]) || (j < i && p == &points[i])
+            })
+        })
+        .collect();
+    front.sort_by(|&a, &b| {
+        points[a]
+            .iter()
+            .zip(&points[b])
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(a.cmp(&b))
+    });
+    front
+}
+
+/// Per-objective (min, max) over minimisation vectors.
+fn ranges(points: &[Vec<f64>]) -> Vec<(f64, f64)> {
+    let k = points.first().map_or(0, Vec::len);
+    (0..k)
+        .map(|d| {
+            points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[d]), hi.max(p[d]))
+            })
+        })
+        .collect()
+}
+
+/// Hypervolume of minimisation points normalised by `ranges`, reference [`REFERENCE`];
+/// `None` for other than two objectives.
+pub fn hypervolume(points: &[Vec<f64>], ranges: &[(f64, f64)]) -> Option<f64> {
+    if ranges.len() != 2 {
+        return None;
+    }
+    let norm: Vec<Vec<f64>> = points
+        .iter()
+        .map(|p| {
+            p.iter()
+                .zip(ranges)
+                .map(|(v, (lo, hi))| if hi > lo { (v - lo) / (hi - lo) } else { 0.0 })
+                .collect()
+        })
+        .filter(|p: &Vec<f64>| p.iter().all(|v| *v < REFERENCE))
+        .collect();
+    let mut front: Vec<&Vec<f64>> = pareto_indices(&norm).into_iter().map(|i| &norm[i]).collect();
+    front.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let mut volume = 0.0;
+    let mut previous_y = REFERENCE;
+    for p in front {
+        if p[1] < previous_y {
+            volume += (REFERENCE - p[0]) * (previous_y - p[1]);
+            previous_y = p[1];
+        }
+    }
+    Some(volume)
+}
+
+struct Figures {
+    stat: Stat,
+    coverage: f64,
+}
+
+fn figure_settings(experiment: &Experiment, kind: FigureKind) -> Figures {
+    experiment
+        .figures
+        .iter()
+        .find(|f| f.kind == kind)
+        .map_or(
+            Figures {
+                stat: Stat::Median,
+                coverage: 0.65,
+            },
+            |f| Figures {
+                stat: f.stat,
+                coverage: f.band,
+            },
+        )
+}
+
+fn stat_name(stat: Stat) -> &'static str {
+    match stat {
+        Stat::Median => "median",
+        Stat::Mean => "mean",
+    }
+}
+
+fn role_name(role: &StudyRole) -> &'static str {
+    match role {
+        StudyRole::Main => "main",
+        StudyRole::Policy { .. } => "policy",
+        StudyRole::Continued { .. } => "continued",
+        StudyRole::Compare { .. } => "compare",
+        StudyRole::RandomBaseline { .. } => "random_baseline",
+    }
+}
+
+fn num(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+fn csv_num(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        String::new()
+    }
+}
+
+/// Records of one study, by repeat, in trial order.
+fn by_repeat<'a>(records: &[&'a TrialRecord], repeats: usize) -> Vec<Vec<&'a TrialRecord>> {
+    let mut out = vec![Vec::new(); repeats];
+    for r in records {
+        if let Some(slot) = out.get_mut(r.repeat) {
+            slot.push(*r);
+        }
+    }
+    out
+}
+
+/// Best-so-far curve of one repeat (None before the first ok trial); several objectives:
+/// hypervolume so far.
+fn progress_curve(
+    trials: &[&TrialRecord],
+    length: usize,
+    senses: &[Sense],
+    ranges: &[(f64, f64)],
+) -> Vec<Option<f64>> {
+    let mut curve = Vec::with_capacity(length);
+    let mut best: Option<f64> = None;
+    let mut seen: Vec<Vec<f64>> = Vec::new();
+    for t in 0..length {
+        if let Some(r) = trials.get(t).filter(|r| r.is_ok()) {
+            if senses.len() == 1 {
+                let v = r.objectives[0];
+                best = Some(match (best, senses[0]) {
+                    (None, _) => v,
+                    (Some(b), Sense::Maximize) => b.max(v),
+                    (Some(b), Sense::Minimize) => b.min(v),
+                });
+            } else {
+                seen.push(to_min(&r.objectives, senses));
+                best = hypervolume(&seen, ranges);
+            }
+        }
+        curve.push(best);
+    }
+    curve
+}
+
+/// The band curve over repeats: `(trial, band)` for every trial where a repeat has a value.
+fn curve_bands(curves: &[Vec<Option<f64>>], length: usize, settings: &Figures) -> Vec<(usize, Band)> {
+    (0..length)
+        .filter_map(|t| {
+            let values: Vec<f64> = curves.iter().filter_map(|c| c.get(t).copied().flatten()).collect();
+            band(&values, settings.stat, settings.coverage).map(|b| (t + 1, b))
+        })
+        .collect()
+}
+
+fn band_json(b: &Band) -> Value {
+    json!({"stat": num(b.stat), "lo": num(b.lo), "hi": num(b.hi), "n": b.n})
+}
+
+/// Writes summary.json and the figure CSVs; returns the file names written.
+pub fn write_outputs(
+    out_dir: &Path,
+    experiment: &Experiment,
+    plan: &Plan,
+    records: &[TrialRecord],
+    fingerprint: &str,
+    overrides: &[String],
+    stops: &[StudyStop],
+) -> Result<Vec<String>, LogError> {
+    let senses: Vec<Sense> = experiment.objectives.iter().map(|o| o.sense).collect();
+    let multi = senses.len() > 1;
+    let mut files = Vec::new();
+    let of_study = |name: &str| -> Vec<&TrialRecord> {
+        records.iter().filter(|r| r.study == name).collect()
+    };
+    let ok_min = |rs: &[&TrialRecord]| -> Vec<Vec<f64>> {
+        rs.iter()
+            .filter(|r| r.is_ok())
+            .map(|r| to_min(&r.objectives, &senses))
+            .collect()
+    };
+
+    // Per-study summaries.
+    let mut studies_json = Vec::new();
+    let mut total_failed = 0;
+    for study in &plan.studies {
+        let rs = of_study(&study.name);
+        let repeats = by_repeat(&rs, study.seeds.len());
+        let study_ranges = ranges(&ok_min(&rs));
+        let failed = rs.iter().filter(|r| !r.is_ok()).count();
+        total_failed += failed;
+        let mut repeats_json = Vec::new();
+        for (repeat, trials) in repeats.iter().enumerate() {
+            let best = trials
+                .iter()
+                .filter(|r| r.is_ok())
+                .fold(None::<&TrialRecord>, |best, r| match best {
+                    None => Some(r),
+                    Some(b) => {
+                        let better = match senses[0] {
+                            Sense::Maximize => r.objectives[0] > b.objectives[0],
+                            Sense::Minimize => r.objectives[0] < b.objectives[0],
+                        };
+                        Some(if better { r } else { b })
+                    }
+                });
+            let mut entry = json!({
+                "repeat": repeat,
+                "seed": study.seeds[repeat],
+                "trials": trials.len(),
+                "failed": trials.iter().filter(|r| !r.is_ok()).count(),
+                "best": best.map(|b| json!({
+                    "trial": b.trial,
+                    "params": b.params,
+                    "context": b.context,
+                    "objectives": b.objectives,
+                })),
+                "stopped": stops.iter().find(|s| s.study == study.name && s.repeat == repeat).map(|s| s.reason.clone()),
+            });
+            if multi {
+                let points = ok_min(trials);
+                entry["hypervolume"] = hypervolume(&points, &study_ranges).map_or(Value::Null, num);
+                let front: Vec<Value> = pareto_indices(&points)
+                    .into_iter()
+                    .map(|i| json!(trials.iter().filter(|r| r.is_ok()).nth(i).map(|r| r.objectives.clone())))
+                    .collect();
+                entry["front"] = Value::Array(front);
+            }
+            repeats_json.push(entry);
+        }
+        studies_json.push(json!({
+            "name": study.name,
+            "role": role_name(&study.role),
+            "optimizer": kind_name(study.optimizer.kind),
+            "trials_per_repeat": study.trials,
+            "failed": failed,
+            "repeats": repeats_json,
+        }));
+    }
+
+    // Figures.
+    let mut figures = serde_json::Map::new();
+    let length_of = |name: &str| plan.study_index(name).map_or(0, |i| plan.studies[i].trials);
+    let curve_for = |names: &[&str], settings: &Figures, csv: &mut String| -> Value {
+        let mut out = Vec::new();
+        for name in names {
+            let Some(index) = plan.study_index(name) else { continue };
+            let study = &plan.studies[index];
+            let rs = of_study(name);
+            let study_ranges = ranges(&ok_min(&rs));
+            let length = length_of(name);
+            let curves: Vec<Vec<Option<f64>>> = by_repeat(&rs, study.seeds.len())
+                .iter()
+                .map(|t| progress_curve(t, length, &senses, &study_ranges))
+                .collect();
+            let points = curve_bands(&curves, length, settings);
+            for (t, b) in &points {
+                csv.push_str(&format!(
+                    "{name},{t},{},{},{},{}\n",
+                    csv_num(b.stat),
+                    csv_num(b.lo),
+                    csv_num(b.hi),
+                    b.n
+                ));
+            }
+            out.push(json!({
+                "study": name,
+                "optimizer": kind_name(study.optimizer.kind),
+                "points": points.iter().map(|(t, b)| {
+                    let mut v = band_json(b);
+                    v["trial"] = json!(t);
+                    v
+                }).collect::<Vec<_>>(),
+            }));
+        }
+        Value::Array(out)
+    };
+    let y_label = if multi {
+        "hypervolume (normalised)".to_string()
+    } else {
+        format!("best {}", experiment.objectives.first().map_or("", |o| o.text.as_str()))
+    };
+
+    // Learning curves: main studies and their baselines.
+    {
+        let settings = figure_settings(experiment, FigureKind::LearningCurve);
+        let names: Vec<&str> = plan
+            .studies
+            .iter()
+            .filter(|s| matches!(s.role, StudyRole::Main | StudyRole::RandomBaseline { .. }))
+            .map(|s| s.name.as_str())
+            .collect();
+        let mut csv = "study,trial,stat,lo,hi,n\n".to_string();
+        let series = curve_for(&names, &settings, &mut csv);
+        figures.insert(
+            "learning_curve".into(),
+            json!({"stat": stat_name(settings.stat), "band": settings.coverage, "x": "trial", "y": y_label, "series": series}),
+        );
+        write_atomic(&out_dir.join("learning_curve.csv"), csv.as_bytes())?;
+        files.push("learning_curve.csv".to_string());
+    }
+
+    // Pareto fronts.
+    if multi {
+        let mut csv = "study,repeat".to_string();
+        for k in 0..senses.len() {
+            csv.push_str(&format!(",objective_{}", k + 1));
+        }
+        csv.push('\n');
+        let mut series = Vec::new();
+        let mains: Vec<&str> = plan
+            .studies
+            .iter()
+            .filter(|s| s.role == StudyRole::Main)
+            .map(|s| s.name.as_str())
+            .collect();
+        let mut groups: Vec<(String, Vec<&TrialRecord>)> = mains
+            .iter()
+            .map(|n| (n.to_string(), of_study(n)))
+            .collect();
+        if mains.len() > 1 {
+            groups.push((
+                "combined".into(),
+                mains.iter().flat_map(|n| of_study(n)).collect(),
+            ));
+        }
+        for (name, rs) in &groups {
+            let ok: Vec<&TrialRecord> = rs.iter().copied().filter(|r| r.is_ok()).collect();
+            let points: Vec<Vec<f64>> = ok.iter().map(|r| to_min(&r.objectives, &senses)).collect();
+            let group_ranges = ranges(&points);
+            let front: Vec<&TrialRecord> = pareto_indices(&points).into_iter().map(|i| ok[i]).collect();
+            for r in &front {
+                csv.push_str(&format!("{name},all"));
+                for v in &r.objectives {
+                    csv.push_str(&format!(",{}", csv_num(*v)));
+                }
+                csv.push('\n');
+            }
+            let per_repeat: Vec<Value> = if name == "combined" {
+                Vec::new()
+            } else {
+                let repeats = plan.study_index(name).map_or(0, |i| plan.studies[i].seeds.len());
+                by_repeat(&ok, repeats)
+                    .iter()
+                    .enumerate()
+                    .map(|(repeat, trials)| {
+                        let pts: Vec<Vec<f64>> = trials.iter().map(|r| to_min(&r.objectives, &senses)).collect();
+                        let front: Vec<&TrialRecord> = pareto_indices(&pts).into_iter().map(|i| trials[i]).collect();
+                        for r in &front {
+                            csv.push_str(&format!("{name},{repeat}"));
+                            for v in &r.objectives {
+                                csv.push_str(&format!(",{}", csv_num(*v)));
+                            }
+                            csv.push('\n');
+                        }
+                        json!({
+                            "repeat": repeat,
+                            "front": front.iter().map(|r| r.objectives.clone()).collect::<Vec<_>>(),
+                            "hypervolume": hypervolume(&pts, &group_ranges).map_or(Value::Null, num),
+                        })
+                    })
+                    .collect()
+            };
+            let hv = hypervolume(&points, &group_ranges);
+            series.push(json!({
+                "study": name,
+                "front": front.iter().map(|r| json!({"objectives": r.objectives, "params": r.params, "repeat": r.repeat, "trial": r.trial})).collect::<Vec<_>>(),
+                "hypervolume": hv.map_or(Value::Null, num),
+                "repeats": per_repeat,
+            }));
+        }
+        figures.insert(
+            "pareto_front".into(),
+            json!({
+                "objectives": experiment.objectives.iter().map(|o| json!({"text": o.text, "sense": match o.sense { Sense::Maximize => "maximize", Sense::Minimize => "minimize" }})).collect::<Vec<_>>(),
+                "series": series,
+            }),
+        );
+        write_atomic(&out_dir.join("pareto_front.csv"), csv.as_bytes())?;
+        files.push("pareto_front.csv".to_string());
+    }
+
+    // Context generalisation of the trained policies.
+    let policies: Vec<&str> = plan
+        .studies
+        .iter()
+        .filter(|s| matches!(s.role, StudyRole::Policy { .. }))
+        .map(|s| s.name.as_str())
+        .collect();
+    if !policies.is_empty() {
+        let settings = figure_settings(experiment, FigureKind::ContextGeneralisation);
+        let dims: Vec<String> = experiment
+            .context
+            .iter()
+            .flat_map(|c| c.dims.iter().map(|d| d.name.clone()))
+            .collect();
+        let tests = experiment.context.as_ref().map(|c| c.test.clone()).unwrap_or_default();
+        let mut csv = format!("study,{},stat,lo,hi,n,failed\n", dims.join(","));
+        let mut series = Vec::new();
+        for name in &policies {
+            let rs = of_study(name);
+            let mut points = Vec::new();
+            for (t, context) in tests.iter().enumerate() {
+                let at_t: Vec<&&TrialRecord> = rs.iter().filter(|r| r.trial == t).collect();
+                let values: Vec<f64> = at_t.iter().filter(|r| r.is_ok()).map(|r| r.objectives[0]).collect();
+                let failed = at_t.iter().filter(|r| !r.is_ok()).count();
+                let b = band(&values, settings.stat, settings.coverage);
+                let ctx: Vec<String> = context.iter().map(|v| csv_num(*v)).collect();
+                match &b {
+                    Some(b) => csv.push_str(&format!(
+                        "{name},{},{},{},{},{},{failed}\n",
+                        ctx.join(","),
+                        csv_num(b.stat),
+                        csv_num(b.lo),
+                        csv_num(b.hi),
+                        b.n
+                    )),
+                    None => csv.push_str(&format!("{name},{},,,,0,{failed}\n", ctx.join(","))),
+                }
+                points.push(json!({
+                    "context": context,
+                    "value": b.as_ref().map(band_json),
+                    "failed": failed,
+                }));
+            }
+            series.push(json!({"study": name, "points": points}));
+        }
+        figures.insert(
+            "context_generalisation".into(),
+            json!({"stat": stat_name(settings.stat), "band": settings.coverage, "dims": dims, "y": experiment.objectives.first().map(|o| o.text.clone()), "series": series}),
+        );
+        write_atomic(&out_dir.join("context_generalisation.csv"), csv.as_bytes())?;
+        files.push("context_generalisation.csv".to_string());
+    }
+
+    // cBO continued vs a fresh optimizer at each compare context.
+    let compared: Vec<&str> = plan
+        .studies
+        .iter()
+        .filter(|s| matches!(s.role, StudyRole::Continued { .. } | StudyRole::Compare { .. }))
+        .map(|s| s.name.as_str())
+        .collect();
+    if !compared.is_empty() {
+        let settings = figure_settings(experiment, FigureKind::CompareCurve);
+        let mut csv = "study,trial,stat,lo,hi,n\n".to_string();
+        let series = curve_for(&compared, &settings, &mut csv);
+        figures.insert(
+            "compare_curve".into(),
+            json!({"stat": stat_name(settings.stat), "band": settings.coverage, "x": "trial at the compare context", "y": y_label, "series": series}),
+        );
+        write_atomic(&out_dir.join("compare_curve.csv"), csv.as_bytes())?;
+        files.push("compare_curve.csv".to_string());
+    }
+
+    // Figure kinds asked for that this module does not draw (maze, CPG, gait, accuracy map).
+    let not_here: Vec<Value> = experiment
+        .figures
+        .iter()
+        .filter(|f| {
+            matches!(
+                f.kind,
+                FigureKind::AccuracyMap | FigureKind::MazePath | FigureKind::CpgTrace | FigureKind::GaitPattern
+            )
+        })
+        .map(|f| json!(format!("{:?}", f.kind)))
+        .collect();
+
+    let summary = json!({
+        "experiment": experiment.name,
+        "fingerprint": fingerprint,
+        "seed": plan.seed,
+        "overrides": overrides,
+        "spec": experiment,
+        "trials": records.len(),
+        "failed": total_failed,
+        "stops": stops,
+        "studies": studies_json,
+        "figures": figures,
+        "figures_not_drawn_here": not_here,
+    });
+    let mut text = serde_json::to_string_pretty(&summary).unwrap_or_default();
+    text.push('\n');
+    write_atomic(&out_dir.join(SUMMARY_FILE), text.as_bytes())?;
+    files.push(SUMMARY_FILE.to_string());
+    Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_and_fronts() {
+        let b = band(&[1.0, 2.0, 3.0, 4.0, 5.0], Stat::Median, 0.5).unwrap();
+        assert_eq!((b.stat, b.lo, b.hi, b.n), (3.0, 2.0, 4.0, 5));
+        let pts = vec![vec![0.0, 1.0], vec![1.0, 0.0], vec![1.0, 1.0], vec![0.5, 0.5]];
+        assert_eq!(pareto_indices(&pts), vec![0, 3, 1]);
+        let hv = hypervolume(&pts, &[(0.0, 1.0), (0.0, 1.0)]).unwrap();
+        // Staircase over (0,1), (0.5,0.5), (1,0) with reference 1.1.
+        let expected = 1.1 * 0.1 + 0.6 * 0.5 + 0.1 * 0.5;
+        assert!((hv - expected).abs() < 1e-12, "{hv}");
+    }
+}

@@ -1,0 +1,284 @@
+//! Plan: an [`Experiment`] becomes studies, each repeated, each repeat with its own seed.
+//!
+//! Studies, in canonical (log) order, for each main study S (one per gait of `gait each`,
+//! named by the gait; else one, named by the experiment):
+//! - `S`: the experiment's optimizer and budget;
+//! - `S/policy` (cBO with `test` contexts): the trained policy `recommend(c)` evaluated once
+//!   per test context, per repeat;
+//! - `S/cbo@c=v` per `compare` (cBO only): the trained cBO continued at the fixed compare
+//!   context for the compare budget (the paper's "cBO" curve);
+//! - `S/bo@c=v` per `compare`: the compare optimizer from scratch at that context (the "BO"
+//!   curve), same budget;
+//! - `S/random`: random search with the same budget, the floor every learning curve is drawn
+//!   against; only when a learning-curve figure is asked for and the optimizer is not already
+//!   random, with at most [`RANDOM_BASELINE_REPEATS`] repeats to keep it cheap.
+//!
+//! With a single main study the `S/` prefix of compare studies is dropped (`bo@slope=12`).
+//! Policy and continued studies run inside their main study's (repeat) unit since they need
+//! its trained optimizer; every other study runs as units of its own.
+//!
+//! Seeds: `derive_seed(experiment seed, study name, repeat)` — FNV-1a of the name mixed with
+//! splitmix64, stable across platforms and Rust versions. Policy and continued studies use
+//! their main study's seed (they are the same optimizer).
+
+use crate::spec::{Experiment, FigureKind, OptimizerKind, OptimizerSpec};
+
+/// Repeats of the random-search baseline at most.
+pub const RANDOM_BASELINE_REPEATS: usize = 10;
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum StudyRole {
+    Main,
+    /// The trained policy at the test contexts.
+    Policy { main: usize },
+    /// The trained contextual optimizer continued at a fixed context.
+    Continued { main: usize, at: Vec<f64> },
+    /// Another optimizer from scratch at a fixed context.
+    Compare { main: usize, at: Vec<f64> },
+    /// Random search beside the main study.
+    RandomBaseline { main: usize },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyPlan {
+    pub name: String,
+    pub role: StudyRole,
+    /// Index into `experiment.gaits` (0 when there are none).
+    pub gait: usize,
+    pub optimizer: OptimizerSpec,
+    /// Whether the optimizer sees the context dimensions (cBO).
+    pub contextual: bool,
+    /// Context of every trial when fixed (compare studies).
+    pub fixed_context: Option<Vec<f64>>,
+    pub trials: usize,
+    /// One seed per repeat.
+    pub seeds: Vec<u64>,
+}
+
+/// A piece of work run by one worker: a study's repeat, plus the studies riding on it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unit {
+    pub study: usize,
+    pub repeat: usize,
+    /// Studies run after `study` in the same unit, with its trained optimizer (in order).
+    pub riders: Vec<usize>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub experiment: String,
+    pub seed: u64,
+    pub studies: Vec<StudyPlan>,
+    pub units: Vec<Unit>,
+}
+
+impl Plan {
+    pub fn study_index(&self, name: &str) -> Option<usize> {
+        self.studies.iter().position(|s| s.name == name)
+    }
+    pub fn total_trials(&self) -> usize {
+        self.studies.iter().map(|s| s.trials * s.seeds.len()).sum()
+    }
+}
+
+/// Builds the plan; `seed` overrides the experiment's seed (`--seed`).
+pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
+    let base = seed.unwrap_or(experiment.seed);
+    let repeats = experiment.repeat.max(1);
+    let main_names: Vec<String> = if experiment.gaits.len() > 1 {
+        experiment.gaits.iter().map(|g| g.name().to_string()).collect()
+    } else {
+        vec![experiment.name.clone()]
+    };
+    let single = main_names.len() == 1;
+    let is_cbo = experiment.optimizer.kind == OptimizerKind::Cbo;
+    let has_context = experiment.context.is_some();
+    let wants_curve = experiment
+        .figures
+        .iter()
+        .any(|f| f.kind == FigureKind::LearningCurve);
+    let context_dims: Vec<String> = experiment
+        .context
+        .as_ref()
+        .map(|c| c.dims.iter().map(|d| d.name.clone()).collect())
+        .unwrap_or_default();
+
+    let mut studies = Vec::new();
+    let mut units = Vec::new();
+    for (gait, main_name) in main_names.iter().enumerate() {
+        let seeds_of = |name: &str, n: usize| -> Vec<u64> {
+            (0..n).map(|r| derive_seed(base, name, r)).collect()
+        };
+        let main_seeds = seeds_of(main_name, repeats);
+        let main = studies.len();
+        studies.push(StudyPlan {
+            name: main_name.clone(),
+            role: StudyRole::Main,
+            gait,
+            optimizer: experiment.optimizer.clone(),
+            contextual: is_cbo && has_context,
+            fixed_context: None,
+            trials: experiment.optimizer.trials(),
+            seeds: main_seeds.clone(),
+        });
+        let mut riders = Vec::new();
+        let test_points = experiment.context.as_ref().map_or(0, |c| c.test.len());
+        if is_cbo && test_points > 0 {
+            riders.push(studies.len());
+            studies.push(StudyPlan {
+                name: format!("{main_name}/policy"),
+                role: StudyRole::Policy { main },
+                gait,
+                optimizer: experiment.optimizer.clone(),
+                contextual: true,
+                fixed_context: None,
+                trials: test_points,
+                seeds: main_seeds.clone(),
+            });
+        }
+        let prefix = if single {
+            String::new()
+        } else {
+            format!("{main_name}/")
+        };
+        let mut compares = Vec::new();
+        for compare in &experiment.compare {
+            let at_text = context_dims
+                .iter()
+                .zip(&compare.at)
+                .map(|(d, v)| format!("{d}={v}"))
+                .collect::<Vec<_>>()
+                .join(",");
+            let budget = OptimizerSpec {
+                kind: compare.optimizer,
+                ..experiment.optimizer.clone()
+            };
+            if is_cbo && has_context {
+                riders.push(studies.len());
+                studies.push(StudyPlan {
+                    name: format!("{prefix}cbo@{at_text}"),
+                    role: StudyRole::Continued {
+                        main,
+                        at: compare.at.clone(),
+                    },
+                    gait,
+                    optimizer: experiment.optimizer.clone(),
+                    contextual: true,
+                    fixed_context: Some(compare.at.clone()),
+                    trials: budget.trials(),
+                    seeds: main_seeds.clone(),
+                });
+            }
+            compares.push((
+                format!("{prefix}{}@{at_text}", kind_name(compare.optimizer)),
+                budget,
+                compare.at.clone(),
+            ));
+        }
+        for repeat in 0..repeats {
+            units.push(Unit {
+                study: main,
+                repeat,
+                riders: riders.clone(),
+            });
+        }
+        for (name, budget, at) in compares {
+            let index = studies.len();
+            let seeds = seeds_of(&name, repeats);
+            studies.push(StudyPlan {
+                name,
+                role: StudyRole::Compare { main, at: at.clone() },
+                gait,
+                contextual: budget.kind == OptimizerKind::Cbo && has_context,
+                trials: budget.trials(),
+                optimizer: budget,
+                fixed_context: Some(at),
+                seeds,
+            });
+            units.extend((0..repeats).map(|repeat| Unit {
+                study: index,
+                repeat,
+                riders: Vec::new(),
+            }));
+        }
+        if wants_curve && experiment.optimizer.kind != OptimizerKind::Random {
+            let name = format!("{main_name}/random");
+            let n = repeats.min(RANDOM_BASELINE_REPEATS);
+            let trials = experiment.optimizer.trials();
+            let index = studies.len();
+            studies.push(StudyPlan {
+                seeds: seeds_of(&name, n),
+                name,
+                role: StudyRole::RandomBaseline { main },
+                gait,
+                optimizer: OptimizerSpec {
+                    kind: OptimizerKind::Random,
+                    init: 0,
+                    iterations: trials,
+                    ..experiment.optimizer.clone()
+                },
+                contextual: false,
+                fixed_context: None,
+                trials,
+            });
+            units.extend((0..n).map(|repeat| Unit {
+                study: index,
+                repeat,
+                riders: Vec::new(),
+            }));
+        }
+    }
+    Plan {
+        experiment: experiment.name.clone(),
+        seed: base,
+        studies,
+        units,
+    }
+}
+
+pub fn kind_name(kind: OptimizerKind) -> &'static str {
+    match kind {
+        OptimizerKind::Random => "random",
+        OptimizerKind::Bo => "bo",
+        OptimizerKind::Cbo => "cbo",
+        OptimizerKind::Parego => "parego",
+    }
+}
+
+/// FNV-1a, 64 bit.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for byte in bytes {
+        hash ^= u64::from(*byte);
+        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    hash
+}
+
+pub fn splitmix64(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// The seed of one repeat of one study.
+pub fn derive_seed(base: u64, study: &str, repeat: usize) -> u64 {
+    splitmix64(splitmix64(base ^ fnv1a(study.as_bytes())) ^ repeat as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_are_stable_and_distinct() {
+        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+        let a = derive_seed(1, "tripod", 0);
+        assert_eq!(a, derive_seed(1, "tripod", 0));
+        assert_ne!(a, derive_seed(1, "tripod", 1));
+        assert_ne!(a, derive_seed(1, "ripple", 0));
+        assert_ne!(a, derive_seed(2, "tripod", 0));
+    }
+}
