@@ -140,7 +140,10 @@ pub enum Gait {
     /// A phase-bias table (radians per leg, leg order as [`LEG_NAMES`]); built-in or declared.
     Table { name: String, phases: [f64; 6] },
     /// A free gait: each leg's phase is the named parameter (radians).
-    Free { name: String, phase_params: [String; 6] },
+    Free {
+        name: String,
+        phase_params: [String; 6],
+    },
 }
 
 impl Gait {

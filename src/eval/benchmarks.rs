@@ -71,7 +71,11 @@ impl Evaluator for BenchmarkEvaluator {
                         metric: name.clone(),
                     })
                 }
-                None => return Err(TrialFailure::Malformed(format!("parameter '{name}' missing"))),
+                None => {
+                    return Err(TrialFailure::Malformed(format!(
+                        "parameter '{name}' missing"
+                    )))
+                }
             }
         }
         let mut metrics = Values::new();

@@ -34,7 +34,8 @@ pub struct CommandEvaluator {
 
 struct Running {
     child: Child,
-    stdin: ChildStdin,
+    /// `None` once closed (asks a well-behaved evaluator to finish).
+    stdin: Option<ChildStdin>,
     lines: Receiver<std::io::Result<String>>,
     stderr_tail: Arc<Mutex<VecDeque<String>>>,
     stderr_reader: JoinHandle<()>,
@@ -104,7 +105,7 @@ impl CommandEvaluator {
         });
         Ok(Running {
             child,
-            stdin,
+            stdin: Some(stdin),
             lines,
             stderr_tail,
             stderr_reader,
@@ -187,7 +188,7 @@ impl Drop for CommandEvaluator {
     fn drop(&mut self) {
         if let Some(running) = self.running.as_mut() {
             // Closing stdin asks a well-behaved evaluator to finish; then make sure.
-            let _ = running.stdin.flush();
+            drop(running.stdin.take());
             let deadline = Instant::now() + Duration::from_millis(200);
             while Instant::now() < deadline {
                 if let Ok(Some(_)) = running.child.try_wait() {
@@ -217,10 +218,12 @@ impl Evaluator for CommandEvaluator {
         // Anything printed since the last reply was not asked for; it must not be taken as
         // this trial's answer.
         while running.lines.try_recv().is_ok() {}
-        let sent = running
-            .stdin
-            .write_all(line.as_bytes())
-            .and_then(|()| running.stdin.flush());
+        let sent = match running.stdin.as_mut() {
+            Some(stdin) => stdin
+                .write_all(line.as_bytes())
+                .and_then(|()| stdin.flush()),
+            None => Err(std::io::ErrorKind::BrokenPipe.into()),
+        };
         if sent.is_err() {
             let how = self.reap();
             return Err(TrialFailure::Crashed(how));
@@ -373,6 +376,9 @@ mod tests {
             parse_reply(r#"{"metrics": {"y": "fast"}}"#),
             Err(TrialFailure::Malformed(_))
         ));
-        assert_eq!(non_finite_to_null(r#"{"a":"NaN","b":-Infinity}"#), r#"{"a":"NaN","b":null}"#);
+        assert_eq!(
+            non_finite_to_null(r#"{"a":"NaN","b":-Infinity}"#),
+            r#"{"a":"NaN","b":null}"#
+        );
     }
 }

@@ -14,7 +14,7 @@ use super::progress::Progress;
 use super::{Factories, RunError, StudyStop};
 use crate::eval::{Evaluator, TrialFailure, TrialInput, Values};
 use crate::opt::{Constraint, Observation, Optimizer, Outcome, Problem};
-use crate::spec::{Expr, Experiment, FailurePolicy};
+use crate::spec::{Experiment, Expr, FailurePolicy};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
@@ -131,12 +131,12 @@ fn build(
     repeat: usize,
 ) -> Result<Box<dyn Optimizer>, RunError> {
     let problem = problem(shared.experiment, study);
-    (shared.factories.optimizer)(&study.optimizer, problem, study.seeds[repeat]).map_err(
-        |source| RunError::Optimizer {
+    (shared.factories.optimizer)(&study.optimizer, problem, study.seeds[repeat]).map_err(|source| {
+        RunError::Optimizer {
             study: study.name.clone(),
             source,
-        },
-    )
+        }
+    })
 }
 
 /// The logged trials 0..k of one (study, repeat), in order; anything after a gap is dropped

@@ -102,10 +102,7 @@ pub fn load_and_repair(path: &Path) -> Result<Vec<TrialRecord>, LogError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
         Err(e) => return Err(io(path)(e)),
     }
-    let complete = bytes
-        .iter()
-        .rposition(|b| *b == b'\n')
-        .map_or(0, |i| i + 1);
+    let complete = bytes.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1);
     let mut records = Vec::new();
     for (index, raw) in bytes[..complete].split(|b| *b == b'\n').enumerate() {
         if raw.is_empty() {
@@ -117,8 +114,7 @@ pub fn load_and_repair(path: &Path) -> Result<Vec<TrialRecord>, LogError> {
             message,
         };
         let text = std::str::from_utf8(raw).map_err(|e| corrupt(e.to_string()))?;
-        let record: TrialRecord =
-            serde_json::from_str(text).map_err(|e| corrupt(e.to_string()))?;
+        let record: TrialRecord = serde_json::from_str(text).map_err(|e| corrupt(e.to_string()))?;
         // Resume re-tells these values; they must be exactly what was written.
         if to_line(&record).trim_end() != text {
             return Err(corrupt("the record does not read back exactly".into()));
@@ -126,7 +122,10 @@ pub fn load_and_repair(path: &Path) -> Result<Vec<TrialRecord>, LogError> {
         records.push(record);
     }
     if complete < bytes.len() {
-        let file = OpenOptions::new().write(true).open(path).map_err(io(path))?;
+        let file = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(io(path))?;
         file.set_len(complete as u64).map_err(io(path))?;
     }
     Ok(records)

@@ -316,7 +316,13 @@ fn run_experiment(
         stops.extend(result.stops);
         new_trials += result.new_trials;
     }
-    let order = |r: &TrialRecord| (plan.study_index(&r.study).unwrap_or(usize::MAX), r.repeat, r.trial);
+    let order = |r: &TrialRecord| {
+        (
+            plan.study_index(&r.study).unwrap_or(usize::MAX),
+            r.repeat,
+            r.trial,
+        )
+    };
     records.sort_by_key(order);
     stops.sort_by_key(|s| (plan.study_index(&s.study).unwrap_or(usize::MAX), s.repeat));
     log::write_canonical(&trials_path, &records)?;
@@ -368,7 +374,10 @@ fn group_logged(
                 message: "no such study or repeat in this spec".into(),
             });
         };
-        grouped.entry((index, record.repeat)).or_default().push(record);
+        grouped
+            .entry((index, record.repeat))
+            .or_default()
+            .push(record);
     }
     Ok(grouped)
 }

@@ -105,9 +105,10 @@ fn dominates(a: &[f64], b: &[f64]) -> bool {
 pub fn pareto_indices(points: &[Vec<f64>]) -> Vec<usize> {
     let mut front: Vec<usize> = (0..points.len())
         .filter(|&i| {
-            !points.iter().enumerate().any(|(j, p)| {
-                dominates(p, &points[i]) || (j < i && p == &points[i])
-            })
+            !points
+                .iter()
+                .enumerate()
+                .any(|(j, p)| dominates(p, &points[i]) || (j < i && p == &points[i]))
         })
         .collect();
     front.sort_by(|&a, &b| {
@@ -127,9 +128,11 @@ fn ranges(points: &[Vec<f64>]) -> Vec<(f64, f64)> {
     let k = points.first().map_or(0, Vec::len);
     (0..k)
         .map(|d| {
-            points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p[d]), hi.max(p[d]))
-            })
+            points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[d]), hi.max(p[d]))
+                })
         })
         .collect()
 }
@@ -150,7 +153,10 @@ pub fn hypervolume(points: &[Vec<f64>], ranges: &[(f64, f64)]) -> Option<f64> {
         })
         .filter(|p: &Vec<f64>| p.iter().all(|v| *v < REFERENCE))
         .collect();
-    let mut front: Vec<&Vec<f64>> = pareto_indices(&norm).into_iter().map(|i| &norm[i]).collect();
+    let mut front: Vec<&Vec<f64>> = pareto_indices(&norm)
+        .into_iter()
+        .map(|i| &norm[i])
+        .collect();
     front.sort_by(|a, b| a[0].total_cmp(&b[0]));
     let mut volume = 0.0;
     let mut previous_y = REFERENCE;
@@ -169,20 +175,16 @@ struct Figures {
 }
 
 fn figure_settings(experiment: &Experiment, kind: FigureKind) -> Figures {
-    experiment
-        .figures
-        .iter()
-        .find(|f| f.kind == kind)
-        .map_or(
-            Figures {
-                stat: Stat::Median,
-                coverage: 0.65,
-            },
-            |f| Figures {
-                stat: f.stat,
-                coverage: f.band,
-            },
-        )
+    experiment.figures.iter().find(|f| f.kind == kind).map_or(
+        Figures {
+            stat: Stat::Median,
+            coverage: 0.65,
+        },
+        |f| Figures {
+            stat: f.stat,
+            coverage: f.band,
+        },
+    )
 }
 
 fn stat_name(stat: Stat) -> &'static str {
@@ -260,10 +262,17 @@ fn progress_curve(
 }
 
 /// The band curve over repeats: `(trial, band)` for every trial where a repeat has a value.
-fn curve_bands(curves: &[Vec<Option<f64>>], length: usize, settings: &Figures) -> Vec<(usize, Band)> {
+fn curve_bands(
+    curves: &[Vec<Option<f64>>],
+    length: usize,
+    settings: &Figures,
+) -> Vec<(usize, Band)> {
     (0..length)
         .filter_map(|t| {
-            let values: Vec<f64> = curves.iter().filter_map(|c| c.get(t).copied().flatten()).collect();
+            let values: Vec<f64> = curves
+                .iter()
+                .filter_map(|c| c.get(t).copied().flatten())
+                .collect();
             band(&values, settings.stat, settings.coverage).map(|b| (t + 1, b))
         })
         .collect()
@@ -286,9 +295,8 @@ pub fn write_outputs(
     let senses: Vec<Sense> = experiment.objectives.iter().map(|o| o.sense).collect();
     let multi = senses.len() > 1;
     let mut files = Vec::new();
-    let of_study = |name: &str| -> Vec<&TrialRecord> {
-        records.iter().filter(|r| r.study == name).collect()
-    };
+    let of_study =
+        |name: &str| -> Vec<&TrialRecord> { records.iter().filter(|r| r.study == name).collect() };
     let ok_min = |rs: &[&TrialRecord]| -> Vec<Vec<f64>> {
         rs.iter()
             .filter(|r| r.is_ok())
@@ -338,7 +346,13 @@ pub fn write_outputs(
                 entry["hypervolume"] = hypervolume(&points, &study_ranges).map_or(Value::Null, num);
                 let front: Vec<Value> = pareto_indices(&points)
                     .into_iter()
-                    .map(|i| json!(trials.iter().filter(|r| r.is_ok()).nth(i).map(|r| r.objectives.clone())))
+                    .map(|i| {
+                        json!(trials
+                            .iter()
+                            .filter(|r| r.is_ok())
+                            .nth(i)
+                            .map(|r| r.objectives.clone()))
+                    })
                     .collect();
                 entry["front"] = Value::Array(front);
             }
@@ -360,7 +374,9 @@ pub fn write_outputs(
     let curve_for = |names: &[&str], settings: &Figures, csv: &mut String| -> Value {
         let mut out = Vec::new();
         for name in names {
-            let Some(index) = plan.study_index(name) else { continue };
+            let Some(index) = plan.study_index(name) else {
+                continue;
+            };
             let study = &plan.studies[index];
             let rs = of_study(name);
             let study_ranges = ranges(&ok_min(&rs));
@@ -394,7 +410,13 @@ pub fn write_outputs(
     let y_label = if multi {
         "hypervolume (normalised)".to_string()
     } else {
-        format!("best {}", experiment.objectives.first().map_or("", |o| o.text.as_str()))
+        format!(
+            "best {}",
+            experiment
+                .objectives
+                .first()
+                .map_or("", |o| o.text.as_str())
+        )
     };
 
     // Learning curves: main studies and their baselines.
@@ -430,10 +452,8 @@ pub fn write_outputs(
             .filter(|s| s.role == StudyRole::Main)
             .map(|s| s.name.as_str())
             .collect();
-        let mut groups: Vec<(String, Vec<&TrialRecord>)> = mains
-            .iter()
-            .map(|n| (n.to_string(), of_study(n)))
-            .collect();
+        let mut groups: Vec<(String, Vec<&TrialRecord>)> =
+            mains.iter().map(|n| (n.to_string(), of_study(n))).collect();
         if mains.len() > 1 {
             groups.push((
                 "combined".into(),
@@ -444,7 +464,8 @@ pub fn write_outputs(
             let ok: Vec<&TrialRecord> = rs.iter().copied().filter(|r| r.is_ok()).collect();
             let points: Vec<Vec<f64>> = ok.iter().map(|r| to_min(&r.objectives, &senses)).collect();
             let group_ranges = ranges(&points);
-            let front: Vec<&TrialRecord> = pareto_indices(&points).into_iter().map(|i| ok[i]).collect();
+            let front: Vec<&TrialRecord> =
+                pareto_indices(&points).into_iter().map(|i| ok[i]).collect();
             for r in &front {
                 csv.push_str(&format!("{name},all"));
                 for v in &r.objectives {
@@ -455,7 +476,9 @@ pub fn write_outputs(
             let per_repeat: Vec<Value> = if name == "combined" {
                 Vec::new()
             } else {
-                let repeats = plan.study_index(name).map_or(0, |i| plan.studies[i].seeds.len());
+                let repeats = plan
+                    .study_index(name)
+                    .map_or(0, |i| plan.studies[i].seeds.len());
                 by_repeat(&ok, repeats)
                     .iter()
                     .enumerate()
@@ -510,7 +533,11 @@ pub fn write_outputs(
             .iter()
             .flat_map(|c| c.dims.iter().map(|d| d.name.clone()))
             .collect();
-        let tests = experiment.context.as_ref().map(|c| c.test.clone()).unwrap_or_default();
+        let tests = experiment
+            .context
+            .as_ref()
+            .map(|c| c.test.clone())
+            .unwrap_or_default();
         let mut csv = format!("study,{},stat,lo,hi,n,failed\n", dims.join(","));
         let mut series = Vec::new();
         for name in &policies {
@@ -518,7 +545,11 @@ pub fn write_outputs(
             let mut points = Vec::new();
             for (t, context) in tests.iter().enumerate() {
                 let at_t: Vec<&&TrialRecord> = rs.iter().filter(|r| r.trial == t).collect();
-                let values: Vec<f64> = at_t.iter().filter(|r| r.is_ok()).map(|r| r.objectives[0]).collect();
+                let values: Vec<f64> = at_t
+                    .iter()
+                    .filter(|r| r.is_ok())
+                    .map(|r| r.objectives[0])
+                    .collect();
                 let failed = at_t.iter().filter(|r| !r.is_ok()).count();
                 let b = band(&values, settings.stat, settings.coverage);
                 let ctx: Vec<String> = context.iter().map(|v| csv_num(*v)).collect();
@@ -553,7 +584,12 @@ pub fn write_outputs(
     let compared: Vec<&str> = plan
         .studies
         .iter()
-        .filter(|s| matches!(s.role, StudyRole::Continued { .. } | StudyRole::Compare { .. }))
+        .filter(|s| {
+            matches!(
+                s.role,
+                StudyRole::Continued { .. } | StudyRole::Compare { .. }
+            )
+        })
         .map(|s| s.name.as_str())
         .collect();
     if !compared.is_empty() {
@@ -575,7 +611,10 @@ pub fn write_outputs(
         .filter(|f| {
             matches!(
                 f.kind,
-                FigureKind::AccuracyMap | FigureKind::MazePath | FigureKind::CpgTrace | FigureKind::GaitPattern
+                FigureKind::AccuracyMap
+                    | FigureKind::MazePath
+                    | FigureKind::CpgTrace
+                    | FigureKind::GaitPattern
             )
         })
         .map(|f| json!(format!("{:?}", f.kind)))
@@ -609,7 +648,12 @@ mod tests {
     fn quantiles_and_fronts() {
         let b = band(&[1.0, 2.0, 3.0, 4.0, 5.0], Stat::Median, 0.5).unwrap();
         assert_eq!((b.stat, b.lo, b.hi, b.n), (3.0, 2.0, 4.0, 5));
-        let pts = vec![vec![0.0, 1.0], vec![1.0, 0.0], vec![1.0, 1.0], vec![0.5, 0.5]];
+        let pts = vec![
+            vec![0.0, 1.0],
+            vec![1.0, 0.0],
+            vec![1.0, 1.0],
+            vec![0.5, 0.5],
+        ];
         assert_eq!(pareto_indices(&pts), vec![0, 3, 1]);
         let hv = hypervolume(&pts, &[(0.0, 1.0), (0.0, 1.0)]).unwrap();
         // Staircase over (0,1), (0.5,0.5), (1,0) with reference 1.1.

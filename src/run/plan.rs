@@ -30,13 +30,23 @@ pub const RANDOM_BASELINE_REPEATS: usize = 10;
 pub enum StudyRole {
     Main,
     /// The trained policy at the test contexts.
-    Policy { main: usize },
+    Policy {
+        main: usize,
+    },
     /// The trained contextual optimizer continued at a fixed context.
-    Continued { main: usize, at: Vec<f64> },
+    Continued {
+        main: usize,
+        at: Vec<f64>,
+    },
     /// Another optimizer from scratch at a fixed context.
-    Compare { main: usize, at: Vec<f64> },
+    Compare {
+        main: usize,
+        at: Vec<f64>,
+    },
     /// Random search beside the main study.
-    RandomBaseline { main: usize },
+    RandomBaseline {
+        main: usize,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -86,7 +96,11 @@ pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
     let base = seed.unwrap_or(experiment.seed);
     let repeats = experiment.repeat.max(1);
     let main_names: Vec<String> = if experiment.gaits.len() > 1 {
-        experiment.gaits.iter().map(|g| g.name().to_string()).collect()
+        experiment
+            .gaits
+            .iter()
+            .map(|g| g.name().to_string())
+            .collect()
     } else {
         vec![experiment.name.clone()]
     };
@@ -187,7 +201,10 @@ pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
             let seeds = seeds_of(&name, repeats);
             studies.push(StudyPlan {
                 name,
-                role: StudyRole::Compare { main, at: at.clone() },
+                role: StudyRole::Compare {
+                    main,
+                    at: at.clone(),
+                },
                 gait,
                 contextual: budget.kind == OptimizerKind::Cbo && has_context,
                 trials: budget.trials(),
