@@ -27,7 +27,7 @@ pub mod progress;
 
 use crate::eval::{BenchmarkEvaluator, CommandEvaluator, Evaluator};
 use crate::opt::{OptError, Optimizer, Problem};
-use crate::spec::{EvaluatorSpec, Experiment, OptimizerKind, OptimizerSpec, Spec};
+use crate::spec::{EvaluatorSpec, Experiment, OptimizerSpec, Spec};
 use log::{LogError, LogSink, RunMeta, TrialRecord, RUN_FILE, TRIALS_FILE};
 use plan::{Plan, StudyPlan};
 use rayon::prelude::*;
@@ -121,17 +121,13 @@ pub struct Factories<'a> {
     pub evaluator: &'a EvaluatorFactory,
 }
 
-/// The optimizers built into this binary.
-// WIRE: replace the body by `crate::opt::build(spec, problem, seed)` once `opt` is merged.
+/// The optimizers built into this binary ([`crate::opt::build`]).
 pub fn build_optimizer(
     spec: &OptimizerSpec,
-    _problem: Problem,
-    _seed: u64,
+    problem: Problem,
+    seed: u64,
 ) -> Result<Box<dyn Optimizer>, OptError> {
-    Err(OptError::Numerical(format!(
-        "optimizer '{}' is not built into this binary yet",
-        plan::kind_name(spec.kind)
-    )))
+    crate::opt::build(spec, problem, seed)
 }
 
 /// The evaluator of one (study, repeat) of `experiment`; `spec_dir` is the spec file's folder
@@ -380,9 +376,4 @@ fn group_logged(
             .push(record);
     }
     Ok(grouped)
-}
-
-/// Whether the optimizer kind is model-free (used by figures to label baselines).
-pub fn is_random(kind: OptimizerKind) -> bool {
-    kind == OptimizerKind::Random
 }
