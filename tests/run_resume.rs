@@ -210,3 +210,39 @@ fn a_different_spec_is_refused_unless_fresh() {
     let report = run_file_with(&other, Path::new("x.flik"), &fresh, &factories()).unwrap();
     assert_eq!(report.experiments[0].new_trials, 8);
 }
+
+/// The same with the real optimizers (BO, cBO with policy and compare studies): a resumed
+/// run that only re-tells its log proposes what the uninterrupted run proposed.
+#[test]
+fn resume_with_the_real_optimizers() {
+    let mut experiment = contextual("python3 smooth.py", 1, 6);
+    experiment.optimizer.init = 3;
+    experiment.optimizer.candidates = 200;
+    let spec = spec_of(experiment);
+    let spec_path = evaluators_dir().join("ctx.flik");
+    let reference = tempfile::tempdir().unwrap();
+    let real = |out: &Path| {
+        flik::run::run_file(&spec, &spec_path, &options(out, 1)).unwrap();
+    };
+    real(reference.path());
+    let log = read(&reference.path().join("trials.jsonl"));
+    let lines: Vec<&str> = log.lines().collect();
+    // Cut inside training, inside the policy, inside the continued cBO, inside the BO.
+    for keep in [4, 7, 11, 17] {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::copy(
+            reference.path().join("run.json"),
+            dir.path().join("run.json"),
+        )
+        .unwrap();
+        let mut text: String = lines[..keep].iter().map(|l| format!("{l}\n")).collect();
+        text.push_str(&lines[keep][..10]);
+        std::fs::write(dir.path().join("trials.jsonl"), text).unwrap();
+        real(dir.path());
+        assert_eq!(
+            without_seconds(&read(&dir.path().join("trials.jsonl"))),
+            without_seconds(&log),
+            "keep {keep}"
+        );
+    }
+}
