@@ -116,6 +116,9 @@ fn output_is_independent_of_jobs() {
         "summary.json",
         "learning_curve.csv",
         "pareto_front.csv",
+        "learning_curve.svg",
+        "pareto_front.svg",
+        "pareto_front_combined.svg",
         "run.json",
     ] {
         assert_eq!(

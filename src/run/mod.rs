@@ -88,6 +88,8 @@ pub struct StudyStop {
 pub enum RunError {
     #[error(transparent)]
     Log(#[from] LogError),
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -234,8 +236,13 @@ fn run_experiment(
     let trials_path = out_dir.join(TRIALS_FILE);
     let meta_path = out_dir.join(RUN_FILE);
     if options.fresh {
-        for name in outputs::owned_files() {
-            let path = out_dir.join(name);
+        let entries = std::fs::read_dir(out_dir).map_err(io_error(out_dir))?;
+        let owned: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_str().is_some_and(outputs::is_owned))
+            .map(|e| e.path())
+            .collect();
+        for path in owned {
             match std::fs::remove_file(&path) {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}

@@ -18,9 +18,10 @@
 //!
 //! Nothing here depends on wall time, so the files are byte-identical across `--jobs`.
 
-use super::log::{write_atomic, LogError, TrialRecord};
+use super::log::{write_atomic, TrialRecord};
 use super::plan::{kind_name, Plan, StudyRole};
-use super::StudyStop;
+use super::{RunError, StudyStop};
+use crate::report::{self, CurveSeries, Figure, PointSet};
 use crate::spec::{Experiment, FigureKind, Sense, Stat};
 use serde_json::{json, Value};
 use std::path::Path;
@@ -169,6 +170,62 @@ pub fn hypervolume(points: &[Vec<f64>], ranges: &[(f64, f64)]) -> Option<f64> {
     Some(volume)
 }
 
+/// Renders one figure next to its CSV.
+fn svg(
+    out_dir: &Path,
+    file: &str,
+    figure: &Figure,
+    files: &mut Vec<String>,
+) -> Result<(), RunError> {
+    report::render_svg(figure, &out_dir.join(file))?;
+    files.push(file.to_string());
+    Ok(())
+}
+
+/// Legend text of a study's curve.
+fn series_label(plan: &Plan, index: usize) -> String {
+    let study = &plan.studies[index];
+    let mains = plan
+        .studies
+        .iter()
+        .filter(|s| s.role == StudyRole::Main)
+        .count();
+    let at = study.name.rsplit('@').next().unwrap_or_default();
+    match &study.role {
+        StudyRole::RandomBaseline { .. } if mains == 1 => "random search".to_string(),
+        StudyRole::RandomBaseline { main } => {
+            format!("{} (random search)", plan.studies[*main].name)
+        }
+        StudyRole::Continued { .. } => format!("cBO trained, continued at {at}"),
+        StudyRole::Compare { .. } => {
+            format!(
+                "{} from scratch at {at}",
+                kind_name(study.optimizer.kind).to_uppercase()
+            )
+        }
+        _ => study.name.clone(),
+    }
+}
+
+fn file_safe(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Whether `file` in an output folder is one a run writes (for `--fresh`).
+pub fn is_owned(file: &str) -> bool {
+    owned_files().contains(&file)
+        || (file.starts_with("context_generalisation-") && file.ends_with(".svg"))
+        || file == "pareto_front_combined.svg"
+}
+
 struct Figures {
     stat: Stat,
     coverage: f64,
@@ -291,7 +348,7 @@ pub fn write_outputs(
     fingerprint: &str,
     overrides: &[String],
     stops: &[StudyStop],
-) -> Result<Vec<String>, LogError> {
+) -> Result<Vec<String>, RunError> {
     let senses: Vec<Sense> = experiment.objectives.iter().map(|o| o.sense).collect();
     let multi = senses.len() > 1;
     let mut files = Vec::new();
@@ -371,42 +428,51 @@ pub fn write_outputs(
     // Figures.
     let mut figures = serde_json::Map::new();
     let length_of = |name: &str| plan.study_index(name).map_or(0, |i| plan.studies[i].trials);
-    let curve_for = |names: &[&str], settings: &Figures, csv: &mut String| -> Value {
-        let mut out = Vec::new();
-        for name in names {
-            let Some(index) = plan.study_index(name) else {
-                continue;
-            };
-            let study = &plan.studies[index];
-            let rs = of_study(name);
-            let study_ranges = ranges(&ok_min(&rs));
-            let length = length_of(name);
-            let curves: Vec<Vec<Option<f64>>> = by_repeat(&rs, study.seeds.len())
-                .iter()
-                .map(|t| progress_curve(t, length, &senses, &study_ranges))
-                .collect();
-            let points = curve_bands(&curves, length, settings);
-            for (t, b) in &points {
-                csv.push_str(&format!(
-                    "{name},{t},{},{},{},{}\n",
-                    csv_num(b.stat),
-                    csv_num(b.lo),
-                    csv_num(b.hi),
-                    b.n
-                ));
+    let curve_for =
+        |names: &[&str], settings: &Figures, csv: &mut String| -> (Value, Vec<CurveSeries>) {
+            let mut out = Vec::new();
+            let mut drawn = Vec::new();
+            for name in names {
+                let Some(index) = plan.study_index(name) else {
+                    continue;
+                };
+                let study = &plan.studies[index];
+                let rs = of_study(name);
+                let study_ranges = ranges(&ok_min(&rs));
+                let length = length_of(name);
+                let curves: Vec<Vec<Option<f64>>> = by_repeat(&rs, study.seeds.len())
+                    .iter()
+                    .map(|t| progress_curve(t, length, &senses, &study_ranges))
+                    .collect();
+                let points = curve_bands(&curves, length, settings);
+                for (t, b) in &points {
+                    csv.push_str(&format!(
+                        "{name},{t},{},{},{},{}\n",
+                        csv_num(b.stat),
+                        csv_num(b.lo),
+                        csv_num(b.hi),
+                        b.n
+                    ));
+                }
+                drawn.push(CurveSeries {
+                    label: series_label(plan, index),
+                    x: points.iter().map(|(t, _)| *t as f64).collect(),
+                    center: points.iter().map(|(_, b)| b.stat).collect(),
+                    lo: points.iter().map(|(_, b)| b.lo).collect(),
+                    hi: points.iter().map(|(_, b)| b.hi).collect(),
+                });
+                out.push(json!({
+                    "study": name,
+                    "optimizer": kind_name(study.optimizer.kind),
+                    "points": points.iter().map(|(t, b)| {
+                        let mut v = band_json(b);
+                        v["trial"] = json!(t);
+                        v
+                    }).collect::<Vec<_>>(),
+                }));
             }
-            out.push(json!({
-                "study": name,
-                "optimizer": kind_name(study.optimizer.kind),
-                "points": points.iter().map(|(t, b)| {
-                    let mut v = band_json(b);
-                    v["trial"] = json!(t);
-                    v
-                }).collect::<Vec<_>>(),
-            }));
-        }
-        Value::Array(out)
-    };
+            (Value::Array(out), drawn)
+        };
     let y_label = if multi {
         "hypervolume (normalised)".to_string()
     } else {
@@ -429,7 +495,18 @@ pub fn write_outputs(
             .map(|s| s.name.as_str())
             .collect();
         let mut csv = "study,trial,stat,lo,hi,n\n".to_string();
-        let series = curve_for(&names, &settings, &mut csv);
+        let (series, drawn) = curve_for(&names, &settings, &mut csv);
+        let figure = Figure::LearningCurves(report::LearningCurves {
+            title: format!("{}: learning curves", experiment.name),
+            x_label: "trial".into(),
+            y_label: format!(
+                "{y_label} ({}, {:.0}% band)",
+                stat_name(settings.stat),
+                settings.coverage * 100.0
+            ),
+            series: drawn,
+        });
+        svg(out_dir, "learning_curve.svg", &figure, &mut files)?;
         figures.insert(
             "learning_curve".into(),
             json!({"stat": stat_name(settings.stat), "band": settings.coverage, "x": "trial", "y": y_label, "series": series}),
@@ -460,6 +537,8 @@ pub fn write_outputs(
                 mains.iter().flat_map(|n| of_study(n)).collect(),
             ));
         }
+        let mut sets = Vec::new();
+        let mut combined_sets = Vec::new();
         for (name, rs) in &groups {
             let ok: Vec<&TrialRecord> = rs.iter().copied().filter(|r| r.is_ok()).collect();
             let points: Vec<Vec<f64>> = ok.iter().map(|r| to_min(&r.objectives, &senses)).collect();
@@ -500,6 +579,31 @@ pub fn write_outputs(
                     })
                     .collect()
             };
+            let xy = |r: &TrialRecord| (r.objectives[0], r.objectives[1]);
+            let mut front_xy: Vec<(f64, f64)> = front.iter().map(|r| xy(r)).collect();
+            front_xy.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            if name == "combined" {
+                // The combined front, coloured by the study each point comes from.
+                for main in &mains {
+                    let mut part: Vec<(f64, f64)> = front
+                        .iter()
+                        .filter(|r| r.study == *main)
+                        .map(|r| xy(r))
+                        .collect();
+                    part.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+                    combined_sets.push(PointSet {
+                        label: main.to_string(),
+                        points: Vec::new(),
+                        front: part,
+                    });
+                }
+            } else {
+                sets.push(PointSet {
+                    label: name.clone(),
+                    points: ok.iter().map(|r| xy(r)).collect(),
+                    front: front_xy,
+                });
+            }
             let hv = hypervolume(&points, &group_ranges);
             series.push(json!({
                 "study": name,
@@ -515,6 +619,37 @@ pub fn write_outputs(
                 "series": series,
             }),
         );
+        if senses.len() == 2 {
+            let label = |k: usize| {
+                let o = &experiment.objectives[k];
+                let sense = match o.sense {
+                    Sense::Maximize => "maximize",
+                    Sense::Minimize => "minimize",
+                };
+                format!("{} ({sense})", o.text)
+            };
+            let fronts = |title: String, sets: Vec<PointSet>| {
+                Figure::ParetoFronts(report::ParetoFronts {
+                    title,
+                    x_label: label(0),
+                    y_label: label(1),
+                    senses: (senses[0], senses[1]),
+                    sets,
+                })
+            };
+            let figure = fronts(
+                format!("{}: trials and Pareto fronts", experiment.name),
+                sets,
+            );
+            svg(out_dir, "pareto_front.svg", &figure, &mut files)?;
+            if !combined_sets.is_empty() {
+                let figure = fronts(
+                    format!("{}: combined Pareto front by study", experiment.name),
+                    combined_sets,
+                );
+                svg(out_dir, "pareto_front_combined.svg", &figure, &mut files)?;
+            }
+        }
         write_atomic(&out_dir.join("pareto_front.csv"), csv.as_bytes())?;
         files.push("pareto_front.csv".to_string());
     }
@@ -571,6 +706,58 @@ pub fn write_outputs(
                 }));
             }
             series.push(json!({"study": name, "points": points}));
+            let first = |b: Option<&Band>, f: fn(&Band) -> f64| b.map_or(f64::NAN, f);
+            let bands: Vec<Option<Band>> = tests
+                .iter()
+                .enumerate()
+                .map(|(t, _)| {
+                    let values: Vec<f64> = rs
+                        .iter()
+                        .filter(|r| r.trial == t && r.is_ok())
+                        .map(|r| r.objectives[0])
+                        .collect();
+                    band(&values, settings.stat, settings.coverage)
+                })
+                .collect();
+            let dim = experiment.context.as_ref().and_then(|c| c.dims.first());
+            let x_label = dim.map_or_else(String::new, |d| match d.unit.symbol() {
+                "" => d.name.clone(),
+                unit => format!("{} ({unit})", d.name),
+            });
+            let figure = Figure::ContextCurve(report::ContextCurve {
+                title: format!("{name}: the trained policy over contexts"),
+                x_label,
+                y_label: format!(
+                    "{} ({}, {:.0}% band)",
+                    experiment
+                        .objectives
+                        .first()
+                        .map_or("", |o| o.text.as_str()),
+                    stat_name(settings.stat),
+                    settings.coverage * 100.0
+                ),
+                x: tests
+                    .iter()
+                    .map(|c| c.first().copied().unwrap_or(f64::NAN))
+                    .collect(),
+                center: bands
+                    .iter()
+                    .map(|b| first(b.as_ref(), |b| b.stat))
+                    .collect(),
+                lo: bands.iter().map(|b| first(b.as_ref(), |b| b.lo)).collect(),
+                hi: bands.iter().map(|b| first(b.as_ref(), |b| b.hi)).collect(),
+                train_x: experiment
+                    .context
+                    .iter()
+                    .flat_map(|c| c.train.iter().filter_map(|p| p.first().copied()))
+                    .collect(),
+            });
+            let file = if policies.len() == 1 {
+                "context_generalisation.svg".to_string()
+            } else {
+                format!("context_generalisation-{}.svg", file_safe(name))
+            };
+            svg(out_dir, &file, &figure, &mut files)?;
         }
         figures.insert(
             "context_generalisation".into(),
@@ -595,7 +782,18 @@ pub fn write_outputs(
     if !compared.is_empty() {
         let settings = figure_settings(experiment, FigureKind::CompareCurve);
         let mut csv = "study,trial,stat,lo,hi,n\n".to_string();
-        let series = curve_for(&compared, &settings, &mut csv);
+        let (series, drawn) = curve_for(&compared, &settings, &mut csv);
+        let figure = Figure::LearningCurves(report::LearningCurves {
+            title: format!("{}: trained cBO vs from scratch", experiment.name),
+            x_label: "trial at the compare context".into(),
+            y_label: format!(
+                "{y_label} ({}, {:.0}% band)",
+                stat_name(settings.stat),
+                settings.coverage * 100.0
+            ),
+            series: drawn,
+        });
+        svg(out_dir, "compare_curve.svg", &figure, &mut files)?;
         figures.insert(
             "compare_curve".into(),
             json!({"stat": stat_name(settings.stat), "band": settings.coverage, "x": "trial at the compare context", "y": y_label, "series": series}),
