@@ -153,12 +153,25 @@ pub fn make_evaluator(
             spec_dir,
             experiment.timeout_seconds,
         ))),
-        // WIRE: sim::HexapodEvaluator::new(robot, &experiment.gaits[study.gait],
-        // experiment.trial_seconds, &experiment.params, experiment.context.as_ref())
-        EvaluatorSpec::Hexapod(_robot) => Err(RunError::EvaluatorSetup {
-            study: study.name.clone(),
-            message: "the built-in hexapod simulation is not built into this binary yet".into(),
-        }),
+        EvaluatorSpec::Hexapod(robot) => {
+            let setup = |message: String| RunError::EvaluatorSetup {
+                study: study.name.clone(),
+                message,
+            };
+            let gait = experiment
+                .gaits
+                .get(study.gait)
+                .ok_or_else(|| setup("the experiment names no gait".into()))?;
+            crate::sim::HexapodEvaluator::new(
+                robot,
+                gait,
+                experiment.trial_seconds,
+                &experiment.params,
+                experiment.context.as_ref(),
+            )
+            .map(|e| Box::new(e) as Box<dyn Evaluator>)
+            .map_err(|e| setup(e.to_string()))
+        }
     }
 }
 

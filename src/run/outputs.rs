@@ -222,7 +222,8 @@ fn file_safe(name: &str) -> String {
 /// Whether `file` in an output folder is one a run writes (for `--fresh`).
 pub fn is_owned(file: &str) -> bool {
     owned_files().contains(&file)
-        || (file.starts_with("context_generalisation-") && file.ends_with(".svg"))
+        || ((file.starts_with("context_generalisation-") || file.starts_with("learning_curve-"))
+            && file.ends_with(".svg"))
         || file == "pareto_front_combined.svg"
 }
 
@@ -496,17 +497,61 @@ pub fn write_outputs(
             .collect();
         let mut csv = "study,trial,stat,lo,hi,n\n".to_string();
         let (series, drawn) = curve_for(&names, &settings, &mut csv);
-        let figure = Figure::LearningCurves(report::LearningCurves {
-            title: format!("{}: learning curves", experiment.name),
-            x_label: "trial".into(),
-            y_label: format!(
-                "{y_label} ({}, {:.0}% band)",
-                stat_name(settings.stat),
-                settings.coverage * 100.0
-            ),
-            series: drawn,
-        });
-        svg(out_dir, "learning_curve.svg", &figure, &mut files)?;
+        let curves = |title: String, series: Vec<CurveSeries>| {
+            Figure::LearningCurves(report::LearningCurves {
+                title,
+                x_label: "trial".into(),
+                y_label: format!(
+                    "{y_label} ({}, {:.0}% band)",
+                    stat_name(settings.stat),
+                    settings.coverage * 100.0
+                ),
+                series,
+            })
+        };
+        let main_count = plan
+            .studies
+            .iter()
+            .filter(|s| s.role == StudyRole::Main)
+            .count();
+        if main_count > 1 {
+            // All studies on one plot, and each beside its random search on its own.
+            let mains: Vec<CurveSeries> = drawn
+                .iter()
+                .zip(&names)
+                .filter(|(_, n)| {
+                    plan.study_index(n)
+                        .is_some_and(|i| plan.studies[i].role == StudyRole::Main)
+                })
+                .map(|(s, _)| s.clone())
+                .collect();
+            let figure = curves(format!("{}: learning curves", experiment.name), mains);
+            svg(out_dir, "learning_curve.svg", &figure, &mut files)?;
+            for (index, study) in plan.studies.iter().enumerate() {
+                if study.role != StudyRole::Main {
+                    continue;
+                }
+                let mine: Vec<CurveSeries> = drawn
+                    .iter()
+                    .zip(&names)
+                    .filter(|(_, n)| {
+                        plan.study_index(n)
+                            .is_some_and(|i| match plan.studies[i].role {
+                                StudyRole::Main => i == index,
+                                StudyRole::RandomBaseline { main } => main == index,
+                                _ => false,
+                            })
+                    })
+                    .map(|(s, _)| s.clone())
+                    .collect();
+                let figure = curves(format!("{}: learning curve", study.name), mine);
+                let file = format!("learning_curve-{}.svg", file_safe(&study.name));
+                svg(out_dir, &file, &figure, &mut files)?;
+            }
+        } else {
+            let figure = curves(format!("{}: learning curves", experiment.name), drawn);
+            svg(out_dir, "learning_curve.svg", &figure, &mut files)?;
+        }
         figures.insert(
             "learning_curve".into(),
             json!({"stat": stat_name(settings.stat), "band": settings.coverage, "x": "trial", "y": y_label, "series": series}),
