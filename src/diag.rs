@@ -31,6 +31,9 @@ pub mod exit {
     pub const NOT_BUILT: i32 = 3;
 }
 
+/// Name prefix of `--set` argument sources; errors in them are usage errors (exit 2).
+pub const SET_SOURCE_PREFIX: &str = "--set #";
+
 /// A text that diagnostics point into: a spec file, or one `--set` argument.
 pub struct SourceFile {
     /// What the renderer prints before `:line:col` (a path, or `--set #2`).
@@ -91,7 +94,10 @@ pub enum Error {
         help: Option<String>,
     },
     #[error("the file is not valid UTF-8")]
-    #[diagnostic(code(flik::E002), help("flik files are UTF-8 text; is this a binary file?"))]
+    #[diagnostic(
+        code(flik::E002),
+        help("flik files are UTF-8 text; is this a binary file?")
+    )]
     InvalidUtf8 {
         #[label("invalid byte here")]
         span: SourceSpan,
@@ -193,7 +199,10 @@ pub enum Error {
         span: SourceSpan,
     },
     #[error("this number is not finite")]
-    #[diagnostic(code(flik::E025), help("numbers must be finite; check for overflow or division by zero"))]
+    #[diagnostic(
+        code(flik::E025),
+        help("numbers must be finite; check for overflow or division by zero")
+    )]
     NotFinite {
         #[label("evaluates to {value}")]
         span: SourceSpan,
@@ -231,7 +240,10 @@ pub enum Error {
         help: String,
     },
     #[error("contexts need the contextual optimizer (cbo), not {optimizer}")]
-    #[diagnostic(code(flik::E033), help("write `optimizer cbo {{ ... }}`, or remove the context"))]
+    #[diagnostic(
+        code(flik::E033),
+        help("write `optimizer cbo {{ ... }}`, or remove the context")
+    )]
     ContextWithoutCbo {
         optimizer: String,
         #[label("a context")]
@@ -240,7 +252,9 @@ pub enum Error {
     #[error("cbo needs a context")]
     #[diagnostic(
         code(flik::E034),
-        help("add e.g. `context slope in [0 deg, 30 deg] train [5 deg, 10 deg, 15 deg]`, or use bo")
+        help(
+            "add e.g. `context slope in [0 deg, 30 deg] train [5 deg, 10 deg, 15 deg]`, or use bo"
+        )
     )]
     CboWithoutContext {
         #[label("contextual optimizer")]
@@ -267,7 +281,7 @@ pub enum Error {
         reason: String,
     },
     #[error("constraint excludes every point of the parameter box")]
-    #[diagnostic(code(flik::E037), help("its left side is at least {min} inside the box"))]
+    #[diagnostic(code(flik::E037), help("{min}"))]
     Infeasible {
         min: String,
         #[label("never satisfied")]
@@ -399,11 +413,12 @@ impl Diagnostics {
     pub fn exit_code(&self) -> i32 {
         if self.items.is_empty() {
             exit::OK
-        } else if self
-            .items
-            .iter()
-            .any(|l| l.error.class() == ErrorClass::Usage)
-        {
+        } else if self.items.iter().any(|l| {
+            l.error.class() == ErrorClass::Usage
+                || l.source
+                    .as_ref()
+                    .is_some_and(|s| s.name.starts_with(SET_SOURCE_PREFIX))
+        }) {
             exit::USAGE
         } else {
             exit::SPEC
@@ -443,7 +458,8 @@ fn render(f: &mut fmt::Formatter<'_>, item: &Located) -> fmt::Result {
     let err = &item.error;
     let code = err.code().map(|c| c.to_string()).unwrap_or_default();
     writeln!(f, "error[{code}]: {err}")?;
-    let mut labels: Vec<miette::LabeledSpan> = err.labels().map(|l| l.collect()).unwrap_or_default();
+    let mut labels: Vec<miette::LabeledSpan> =
+        err.labels().map(|l| l.collect()).unwrap_or_default();
     labels.sort_by_key(|l| l.offset());
     match &item.source {
         Some(src) if !labels.is_empty() => {
@@ -498,7 +514,10 @@ fn render_label(
         .collect();
     let col0 = col - 1;
     // Underline only up to the end of the first line of the span.
-    let span_chars = text[start..end.min(line_end).max(start)].chars().count().max(1);
+    let span_chars = text[start..end.min(line_end).max(start)]
+        .chars()
+        .count()
+        .max(1);
     let (from, to) = if line_text.len() <= MAX_SHOWN {
         (0, line_text.len())
     } else {
@@ -557,7 +576,10 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// The closest candidate within a distance that scales with the name's length.
-pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<String> {
     let limit = (name.chars().count() / 3).max(1) + 1;
     candidates
         .into_iter()
@@ -576,7 +598,10 @@ mod tests {
         assert_eq!(edit_distance("rippel", "ripple"), 2);
         assert_eq!(edit_distance("", "abc"), 3);
         assert_eq!(edit_distance("tripod", "tripod"), 0);
-        assert_eq!(did_you_mean("rippel", ["tripod", "ripple", "wave"]).as_deref(), Some("did you mean 'ripple'?"));
+        assert_eq!(
+            did_you_mean("rippel", ["tripod", "ripple", "wave"]).as_deref(),
+            Some("did you mean 'ripple'?")
+        );
         assert_eq!(did_you_mean("zzzzzz", ["tripod", "ripple"]), None);
     }
 

@@ -1,6 +1,9 @@
 //! The spanned syntax tree: the shape of the text, nothing resolved. Spans are byte offsets
 //! into the source the tree was parsed from.
 
+// Trees are small and short-lived; boxing variants would only add noise.
+#![allow(clippy::large_enum_variant)]
+
 use crate::diag::SourceFile;
 use std::fmt;
 use std::sync::Arc;
@@ -63,6 +66,9 @@ pub struct ExperimentAst {
     pub span: Span,
     /// Some statements failed to parse (recovery mode): the checker skips "missing" errors.
     pub incomplete: bool,
+    /// First words of the statements that failed to parse (recovery mode), so the checker
+    /// can avoid follow-on errors (e.g. a broken `evaluator` line).
+    pub failed: Vec<String>,
 }
 
 #[derive(Debug, Clone)]
