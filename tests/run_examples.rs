@@ -1,4 +1,5 @@
-//! The external-evaluator examples of design.md §2 (examples/*.flik against examples/*.py),
+//! The external-evaluator examples of design.md §2 (examples/specs/*.flik against the
+//! scripts beside them),
 //! parsed, checked and run at a reduced budget through `--set` with the real optimizers;
 //! the summary's figure data is pinned (rounded) with insta.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -20,7 +21,7 @@ fn round(value: &serde_json::Value) -> serde_json::Value {
 
 fn run_example(file: &str, sets: &[&str]) -> serde_json::Value {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
+        .join("examples/specs")
         .join(file);
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let (spec, _) = flik::check::load(&path, &sets).unwrap_or_else(|d| panic!("{d:?}"));
@@ -66,4 +67,47 @@ fn rig_tradeoff_example_runs_as_written() {
         .as_array()
         .is_some_and(|f| !f.is_empty()));
     insta::assert_json_snapshot!("rig_tradeoff_example", data);
+}
+
+#[test]
+fn builtin_benchmarks_run_each_experiment_into_its_own_folder() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/benchmarks.flik");
+    let sets: Vec<String> = ["repeat=1", "optimizer.iterations=5"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let (spec, _) = flik::check::load(&path, &sets).unwrap_or_else(|d| panic!("{d:?}"));
+    let out = tempfile::tempdir().unwrap();
+    let options = RunOptions {
+        out: Some(out.path().to_path_buf()),
+        jobs: 1,
+        quiet: true,
+        overrides_text: sets,
+        ..RunOptions::default()
+    };
+    let report = run_file(&spec, &path, &options).unwrap();
+    let names: Vec<&str> = report
+        .experiments
+        .iter()
+        .map(|e| e.experiment.as_str())
+        .collect();
+    assert_eq!(names, ["branin_builtin", "hartmann_ucb", "zdt1", "floor"]);
+    for e in &report.experiments {
+        assert_eq!(e.out_dir, out.path().join(&e.experiment));
+        assert_eq!(e.failed, 0, "{}", e.experiment);
+        assert!(e.out_dir.join("summary.json").exists());
+    }
+    // branin_builtin asks for a learning curve: BO and its random-search floor, 15 trials each.
+    assert_eq!(report.experiments[0].trials, 30);
+    assert!(out.path().join("zdt1/pareto_front.svg").exists());
+    // The hartmann constraint x1 + x2 <= 1.5 holds in every trial.
+    let log = std::fs::read_to_string(out.path().join("hartmann_ucb/trials.jsonl")).unwrap();
+    for line in log.lines() {
+        let r: serde_json::Value = serde_json::from_str(line).unwrap();
+        let (x1, x2) = (
+            r["params"]["x1"].as_f64().unwrap(),
+            r["params"]["x2"].as_f64().unwrap(),
+        );
+        assert!(x1 + x2 <= 1.5 + 1e-9, "{line}");
+    }
 }

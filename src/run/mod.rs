@@ -97,6 +97,8 @@ pub enum RunError {
     },
     #[error("refused: {dir} holds a run of a different spec; use --fresh")]
     ResumeRefused { dir: PathBuf },
+    #[error("experiment '{experiment}': {what} is not built into the interpreter yet")]
+    NotBuilt { experiment: String, what: String },
     #[error("study '{study}': cannot set up the evaluator: {message}")]
     EvaluatorSetup { study: String, message: String },
     #[error("study '{study}': cannot build the optimizer: {source}")]
@@ -243,6 +245,14 @@ fn run_experiment(
     factories: &Factories<'_>,
 ) -> Result<ExperimentReport, RunError> {
     let started = Instant::now();
+    // WIRE: `data from` + `plan { }` (maze planning with learned primitives) belong to the
+    // primitives module; such experiments learn nothing themselves.
+    if experiment.reuse.is_some() || experiment.plan.is_some() || experiment.objectives.is_empty() {
+        return Err(RunError::NotBuilt {
+            experiment: experiment.name.clone(),
+            what: "reusing another experiment's data / maze planning (`data from`, `plan`)".into(),
+        });
+    }
     let plan = plan::plan(experiment, options.seed);
     let fingerprint = fingerprint(experiment, plan.seed, &options.overrides_text);
     std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
