@@ -42,7 +42,7 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// Overrides every experiment's seed.
     pub seed: Option<u64>,
-    /// Units run in parallel (0 or 1: sequential).
+    /// Units run in parallel: 1 sequential, 0 one per CPU.
     pub jobs: usize,
     pub quiet: bool,
     /// Discard an existing run in the output folder instead of resuming or refusing.
@@ -321,13 +321,14 @@ fn run_experiment(
         progress: &progress,
     };
     let run_one = |unit: &plan::Unit| executor::run_unit(&shared, unit, &logged);
-    let results: Vec<Result<executor::UnitResult, RunError>> = if options.jobs <= 1 {
+    let jobs = match options.jobs {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n,
+    };
+    let results: Vec<Result<executor::UnitResult, RunError>> = if jobs <= 1 {
         plan.units.iter().map(run_one).collect()
     } else {
-        match rayon::ThreadPoolBuilder::new()
-            .num_threads(options.jobs)
-            .build()
-        {
+        match rayon::ThreadPoolBuilder::new().num_threads(jobs).build() {
             Ok(pool) => pool.install(|| plan.units.par_iter().map(run_one).collect()),
             Err(_) => plan.units.iter().map(run_one).collect(),
         }
