@@ -150,7 +150,48 @@ fn check_files(files: &[PathBuf]) -> i32 {
 /// Hands a checked spec to the interpreter. The interpreter (`flik::run::run_file`) is built
 /// in another issue; until then this reports so and exits 3.
 pub fn dispatch_run(spec: Spec, path: &Path, opts: &RunArgs) -> i32 {
-    let _ = (spec, path, opts);
-    eprintln!("flik run: the interpreter is not built yet");
-    exit::NOT_BUILT
+    let options = crate::run::RunOptions {
+        out: opts.out.clone(),
+        seed: opts.seed,
+        jobs: opts.jobs,
+        quiet: opts.quiet,
+        fresh: opts.fresh,
+        overrides_text: opts.sets.clone(),
+    };
+    match crate::run::run_file(&spec, path, &options) {
+        Ok(report) => {
+            for e in &report.experiments {
+                let mut line = format!(
+                    "{}: {} trials ({} new, {} failed) in {:.1} s -> {}",
+                    e.experiment,
+                    e.trials,
+                    e.new_trials,
+                    e.failed,
+                    e.wall_seconds,
+                    e.out_dir.display()
+                );
+                for (study, n) in e.failed_by_study.iter().filter(|(_, n)| **n > 0) {
+                    line.push_str(&format!("\n  {study}: {n} failed"));
+                }
+                for stop in &e.stops {
+                    line.push_str(&format!(
+                        "\n  {} repeat {} stopped at trial {}: {}",
+                        stop.study, stop.repeat, stop.trial, stop.reason
+                    ));
+                }
+                if !opts.quiet {
+                    println!("{line}");
+                }
+            }
+            exit::OK
+        }
+        Err(crate::run::RunError::NotBuilt { experiment, what }) => {
+            eprintln!("flik run: experiment '{experiment}': {what} is not built yet");
+            exit::NOT_BUILT
+        }
+        Err(e) => {
+            eprintln!("flik run: {e}");
+            exit::RUN
+        }
+    }
 }

@@ -29,6 +29,8 @@ pub mod exit {
     pub const USAGE: i32 = 2;
     /// A stage that is not built yet.
     pub const NOT_BUILT: i32 = 3;
+    /// The run itself failed (I/O, a refused resume, an evaluator that cannot start).
+    pub const RUN: i32 = 4;
 }
 
 /// Name prefix of `--set` argument sources; errors in them are usage errors (exit 2).

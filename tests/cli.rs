@@ -179,25 +179,27 @@ fn bad_set_is_located_and_a_usage_error() {
 }
 
 #[test]
-fn run_checks_then_hands_over() {
-    // The interpreter is wired in another issue; until then `run` reports it and exits 3.
-    let done = Test::new()
+fn run_checks_then_runs() {
+    let out = tempfile::tempdir().unwrap();
+    let out_dir = out.path().to_string_lossy().to_string();
+    Test::new()
         .args(&[
             "run",
-            "specs/walk_straight.flik",
+            "examples/specs/benchmarks.flik",
+            "--out",
+            &out_dir,
             "--set",
             "repeat=1",
+            "--set",
+            "optimizer.iterations=2",
             "--seed",
             "3",
-            "--quiet",
         ])
-        .run();
-    let code = done.out.status.code();
-    assert!(
-        code == Some(3) || code == Some(0),
-        "exit {code:?}: {}",
-        done.stderr_text()
-    );
+        .run()
+        .code(0)
+        .stdout("branin_builtin: 24 trials");
+    assert!(out.path().join("branin_builtin/trials.jsonl").exists());
+    assert!(out.path().join("zdt1/summary.json").exists());
     Test::new()
         .args(&["run", "tests/bad/01_unknown_gait.flik"])
         .run()
