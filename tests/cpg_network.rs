@@ -5,7 +5,8 @@
 use std::f64::consts::{PI, TAU};
 
 use flik::cpg::{
-    angle_distance, builtin_gait, shaping, trace, Cpg, CpgConfig, CpgParams, BUILTIN_GAITS, LEGS,
+    angle_distance, builtin_gait, gait_duty, shaping, trace, Cpg, CpgConfig, CpgParams,
+    BUILTIN_GAITS, LEGS,
 };
 use flik::spec::LEG_NAMES;
 use rand::{Rng, SeedableRng};
@@ -206,12 +207,17 @@ fn stance_holds_constant_extension_and_strides_at_constant_speed() {
             assert!(swing_min < 1e-3, "{gait} leg {leg} swing min {swing_min}");
             // Stance speed is constant; the horizontal command never jumps, and its speed is
             // continuous across touch-down and lift-off (second differences stay small).
-            let stance_speed = travel / (config.duty / 2.0); // per second at 2 Hz, upper bound
+            // The gait's own duty (four-two runs above the configured 0.6, see gait_duty); its
+            // quicker return raises the swing's speed and acceleration bounds by the ratio of
+            // return to stance speed, relative to 0.6's.
+            let duty = gait_duty(&p.leg_phases, config.duty);
+            let stance_speed = travel / (duty / 2.0); // per second at 2 Hz, upper bound
+            let quicker = (duty / (1.0 - duty) / 1.5).max(1.0);
             for w in samples.windows(3) {
                 let h: Vec<f64> = w.iter().map(|s| s.commands[leg].horizontal).collect();
-                assert!((h[1] - h[0]).abs() < 3.0 * stance_speed * dt);
+                assert!((h[1] - h[0]).abs() < 3.0 * quicker * stance_speed * dt);
                 assert!(
-                    (h[2] - 2.0 * h[1] + h[0]).abs() < 0.05 * stance_speed * dt,
+                    (h[2] - 2.0 * h[1] + h[0]).abs() < 0.05 * quicker * quicker * stance_speed * dt,
                     "{gait} leg {leg}: velocity jump at t = {}",
                     w[1].t
                 );

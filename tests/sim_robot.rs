@@ -78,9 +78,16 @@ fn gaits_walk_forward_supported_and_level() {
 /// pairs in swing: only the front pair is down and the belly touches the ground. That is the
 /// gait table at that duty, not the simulation; it still walks forward and stays level.
 #[test]
-fn four_two_walks_but_sits_down_between_steps_at_duty_0_6() {
+fn four_two_walks_on_its_legs_at_its_own_duty() {
+    // At the base duty 0.6 the middle and back pairs swung together and the belly dragged
+    // (fell = 1); cpg::gait_duty runs four-two at 5/6.
     let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
     let r = gait_trial(&hex, "four_two");
+    eprintln!(
+        "four_two: speed {:.3} cm/s, fell {}, supported {:.3}",
+        r.metrics.speed, r.metrics.fell, r.feet_down_fraction
+    );
+    assert_eq!(r.metrics.fell, 0.0);
     assert!(r.metrics.speed > 0.2);
     assert!(r.max_tilt_deg < 10.0);
     assert!(r.feet_down_fraction >= 0.8);

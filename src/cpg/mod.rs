@@ -17,6 +17,22 @@
 //! `side_bias` defaults to the original code's 0.925 (left) / 1.0 (right), which corrected an
 //! imbalance of the original V-REP model; a symmetric model should set both to 1.
 //!
+//! # Duty factor
+//!
+//! Each leg spends the fraction `duty` of its cycle in stance. The configured
+//! [`CpgConfig::duty`] (0.6) is a minimum: [`gait_duty`] raises it for a table where, at that
+//! duty, more than three legs would be in the air at once — the swing fraction is capped at
+//! the shortest interval from any leg's lift-off to the fourth lift-off after it (itself
+//! included), so when a fourth leg lifts the first has landed. The tripod (two groups of
+//! three, half a cycle apart), ripple (four lift-offs a quarter apart, at most three legs up
+//! at 0.6) and wave (one leg every sixth of a cycle) keep 0.6. The four-two table
+//! (front pair 0, middle pair π, back pair 4π/3) lifts the middle and back pairs only a sixth
+//! of a cycle apart; at 0.6 they swung together and the robot stood on its front pair
+//! alone, so its belly dragged. It runs at 5/6: the middle pair lands before the back pair
+//! lifts. This is the classical rule that gaits with more phase groups need higher duty
+//! factors (tripod ½, tetrapod ⅔, wave ⅚); it is a property of the table, applied to every
+//! gait (a free gait's too), never an experiment setting. [`MAX_GAIT_DUTY`] caps it.
+//!
 //! # Integration
 //!
 //! Classical RK4 on a fixed grid of `dt` (default 5 ms; from random phases, commands and
@@ -128,7 +144,9 @@ pub struct CpgConfig {
     pub lock_tolerance: f64,
     /// ... but for no more than this many seconds in all.
     pub max_warmup_seconds: f64,
-    /// Stance fraction of each leg's cycle, in (0, 1); walking needs ≥ 0.6 (design.md §3).
+    /// Smallest stance fraction of each leg's cycle, in (0, 1); walking needs ≥ 0.6
+    /// (design.md §3). A gait whose table needs more to keep three feet down runs at its own
+    /// [`gait_duty`] instead (see "Duty factor" above).
     pub duty: f64,
     /// Multiplies the left legs' amplitude (original code: 0.925, a model-imbalance fix).
     pub left_bias: f64,
@@ -311,6 +329,7 @@ impl Cpg {
             targets,
             targets,
         );
+        let duty = gait_duty(&params.leg_phases, config.duty);
         let phases = initial_phases.unwrap_or_else(|| locked_phases(&params));
         let mut grid = Network::initial_state(&phases);
         network::wrap_phases(&mut grid);
@@ -318,11 +337,11 @@ impl Cpg {
             params,
             network,
             dt: config.dt,
-            duty: config.duty,
+            duty,
             warmup_seconds: config.warmup_seconds,
             lock_tolerance: config.lock_tolerance,
             max_warmup_seconds: config.max_warmup_seconds,
-            stroke: shaping::horizontal_stroke(config.duty),
+            stroke: shaping::horizontal_stroke(duty),
             grid,
             grid_steps: 0,
             remainder: 0.0,
@@ -333,6 +352,12 @@ impl Cpg {
     /// The (sanitised) parameters this controller runs.
     pub fn params(&self) -> &CpgParams {
         &self.params
+    }
+
+    /// The stance fraction this controller runs: [`gait_duty`] of its table and the
+    /// configured minimum.
+    pub fn duty(&self) -> f64 {
+        self.duty
     }
 
     /// Integrates the warm-up so the trial starts on the limit cycle: `warmup_seconds`, then
@@ -455,6 +480,58 @@ impl Cpg {
     }
 }
 
+/// Legs that may swing at the same time: with at most three in the air the other three carry
+/// the body (statically stable support).
+pub const MAX_LEGS_IN_SWING: usize = 3;
+
+/// The largest duty [`gait_duty`] raises a gait to: the classical wave gait's 5/6 (one leg in
+/// six swinging). A table that would need more (four or more legs nearly in phase) cannot keep
+/// three feet down by any duty short of 1 and keeps this one.
+pub const MAX_GAIT_DUTY: f64 = 5.0 / 6.0;
+
+/// The stance fraction a gait table needs so that no more than [`MAX_LEGS_IN_SWING`] legs
+/// swing at once, and never less than `base` nor more than [`MAX_GAIT_DUTY`] (`base` wins if
+/// it is larger still). See "Duty factor" in the module docs.
+pub fn gait_duty(leg_phases: &[f64; LEGS], base: f64) -> f64 {
+    // Leg i lifts off at cycle offset table[i]/2π (relative to a common reference). With swing
+    // fraction σ, the legs in the air just before leg k lands are those lifting off in
+    // [offset_k, offset_k + σ); at most MAX_LEGS_IN_SWING of them, counting k, may do so,
+    // so σ may not exceed the distance from any lift-off to the fourth one after it.
+    let offsets: Vec<f64> = leg_phases
+        .iter()
+        .map(|p| {
+            if p.is_finite() {
+                p.rem_euclid(TAU) / TAU
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mut swing_max: f64 = 1.0;
+    for &from in &offsets {
+        let mut ahead: Vec<f64> = offsets
+            .iter()
+            .map(|&o| {
+                let d = (o - from).rem_euclid(1.0);
+                // Offsets within rounding of each other are the same lift-off.
+                if d > 1.0 - 1e-9 || d < 1e-9 {
+                    0.0
+                } else {
+                    d
+                }
+            })
+            .collect();
+        ahead.sort_by(f64::total_cmp);
+        swing_max = swing_max.min(ahead[MAX_LEGS_IN_SWING]);
+    }
+    let needed = (1.0 - swing_max).min(MAX_GAIT_DUTY);
+    if base.is_finite() {
+        needed.max(base)
+    } else {
+        needed
+    }
+}
+
 /// The locked phases of a gait: verticals at `−table[i]`, horizontals `phase` behind.
 pub fn locked_phases(params: &CpgParams) -> [f64; OSCILLATORS] {
     std::array::from_fn(|k| {
@@ -509,4 +586,31 @@ pub fn trace(
         });
     }
     out
+}
+
+#[cfg(test)]
+mod duty_tests {
+    use super::*;
+
+    #[test]
+    fn only_four_two_needs_more_than_the_base_duty() {
+        let duty = |name: &str| gait_duty(&builtin_gait(name).unwrap(), 0.6);
+        assert_eq!(duty("tripod"), 0.6);
+        assert_eq!(duty("ripple"), 0.6);
+        assert_eq!(duty("wave"), 0.6);
+        assert!((duty("four_two") - 5.0 / 6.0).abs() < 1e-12);
+        // Four legs in phase cannot keep three down: capped.
+        assert_eq!(gait_duty(&[0.0; LEGS], 0.6), MAX_GAIT_DUTY);
+        // A larger configured duty wins.
+        assert_eq!(gait_duty(&builtin_gait("tripod").unwrap(), 0.9), 0.9);
+    }
+
+    #[test]
+    fn four_two_never_has_more_than_three_legs_up() {
+        let params = CpgParams::symmetric(2.0 * TAU, 0.0, 0.8, builtin_gait("four_two").unwrap());
+        let samples = trace(&params, &CpgConfig::default(), 1.0, 0.002);
+        for s in &samples {
+            assert!(s.stance.iter().filter(|&&down| down).count() >= 3, "{s:?}");
+        }
+    }
 }

@@ -14,9 +14,10 @@ use rand_distr::{Distribution, Exp1};
 use super::acquisition::Acquisition;
 use super::design::initial_design;
 use super::maximize::{maximize, Score, Space};
-use super::model::{fit_gp, to_max, training_set, Settings};
+use super::model::{cold_anchor, fit_gp, to_max, training_set, Settings, TrainingSet};
 use super::random::best_observed;
 use super::{ask_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem};
+use crate::gp::{Gp, Hyperparameters};
 use crate::spec::{OptimizerSpec, Sense};
 
 /// Lattice resolution `s` of the weight vectors.
@@ -31,6 +32,8 @@ pub struct Parego {
     seed: u64,
     design: Vec<Vec<f64>>,
     observations: Vec<Observation>,
+    /// Hyperparameters of the cold fit at a given told count (warm starts; see `fit_at`).
+    anchor: Option<(usize, Hyperparameters)>,
 }
 
 impl Parego {
@@ -64,6 +67,7 @@ impl Parego {
             seed,
             design,
             observations: Vec::new(),
+            anchor: None,
         })
     }
 
@@ -94,6 +98,103 @@ impl Parego {
                 _ => None,
             })
             .unzip()
+    }
+
+    /// The training set of the ask after `told` observations: the first `told` values
+    /// normalised by their observed ranges and scalarised with [`Parego::weights`]`(told)`.
+    fn scalarised_set(&self, told: usize) -> TrainingSet {
+        let k = self.problem.senses.len();
+        let weights = self.weights(told);
+        // Minimisation form of each successful observation.
+        let mins: Vec<Option<Vec<f64>>> = self
+            .observations
+            .iter()
+            .map(|o| match &o.outcome {
+                Outcome::Values(v) if v.len() == k => v
+                    .iter()
+                    .zip(&self.problem.senses)
+                    .map(|(&x, &s)| to_max(x, s).map(|m| -m))
+                    .collect::<Option<Vec<f64>>>(),
+                _ => None,
+            })
+            .collect();
+        let mut low = vec![f64::INFINITY; k];
+        let mut high = vec![f64::NEG_INFINITY; k];
+        for m in mins.iter().flatten() {
+            for j in 0..k {
+                low[j] = low[j].min(m[j]);
+                high[j] = high[j].max(m[j]);
+            }
+        }
+        let items: Vec<(Vec<f64>, Option<f64>)> = self.observations[..told]
+            .iter()
+            .zip(&mins)
+            .map(|(o, m)| {
+                let value = m.as_ref().map(|m| {
+                    let normalised: Vec<f64> = (0..k)
+                        .map(|j| {
+                            let range = high[j] - low[j];
+                            if range > 0.0 {
+                                (m[j] - low[j]) / range
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect();
+                    -augmented_tchebycheff(&normalised, &weights, self.rho)
+                });
+                (o.x.clone(), value)
+            })
+            .collect();
+        training_set(items, self.problem.on_failure)
+    }
+
+    fn fit_seed(&self, told: usize) -> u64 {
+        splitmix64(self.seed ^ splitmix64(told as u64 ^ 0x3C6E_F372))
+    }
+
+    /// The GP of the ask after `told` observations. As in BO (see `model::is_cold_fit`),
+    /// only asks at fixed told counts fit cold (multi-start); the others refine the
+    /// hyperparameters of the last such anchor — fitted on the anchor's own scalarisation —
+    /// with one short local fit. The anchor is a function of the told history alone, so
+    /// a resumed run proposes exactly what an uninterrupted one would.
+    fn fit_at(&mut self, told: usize, set: &TrainingSet) -> Result<Gp, OptError> {
+        let kernel = self.settings.kernel;
+        let bounds = self.problem.bounds.clone();
+        let anchor_told = cold_anchor(told);
+        if anchor_told != told && self.anchor.as_ref().is_none_or(|(n, _)| *n != anchor_told) {
+            let anchor_set = self.scalarised_set(anchor_told);
+            self.anchor = if anchor_set.y.len() >= 2 {
+                let gp = fit_gp(
+                    &anchor_set,
+                    &bounds,
+                    kernel,
+                    self.fit_seed(anchor_told),
+                    None,
+                )?;
+                Some((anchor_told, gp.hyperparameters().clone()))
+            } else {
+                None
+            };
+        }
+        let initial = self
+            .anchor
+            .as_ref()
+            .filter(|(n, _)| *n == anchor_told && anchor_told != told)
+            .map(|(_, h)| h.clone());
+        let warm = initial.is_some();
+        let seed = self.fit_seed(told);
+        match fit_gp(set, &bounds, kernel, seed, initial) {
+            Ok(gp) => {
+                if !warm {
+                    self.anchor = Some((told, gp.hyperparameters().clone()));
+                }
+                Ok(gp)
+            }
+            // A warm start that fails numerically gets one cold retry.
+            Err(_) if warm => fit_gp(set, &bounds, kernel, seed, None),
+            Err(e) => Err(e),
+        }
     }
 
     /// The weight vector of the ask after `told` observations.
@@ -151,51 +252,7 @@ impl Optimizer for Parego {
         if told < self.design.len() {
             return Ok(self.design[told].clone());
         }
-        let k = self.problem.senses.len();
-        let weights = self.weights(told);
-        // Minimisation form of each successful observation.
-        let mins: Vec<Option<Vec<f64>>> = self
-            .observations
-            .iter()
-            .map(|o| match &o.outcome {
-                Outcome::Values(v) if v.len() == k => v
-                    .iter()
-                    .zip(&self.problem.senses)
-                    .map(|(&x, &s)| to_max(x, s).map(|m| -m))
-                    .collect::<Option<Vec<f64>>>(),
-                _ => None,
-            })
-            .collect();
-        let mut low = vec![f64::INFINITY; k];
-        let mut high = vec![f64::NEG_INFINITY; k];
-        for m in mins.iter().flatten() {
-            for j in 0..k {
-                low[j] = low[j].min(m[j]);
-                high[j] = high[j].max(m[j]);
-            }
-        }
-        let items: Vec<(Vec<f64>, Option<f64>)> = self
-            .observations
-            .iter()
-            .zip(&mins)
-            .map(|(o, m)| {
-                let value = m.as_ref().map(|m| {
-                    let normalised: Vec<f64> = (0..k)
-                        .map(|j| {
-                            let range = high[j] - low[j];
-                            if range > 0.0 {
-                                (m[j] - low[j]) / range
-                            } else {
-                                0.0
-                            }
-                        })
-                        .collect();
-                    -augmented_tchebycheff(&normalised, &weights, self.rho)
-                });
-                (o.x.clone(), value)
-            })
-            .collect();
-        let set = training_set(items, self.problem.on_failure);
+        let set = self.scalarised_set(told);
         let mut rng = ask_rng(self.seed, told);
         if set.y.len() < 2 {
             let mut pts = super::design::uniform_feasible(
@@ -206,13 +263,7 @@ impl Optimizer for Parego {
             )?;
             return pts.pop().ok_or(OptError::Infeasible);
         }
-        let gp = fit_gp(
-            &set,
-            &self.problem.bounds,
-            self.settings.kernel,
-            splitmix64(self.seed ^ splitmix64(told as u64 ^ 0x3C6E_F372)),
-            None,
-        )?;
+        let gp = self.fit_at(told, &set)?;
         let mut order: Vec<usize> = (0..set.y.len()).collect();
         order.sort_by(|&a, &b| set.y[b].total_cmp(&set.y[a]).then(a.cmp(&b)));
         let best = set.y[order[0]];
