@@ -514,7 +514,7 @@ pub fn gait_duty(leg_phases: &[f64; LEGS], base: f64) -> f64 {
             .map(|&o| {
                 let d = (o - from).rem_euclid(1.0);
                 // Offsets within rounding of each other are the same lift-off.
-                if d > 1.0 - 1e-9 || d < 1e-9 {
+                if !(1e-9..=1.0 - 1e-9).contains(&d) {
                     0.0
                 } else {
                     d
