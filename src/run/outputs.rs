@@ -694,10 +694,16 @@ pub fn write_outputs(
                     sets,
                 })
             };
-            let figure = fronts(
-                format!("{}: trials and Pareto fronts", experiment.name),
-                sets,
-            );
+            let (sets, hidden) = clip_outlying_trials(sets, (senses[0], senses[1]));
+            let title = if hidden > 0 {
+                format!(
+                    "{}: trials and Pareto fronts ({hidden} outlying trials not drawn)",
+                    experiment.name
+                )
+            } else {
+                format!("{}: trials and Pareto fronts", experiment.name)
+            };
+            let figure = fronts(title, sets);
             svg(out_dir, "pareto_front.svg", &figure, &mut files)?;
             if !combined_sets.is_empty() {
                 let figure = fronts(
@@ -894,6 +900,45 @@ pub fn write_outputs(
     write_atomic(&out_dir.join(SUMMARY_FILE), text.as_bytes())?;
     files.push(SUMMARY_FILE.to_string());
     Ok(files)
+}
+
+/// Trial points more than one front span beyond the worst front value (per objective, over
+/// all sets) are left out of the drawing — a few failed gaits with huge costs of transport
+/// would otherwise flatten every front onto the axis. The fronts themselves, the CSV and
+/// `summary.json` keep everything. Returns the sets and how many points were left out.
+fn clip_outlying_trials(mut sets: Vec<PointSet>, senses: (Sense, Sense)) -> (Vec<PointSet>, usize) {
+    let limit = |pick: fn(&(f64, f64)) -> f64, sense: Sense| -> Option<f64> {
+        let values: Vec<f64> = sets
+            .iter()
+            .flat_map(|s| s.front.iter().map(pick))
+            .filter(|v| v.is_finite())
+            .collect();
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        let span = (hi - lo).max(1e-12);
+        Some(match sense {
+            Sense::Minimize => hi + span,
+            Sense::Maximize => lo - span,
+        })
+    };
+    let x_limit = limit(|p| p.0, senses.0);
+    let y_limit = limit(|p| p.1, senses.1);
+    let inside = |v: f64, limit: Option<f64>, sense: Sense| match (limit, sense) {
+        (None, _) => true,
+        (Some(l), Sense::Minimize) => v <= l,
+        (Some(l), Sense::Maximize) => v >= l,
+    };
+    let mut hidden = 0;
+    for set in &mut sets {
+        let before = set.points.len();
+        set.points
+            .retain(|p| inside(p.0, x_limit, senses.0) && inside(p.1, y_limit, senses.1));
+        hidden += before - set.points.len();
+    }
+    (sets, hidden)
 }
 
 /// Legs of the CPG-output figure: front left, as in the paper's figure.
