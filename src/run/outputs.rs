@@ -1044,10 +1044,10 @@ fn representatives(
             out.push(Representative {
                 label: if free {
                     format!(
-                        "{} ({which}, {:.2} {})",
+                        "{} gait, {which}: {} {:.2}",
                         gait.name(),
-                        record.objectives[0],
-                        experiment.objectives[0].text
+                        experiment.objectives[0].text,
+                        record.objectives[0]
                     )
                 } else {
                     gait.name().to_string()
