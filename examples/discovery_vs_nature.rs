@@ -65,8 +65,17 @@ fn main() {
     }
     // Best of all: where each front stands, printed for REPRODUCTION.md.
     for s in &sets {
-        let fastest = s.front.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
-        println!("{}: {} front points, fastest {:.3} cm/s", s.label, s.front.len(), fastest);
+        let fastest = s
+            .front
+            .iter()
+            .map(|p| p.0)
+            .fold(f64::NEG_INFINITY, f64::max);
+        println!(
+            "{}: {} front points, fastest {:.3} cm/s",
+            s.label,
+            s.front.len(),
+            fastest
+        );
     }
     let figure = Figure::ParetoFronts(ParetoFronts {
         title: "Discovered gaits vs the nature-inspired gaits".into(),
