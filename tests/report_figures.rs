@@ -79,6 +79,35 @@ fn pareto() -> Figure {
     })
 }
 
+/// The discovery figure: the free gait's front against the four gaits' best points.
+fn discovery() -> Figure {
+    let free: Vec<(f64, f64)> = (0..60)
+        .map(|k| {
+            let s = 0.1 + 0.03 * k as f64;
+            (s, 3.0 + 2.5 * s * s + ((k * 5) % 7) as f64 / 3.0)
+        })
+        .collect();
+    let nature = vec![(0.3, 2.5), (0.6, 3.2), (1.1, 5.0), (1.2, 5.6)];
+    Figure::ParetoFronts(ParetoFronts {
+        title: "discovery: free gait front vs nature-inspired gaits".into(),
+        x_label: "speed (cm/s)".into(),
+        y_label: "cost of transport".into(),
+        senses: (Sense::Maximize, Sense::Minimize),
+        sets: vec![
+            PointSet {
+                label: "discovered".into(),
+                front: pareto_front_2d(&free, (Sense::Maximize, Sense::Minimize)),
+                points: free,
+            },
+            PointSet {
+                label: "nature-inspired (best)".into(),
+                points: nature,
+                front: vec![],
+            },
+        ],
+    })
+}
+
 fn context() -> Figure {
     let x: Vec<f64> = (0..=30).map(f64::from).collect();
     let center: Vec<f64> = x.iter().map(|s| 1.0 - 0.025 * s).collect();
@@ -95,11 +124,12 @@ fn context() -> Figure {
 }
 
 fn heatmaps() -> Figure {
-    let x: Vec<f64> = (0..9).map(|i| -40.0 + 10.0 * i as f64).collect();
-    let y: Vec<f64> = (0..5).map(|i| 10.0 * i as f64).collect();
+    // The front quadrant: targets at 40 mm from -45° to 45°, a 5-mm grid around them.
+    let x: Vec<f64> = (0..11).map(|i| 5.0 * i as f64).collect();
+    let y: Vec<f64> = (0..17).map(|i| -40.0 + 5.0 * i as f64).collect();
     let targets: Vec<(f64, f64)> = (0..5)
         .map(|k| {
-            let a = std::f64::consts::FRAC_PI_2 * k as f64 / 4.0;
+            let a = std::f64::consts::FRAC_PI_2 * (k as f64 / 4.0 - 0.5);
             (40.0 * a.cos(), 40.0 * a.sin())
         })
         .collect();
@@ -275,6 +305,7 @@ fn all_samples() -> Vec<(&'static str, Figure)> {
     vec![
         ("learning_curves", learning_curves()),
         ("pareto_fronts", pareto()),
+        ("discovery", discovery()),
         ("context_curve", context()),
         ("heatmaps", heatmaps()),
         ("maze", maze()),
@@ -521,9 +552,9 @@ fn heatmaps_draw_every_cell_in_each_panel_and_a_colour_bar() {
     let svg = render_svg_string(&heatmaps()).unwrap();
     assert_text(&svg, "cBO policy");
     assert_text(&svg, "learned model g");
-    // 2 panels × 45 cells + 64 colour-bar steps + backgrounds.
+    // 2 panels × 187 cells + 64 colour-bar steps + backgrounds.
     let cells = count(&svg, "<rect");
-    assert!(cells >= 2 * 45 + 64, "{cells}");
+    assert!(cells >= 2 * 187 + 64, "{cells}");
     // A NaN cell is drawn grey.
     assert!(svg.contains("#C8C8C8"));
 }
@@ -773,4 +804,109 @@ fn json_has_sorted_keys_pretty_and_null_for_nan() {
         std::fs::read_to_string(dir.path().join("s.json")).unwrap(),
         text
     );
+}
+
+#[test]
+fn long_titles_shrink_to_fit_the_canvas() {
+    let Figure::LearningCurves(mut f) = learning_curves() else {
+        unreachable!()
+    };
+    let title_size = |svg: &str, title: &str| -> f64 {
+        let line = svg.lines().position(|l| l == title).unwrap();
+        let tag = svg.lines().nth(line - 1).unwrap();
+        tag.split("font-size=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let short = render_svg_string(&Figure::LearningCurves(f.clone())).unwrap();
+    assert_eq!(title_size(&short, &f.title), 21.0);
+    f.title = "a very long title that names the experiment, the statistic, the band and the number of repeats".into();
+    let long = render_svg_string(&Figure::LearningCurves(f.clone())).unwrap();
+    let size = title_size(&long, &f.title);
+    assert!((12.6..21.0).contains(&size), "{size}");
+}
+
+#[test]
+fn non_finite_data_is_skipped_not_drawn_and_never_panics() {
+    let nan = f64::NAN;
+    let figs = [
+        Figure::LearningCurves(LearningCurves {
+            title: "nan".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series: vec![
+                CurveSeries {
+                    label: "all nan".into(),
+                    x: vec![1.0, 2.0],
+                    center: vec![nan, nan],
+                    lo: vec![nan, nan],
+                    hi: vec![nan, nan],
+                },
+                CurveSeries {
+                    label: "gap".into(),
+                    x: vec![1.0, 2.0, 3.0, 4.0],
+                    center: vec![1.0, nan, 2.0, 3.0],
+                    lo: vec![0.5, 0.5, 1.5, 2.5],
+                    hi: vec![1.5, 1.5, f64::INFINITY, 3.5],
+                },
+            ],
+        }),
+        Figure::ContextCurve(ContextCurve {
+            title: "nan".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            x: vec![nan, 1.0],
+            center: vec![1.0, nan],
+            lo: vec![nan, nan],
+            hi: vec![1.0, 2.0],
+            train_x: vec![nan, 5.0],
+        }),
+        Figure::Maze(MazeFigure {
+            title: "nan".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            walls: vec![((nan, 0.0), (1.0, 1.0))],
+            goal_center: (nan, nan),
+            goal_radius: nan,
+            start: (nan, 0.0, 0.0),
+            planned: vec![PlannedPoint {
+                x: nan,
+                y: 1.0,
+                sd_x: nan,
+                sd_y: -1.0,
+            }],
+            executed: vec![(nan, nan)],
+            step_ends: vec![],
+        }),
+        Figure::Heatmaps(Heatmaps {
+            title: "nan".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            value_label: "v".into(),
+            x: vec![0.0],
+            y: vec![0.0],
+            panels: vec![HeatmapPanel {
+                title: "p".into(),
+                values: vec![vec![nan]],
+            }],
+            targets: vec![(nan, 1.0)],
+        }),
+    ];
+    for f in &figs {
+        let svg = render_svg_string(f).unwrap();
+        assert!(
+            !svg.contains("NaN") && !svg.contains("inf"),
+            "{}",
+            f.title()
+        );
+        csv_string(f).unwrap();
+    }
+    // The gap splits the second series' line in two: 2 runs, the first a single point.
+    let svg = render_svg_string(&figs[0]).unwrap();
+    assert_eq!(count(&svg, r#"<polygon"#), 2);
 }

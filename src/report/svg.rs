@@ -15,8 +15,8 @@ use super::figure::{
 };
 use super::stats::round_sig;
 use super::style::{
-    densify, ensure_font, finite_extent, padded, series_color, text, text_right, viridis, AXIS,
-    AXIS_DESC_PX, GRID_BOLD, GRID_LIGHT, INK, LEGEND_PX, MISSING, SIZE, TICK_PX, TITLE_PX,
+    densify, ensure_font, finite_extent, fitted, padded, series_color, text, text_right, viridis,
+    AXIS, AXIS_DESC_PX, GRID_BOLD, GRID_LIGHT, INK, LEGEND_PX, MISSING, SIZE, TICK_PX, TITLE_PX,
 };
 use super::{write_text, ReportError};
 use crate::spec::Sense;
@@ -72,8 +72,12 @@ fn chart<'a, 'b>(area: &'a Area<'b>, axes: &Axes<'_>) -> Result<Chart<'a, 'b>, R
         .margin_right(24)
         .x_label_area_size(52)
         .y_label_area_size(76);
+    let (w, h) = area.dim_in_pixel();
     if !axes.title.is_empty() {
-        builder.caption(axes.title, text(TITLE_PX));
+        builder.caption(
+            axes.title,
+            fitted(axes.title, TITLE_PX, w.saturating_sub(24)),
+        );
     }
     let mut chart = builder
         .build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1)
@@ -82,7 +86,11 @@ fn chart<'a, 'b>(area: &'a Area<'b>, axes: &Axes<'_>) -> Result<Chart<'a, 'b>, R
         .configure_mesh()
         .x_desc(axes.x_label)
         .y_desc(axes.y_label)
-        .axis_desc_style(text(AXIS_DESC_PX))
+        .axis_desc_style(fitted(
+            longer(axes.x_label, axes.y_label),
+            AXIS_DESC_PX,
+            (w.min(h)).saturating_sub(110),
+        ))
         .label_style(text(TICK_PX))
         .bold_line_style(GRID_BOLD)
         .light_line_style(GRID_LIGHT)
@@ -95,6 +103,14 @@ fn chart<'a, 'b>(area: &'a Area<'b>, axes: &Axes<'_>) -> Result<Chart<'a, 'b>, R
         .draw()
         .map_err(draw_err)?;
     Ok(chart)
+}
+
+fn longer<'s>(a: &'s str, b: &'s str) -> &'s str {
+    if a.chars().count() >= b.chars().count() {
+        a
+    } else {
+        b
+    }
 }
 
 /// A tick value without float noise or a needless ".0": 10 → "10", 0.30000000000000004 → "0.3".
@@ -318,29 +334,46 @@ fn pareto_fronts(root: &Area<'_>, f: &ParetoFronts) -> Result<(), ReportError> {
         y,
     };
     let mut c = chart(root, &axes)?;
+    // Scatters under every front, then fronts; legend entries afterwards, in set order.
     for (i, s) in f.sets.iter().enumerate() {
         let color = series_color(i);
         let pts = s.points.iter().copied().filter(finite);
-        c.draw_series(pts.map(|p| Circle::new(p, 3, color.mix(0.35).filled())))
+        // A set without a front is a plain scatter of solid dots.
+        let (alpha, radius) = if s.front.is_empty() {
+            (0.9, 4)
+        } else {
+            (0.35, 3)
+        };
+        c.draw_series(pts.map(|p| Circle::new(p, radius, color.mix(alpha).filled())))
             .map_err(draw_err)?;
     }
-    for (i, (s, (front, steps))) in f.sets.iter().zip(fronts.iter().zip(stairs)).enumerate() {
+    for (i, (front, steps)) in fronts.iter().zip(stairs).enumerate() {
         let color = series_color(i);
-        let anno = c
-            .draw_series(LineSeries::new(steps, color.stroke_width(3)))
+        c.draw_series(LineSeries::new(steps, color.stroke_width(3)))
             .map_err(draw_err)?;
-        anno.label(s.label.clone()).legend(move |(x, y)| {
-            EmptyElement::at((x, y))
-                + PathElement::new(vec![(0, 0), (22, 0)], color.stroke_width(3))
-                + Circle::new((11, 0), 4, WHITE.filled())
-                + Circle::new((11, 0), 4, color.stroke_width(2))
-        });
         c.draw_series(front.iter().map(|&p| {
             EmptyElement::at(p)
                 + Circle::new((0, 0), 4, WHITE.filled())
                 + Circle::new((0, 0), 4, color.stroke_width(2))
         }))
         .map_err(draw_err)?;
+    }
+    for (i, s) in f.sets.iter().enumerate() {
+        let color = series_color(i);
+        let anno = c
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(draw_err)?;
+        if s.front.is_empty() {
+            anno.label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 11, y), 4, color.mix(0.9).filled()));
+        } else {
+            anno.label(s.label.clone()).legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (22, 0)], color.stroke_width(3))
+                    + Circle::new((11, 0), 4, WHITE.filled())
+                    + Circle::new((11, 0), 4, color.stroke_width(2))
+            });
+        }
     }
     if !f.sets.is_empty() {
         draw_legend(&mut c, position)?;
@@ -440,7 +473,10 @@ fn cell_edges(centres: &[f64]) -> Vec<f64> {
 }
 
 fn heatmaps(root: &Area<'_>, f: &Heatmaps) -> Result<(), ReportError> {
-    let body = root.titled(&f.title, text(TITLE_PX)).map_err(draw_err)?;
+    // Leave room on the right for the stance key.
+    let body = root
+        .titled(&f.title, fitted(&f.title, TITLE_PX, SIZE.0 - 420))
+        .map_err(draw_err)?;
     let (w, _) = body.dim_in_pixel();
     let (panels_area, bar_area) = body.split_horizontally(w.saturating_sub(110));
     let xe = cell_edges(&f.x);
@@ -689,18 +725,16 @@ fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
     let mut c = chart(root, &axes)?;
 
     let goal = series_color(2);
-    c.draw_series(std::iter::once(Polygon::new(
-        ellipse(
-            f.goal_center.0,
-            f.goal_center.1,
-            f.goal_radius,
-            f.goal_radius,
-        ),
-        goal.mix(0.25).filled(),
-    )))
-    .map_err(draw_err)?
-    .label("goal")
-    .legend(move |(x, y)| Circle::new((x + 11, y), 7, goal.mix(0.4).filled()));
+    let (gx, gy, gr) = (f.goal_center.0, f.goal_center.1, f.goal_radius);
+    if gx.is_finite() && gy.is_finite() && gr.is_finite() && gr > 0.0 {
+        c.draw_series(std::iter::once(Polygon::new(
+            ellipse(gx, gy, gr, gr),
+            goal.mix(0.25).filled(),
+        )))
+        .map_err(draw_err)?
+        .label("goal")
+        .legend(move |(x, y)| Circle::new((x + 11, y), 7, goal.mix(0.4).filled()));
+    }
 
     let planned = series_color(0);
     let ellipses: Vec<Polygon<(f64, f64)>> = f
@@ -842,7 +876,10 @@ fn gait_pattern(root: &Area<'_>, f: &GaitPattern) -> Result<(), ReportError> {
 }
 
 fn gait_patterns(root: &Area<'_>, f: &GaitPatterns) -> Result<(), ReportError> {
-    let body = root.titled(&f.title, text(TITLE_PX)).map_err(draw_err)?;
+    // Leave room on the right for the stance key.
+    let body = root
+        .titled(&f.title, fitted(&f.title, TITLE_PX, SIZE.0 - 420))
+        .map_err(draw_err)?;
     let cols = if f.panels.len() > 1 { 2 } else { 1 };
     let rows = f.panels.len().div_ceil(cols).max(1);
     let cells = body.split_evenly((rows, cols));
@@ -869,13 +906,10 @@ fn draw_stance_key(area: &Area<'_>, at: (i32, i32)) -> Result<(), ReportError> {
 fn gait_panel(area: &Area<'_>, f: &GaitPattern, compact: bool) -> Result<(), ReportError> {
     let n = f.legs.len().max(1);
     let x = padded(finite_extent(f.t.iter().copied()), 0.0);
-    // Sample i holds until the next sample; the last one for the mean step.
-    let step = if f.t.len() >= 2 {
-        (x.1 - x.0) / (f.t.len() - 1) as f64
-    } else {
-        1.0
-    };
-    let x = (x.0, x.1 + if f.t.len() >= 2 { step } else { 0.0 });
+    // Sample i holds until sample i+1; the last sample closes the time axis. A single sample
+    // gets a unit-wide bar.
+    let step = if f.t.len() >= 2 { 0.0 } else { 1.0 };
+    let x = if f.t.len() >= 2 { x } else { (x.0, x.1 + step) };
     let (title_px, leg_px, x_area, y_area) = if compact {
         (LEGEND_PX + 2.0, TICK_PX - 1.0, 40, 84)
     } else {

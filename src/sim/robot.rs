@@ -34,8 +34,9 @@ pub struct RobotModel {
     pub leg_spacing: f64,
     /// Foot sphere radius; small enough to act as a point contact.
     pub foot_radius: f64,
-    /// How far a fully retracted foot reaches below the chassis: keeps the belly off the ground
-    /// when a leg's vertical command is 0 while still lifting a swing foot clear.
+    /// How far a fully retracted foot reaches below the chassis (0.3 mm real): keeps the belly
+    /// off the ground when every leg is retracted (amplitude 0), even after the drop from full
+    /// extension; the swing lift is the vertical travel itself, so this does not change gaits.
     pub foot_clearance: f64,
     /// Coulomb friction, foot and chassis against ground and walls (silicon on a flat substrate;
     /// 0.8 holds a standing robot to 38.7°, above the paper's 30° incline range).
@@ -56,9 +57,8 @@ pub struct RobotModel {
     pub retract_rate: f64,
     /// Lateral leg compliance (a spring, not a motor): the leg linkage bends sideways, which
     /// lets a stance foot follow the arc of a turning body instead of slipping. Without it,
-    /// turning came only from solver slip and was dt-dependent (design §3; here: 5-s turn
-    /// heading 31.7° / 43.8° / 40.4° at dt 1/240, 1/480, 1/960 without, 88.0° / 83.8° / 85.8°
-    /// with it; tripod speed 0.83 / 0.98 / 1.01 cm/s without, 1.054 / 1.042 / 1.063 with).
+    /// turning came only from solver slip and was dt-dependent (design §3; figures in the
+    /// `sim` module docs).
     /// A passive implicit joint spring (N/m) and DOF damping (N·s/m); 0 stiffness locks it.
     pub lateral_stiffness: f64,
     pub lateral_damping: f64,
@@ -78,7 +78,7 @@ impl Default for RobotModel {
             horizontal_travel: 0.2,
             leg_spacing: 0.45,
             foot_radius: 0.03,
-            foot_clearance: 0.01,
+            foot_clearance: 0.03,
             friction: 0.8,
             vertical_kp: 1e6,
             vertical_kd: 1e4,
@@ -171,8 +171,12 @@ impl RobotModel {
 
     /// Whether legs get the lateral spring DOF (a zero stiffness locks it instead: 6 fewer
     /// multibody DOFs, about 40% less solver work).
-    pub fn has_lateral_dof(&self) -> bool {
-        self.lateral_stiffness > 0.0
+    ///
+    /// Only the front and back legs get it: when the body yaws about its centre a stance foot
+    /// must move sideways by `x_hip × Δyaw`, which is zero for the middle legs (x = 0). That
+    /// keeps the multibody at 22 DOFs instead of 24.
+    pub fn has_lateral_dof(&self, leg: usize) -> bool {
+        self.lateral_stiffness > 0.0 && self.hip(leg)[0] != 0.0
     }
 
     /// Total mass (kg, sim scale).
@@ -304,7 +308,7 @@ pub fn build_robot(
             bodies,
         );
         let mut locked = JointAxesMask::ANG_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
-        if !model.has_lateral_dof() {
+        if !model.has_lateral_dof(leg) {
             locked |= JointAxesMask::LIN_Y;
         }
         // No joint limits: rapier emits a constraint per limited axis every step, active or
@@ -334,7 +338,7 @@ pub fn build_robot(
         let handle = multibody_joints
             .insert(chassis, leg_body, joint, true)
             .ok_or(SimError::Build("multibody joint rejected"))?;
-        if model.has_lateral_dof() {
+        if model.has_lateral_dof(leg) {
             set_lateral_spring(model, multibody_joints, handle)?;
         }
         legs.push(leg_body);
