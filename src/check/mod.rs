@@ -108,7 +108,116 @@ pub fn load(path: &Path, sets: &[String]) -> Result<(Spec, Arc<SourceFile>), Dia
             },
         )
     })?;
-    load_bytes(&name, &bytes, sets)
+    let (spec, source) = load_bytes(&name, &bytes, sets)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let errors = check_reuse(&spec, &source, dir);
+    if errors.is_empty() {
+        Ok((spec, source))
+    } else {
+        Err(errors)
+    }
+}
+
+/// `data from "FILE"`: the file must exist next to the spec, check cleanly, contain the named
+/// (or a single) experiment, and declare the same parameters as the reusing experiment.
+fn check_reuse(spec: &Spec, source: &Arc<SourceFile>, dir: &Path) -> Diagnostics {
+    let mut diags = Diagnostics::new();
+    let Ok(ast) = syntax::parse(&source.name, &source.text) else {
+        return diags;
+    };
+    for item in &ast.items {
+        let Item::Experiment(e) = item else { continue };
+        let Some(x) = spec.experiments.iter().find(|x| x.name == e.name.name) else {
+            continue;
+        };
+        for st in &e.statements {
+            let K::Data { path, experiment } = &st.kind else {
+                continue;
+            };
+            let mut fail = |message: String, label: &str, span: ast::Span| {
+                diags.push(
+                    source,
+                    Error::Reuse {
+                        message,
+                        span: span.miette(),
+                        label: label.to_string(),
+                    },
+                );
+            };
+            let file = dir.join(&path.value);
+            let Ok(bytes) = std::fs::read(&file) else {
+                fail(
+                    format!("cannot read '{}'", file.display()),
+                    "no such file next to this spec",
+                    path.span,
+                );
+                continue;
+            };
+            let other = match load_bytes(&file.display().to_string(), &bytes, &[]) {
+                Ok((other, _)) => other,
+                Err(d) => {
+                    fail(
+                        format!(
+                            "'{}' has {} error(s); run `flik check {}`",
+                            path.value,
+                            d.len(),
+                            file.display()
+                        ),
+                        "does not check",
+                        path.span,
+                    );
+                    continue;
+                }
+            };
+            let names: Vec<&str> = other.experiments.iter().map(|o| o.name.as_str()).collect();
+            let source_exp = match experiment {
+                Some(id) => match other.experiments.iter().find(|o| o.name == id.name) {
+                    Some(o) => o,
+                    None => {
+                        fail(
+                            format!(
+                                "'{}' has no experiment '{}' (it has: {})",
+                                path.value,
+                                id.name,
+                                names.join(", ")
+                            ),
+                            "not in that file",
+                            id.span,
+                        );
+                        continue;
+                    }
+                },
+                None if other.experiments.len() == 1 => &other.experiments[0],
+                None => {
+                    fail(
+                        format!(
+                            "'{}' has several experiments ({}); name one",
+                            path.value,
+                            names.join(", ")
+                        ),
+                        "which experiment?",
+                        path.span,
+                    );
+                    continue;
+                }
+            };
+            let mine: Vec<&str> = x.params.iter().map(|p| p.name.as_str()).collect();
+            let theirs: Vec<&str> = source_exp.params.iter().map(|p| p.name.as_str()).collect();
+            if mine != theirs {
+                fail(
+                    format!(
+                        "parameters differ from '{}': here [{}], there [{}]",
+                        source_exp.name,
+                        mine.join(", "),
+                        theirs.join(", ")
+                    ),
+                    "reused trials must have the same parameters",
+                    st.span,
+                );
+            }
+        }
+    }
+    diags
 }
 
 /// [`load`] on bytes already read (tests, fuzzing).
@@ -683,6 +792,7 @@ impl Cx {
         overrides: &[Override],
     ) -> Option<Experiment> {
         use ast::Statement as S;
+        let failed = |word: &str| e.failed.iter().any(|w| w == word);
         let mut seen: BTreeMap<&'static str, ast::Span> = BTreeMap::new();
         let mut robot: Option<&S> = None;
         let mut evaluator: Option<&S> = None;
@@ -1067,7 +1177,8 @@ impl Cx {
                 });
             }
         }
-        if eval_kind == EvalKind::Hexapod {
+        let usage_failed = failed("robot") || failed("maximize") || failed("minimize");
+        if eval_kind == EvalKind::Hexapod && !usage_failed {
             if let Some(c) = ctx_ast {
                 for d in &ctx_dims {
                     if !used_contexts.contains(&d.name) {
@@ -1236,7 +1347,8 @@ impl Cx {
                 OptimizerKind::Parego => (n < 2).then_some("2 or more"),
                 _ => (n != 1 && (n > 1 || !self.suppress_missing)).then_some("exactly 1"),
             };
-            if let Some(expected) = bad {
+            let objective_failed = failed("maximize") || failed("minimize");
+            if let Some(expected) = bad.filter(|_| !objective_failed) {
                 if n > 0 || !self.suppress_missing {
                     self.err(Error::ObjectiveCount {
                         optimizer: name.into(),
@@ -1251,7 +1363,7 @@ impl Cx {
                     });
                 }
             }
-            if o.kind == OptimizerKind::Cbo && context.is_none() {
+            if o.kind == OptimizerKind::Cbo && context.is_none() && !failed("context") {
                 self.err(Error::CboWithoutContext {
                     span: span.miette(),
                 });
