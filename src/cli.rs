@@ -147,10 +147,42 @@ fn check_files(files: &[PathBuf]) -> i32 {
     code
 }
 
-/// Hands a checked spec to the interpreter. The interpreter (`flik::run::run_file`) is built
-/// in another issue; until then this reports so and exits 3.
+/// Hands a checked spec to the interpreter ([`crate::run::run_file`]); `--jobs 0` = one per
+/// CPU.
 pub fn dispatch_run(spec: Spec, path: &Path, opts: &RunArgs) -> i32 {
-    let _ = (spec, path, opts);
-    eprintln!("flik run: the interpreter is not built yet");
-    exit::NOT_BUILT
+    let jobs = if opts.jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        opts.jobs
+    };
+    let options = crate::run::RunOptions {
+        out: opts.out.clone(),
+        seed: opts.seed,
+        jobs,
+        quiet: opts.quiet,
+        fresh: opts.fresh,
+        overrides_text: opts.sets.clone(),
+    };
+    match crate::run::run_file(&spec, path, &options) {
+        Ok(report) => {
+            if !opts.quiet {
+                for e in &report.experiments {
+                    eprintln!(
+                        "{}: {} trials ({} new, {} failed) in {:.1} s -> {}",
+                        e.experiment,
+                        e.trials,
+                        e.new_trials,
+                        e.failed,
+                        e.wall_seconds,
+                        e.out_dir.display()
+                    );
+                }
+            }
+            exit::OK
+        }
+        Err(e) => {
+            eprintln!("flik run: {e}");
+            exit::SPEC
+        }
+    }
 }

@@ -97,6 +97,8 @@ pub enum RunError {
     },
     #[error("refused: {dir} holds a run of a different spec; use --fresh")]
     ResumeRefused { dir: PathBuf },
+    #[error(transparent)]
+    Maze(Box<crate::primitives::experiment::MazeError>),
     #[error("experiment '{experiment}': {what} is not built into the interpreter yet")]
     NotBuilt { experiment: String, what: String },
     #[error("study '{study}': cannot set up the evaluator: {message}")]
@@ -247,7 +249,13 @@ fn run_experiment(
     let started = Instant::now();
     // WIRE: `data from` + `plan { }` (maze planning with learned primitives) belong to the
     // primitives module; such experiments learn nothing themselves.
-    if experiment.reuse.is_some() || experiment.plan.is_some() || experiment.objectives.is_empty() {
+    if experiment.reuse.is_some() || experiment.plan.is_some() {
+        return crate::primitives::experiment::run_for_interpreter(
+            experiment, spec_dir, out_dir, options,
+        )
+        .map_err(|e| RunError::Maze(Box::new(e)));
+    }
+    if experiment.objectives.is_empty() {
         return Err(RunError::NotBuilt {
             experiment: experiment.name.clone(),
             what: "reusing another experiment's data / maze planning (`data from`, `plan`)".into(),
