@@ -98,6 +98,13 @@ pub struct MazeOptions {
     /// Where the data experiment's run lives; default `runs/<name>/`.
     pub data_dir: Option<PathBuf>,
     pub planner: PlanOptions,
+    /// Steps whose predicted position sd (mm, `sqrt(var_dx + var_dy)`) or heading sd (rad)
+    /// exceed these are not planned with: far from the training data `g` reverts to its mean
+    /// and its prediction says nothing (see [`Trusted`]).
+    pub max_step_sd_mm: f64,
+    pub max_step_heading_sd: f64,
+    /// Draw the planner's candidate steps around the training θ (jittered), not uniformly.
+    pub propose_from_data: bool,
     /// Closed-loop replanning when the open-loop execution misses the goal.
     pub replan: bool,
     pub gp: GpConfig,
@@ -111,7 +118,14 @@ impl Default for MazeOptions {
             quiet: false,
             overrides_text: Vec::new(),
             data_dir: None,
-            planner: PlanOptions::default(),
+            planner: PlanOptions {
+                uncertainty_weight: 0.3,
+                proposal_jitter: 0.05,
+                ..PlanOptions::default()
+            },
+            max_step_sd_mm: 10.0,
+            max_step_heading_sd: 15f64.to_radians(),
+            propose_from_data: true,
             replan: true,
             gp: GpConfig::default(),
         }
@@ -131,6 +145,47 @@ impl MazeOptions {
     }
 }
 
+/// A primitive model restricted to where it is trustworthy: a step whose predictive sd
+/// exceeds the limits is reported as invalid (NaN), which the planner rejects.
+pub struct Trusted<'a, M: PrimitiveModel + ?Sized> {
+    pub model: &'a M,
+    pub max_sd_mm: f64,
+    pub max_heading_sd: f64,
+}
+
+impl<M: PrimitiveModel + ?Sized> Trusted<'_, M> {
+    fn screen(&self, step: super::StepPrediction) -> super::StepPrediction {
+        let sd = (step.var_dx + step.var_dy).sqrt();
+        if sd <= self.max_sd_mm && step.var_dheading.sqrt() <= self.max_heading_sd {
+            step
+        } else {
+            super::StepPrediction {
+                dx: f64::NAN,
+                ..step
+            }
+        }
+    }
+}
+
+impl<M: PrimitiveModel + ?Sized> PrimitiveModel for Trusted<'_, M> {
+    fn dim(&self) -> usize {
+        self.model.dim()
+    }
+    fn bounds(&self) -> &[(f64, f64)] {
+        self.model.bounds()
+    }
+    fn predict(&self, theta: &[f64]) -> super::StepPrediction {
+        self.screen(self.model.predict(theta))
+    }
+    fn predict_batch(&self, thetas: &[Vec<f64>]) -> Vec<super::StepPrediction> {
+        self.model
+            .predict_batch(thetas)
+            .into_iter()
+            .map(|s| self.screen(s))
+            .collect()
+    }
+}
+
 /// Where the training data came from.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DataSummary {
@@ -142,6 +197,9 @@ pub struct DataSummary {
     pub overrides: Vec<String>,
     /// The data run was made (or resumed) by this invocation.
     pub ran_now: bool,
+    /// The data run's log holds every trial of its plan (else only what the maze uses is
+    /// guaranteed: repeat 0 of the main study, e.g. while that run is still going).
+    pub complete: bool,
     pub study: String,
     pub repeat: usize,
     pub trials_used: usize,
@@ -341,7 +399,16 @@ pub fn run_maze(
     ));
     let maze_setup = trial_setup(robot, maze.walls.clone())?;
     let seconds = reused.experiment.trial_seconds;
-    let plan = plan_with(&g, &maze, &plan_spec, seed, &options.planner)?;
+    let trusted = Trusted {
+        model: &g,
+        max_sd_mm: options.max_step_sd_mm,
+        max_heading_sd: options.max_step_heading_sd,
+    };
+    let mut planner = options.planner.clone();
+    if options.propose_from_data && planner.proposals.is_none() {
+        planner.proposals = Some(data.theta.clone());
+    }
+    let plan = plan_with(&trusted, &maze, &plan_spec, seed, &planner)?;
     let open = execute_open_loop(&maze_setup, &maze, &plan, &steps_of, seconds)?;
     say(format!(
         "open loop: {} steps, end ({:.1}, {:.1}) mm, {:.1} mm from the goal, {} wall contacts, planned vs executed {:.1} mm",
@@ -369,11 +436,11 @@ pub fn run_maze(
             &maze_setup,
             &maze,
             &plan_spec,
-            &g,
+            &trusted,
             &steps_of,
             seconds,
             seed,
-            &options.planner,
+            &planner,
         )?;
         say(format!(
             "replanned: {} steps, end ({:.1}, {:.1}) mm, {:.1} mm from the goal, {} wall contacts",
@@ -539,9 +606,13 @@ fn resolve_data(
                 )));
             }
             let plan = run_plan::plan(&with_sets, Some(meta.seed));
-            let logged = log::load_and_repair(&dir.join(TRIALS_FILE))?;
-            let complete = logged.len() >= plan.total_trials();
-            (with_sets, meta.seed, meta.overrides, !complete)
+            let logged = read_records(&dir.join(TRIALS_FILE))?;
+            (
+                with_sets,
+                meta.seed,
+                meta.overrides,
+                !training_complete(&plan, &logged),
+            )
         }
         None => {
             let seed = options.seed.unwrap_or(base.seed);
@@ -574,7 +645,23 @@ fn resolve_data(
     let meta = log::read_meta(&dir.join(RUN_FILE))?
         .ok_or_else(|| folder_error("no run.json after the run".into()))?;
     let plan = run_plan::plan(&data_experiment, Some(seed));
-    let records = log::load_and_repair(&dir.join(TRIALS_FILE))?;
+    let records = read_records(&dir.join(TRIALS_FILE))?;
+    if !training_complete(&plan, &records) {
+        return Err(folder_error(
+            "the data run did not complete repeat 0 of its main study".into(),
+        ));
+    }
+    let complete = records.len() >= plan.total_trials();
+    if !complete && !options.quiet {
+        eprintln!(
+            "{}: note: {} holds {} of {} trials (a run in progress?); repeat 0 of the main \
+             study, all the maze uses, is complete",
+            experiment.name,
+            dir.display(),
+            records.len(),
+            plan.total_trials()
+        );
+    }
     Ok(Reused {
         summary: DataSummary {
             spec: reuse.path.clone(),
@@ -583,6 +670,7 @@ fn resolve_data(
             fingerprint: meta.fingerprint,
             overrides,
             ran_now: needs_run,
+            complete,
             study: String::new(),
             repeat: 0,
             trials_used: 0,
@@ -592,6 +680,48 @@ fn resolve_data(
         plan,
         records,
     })
+}
+
+/// The records of a trial log, read-only (another process may be appending: a torn last
+/// line is ignored, never truncated).
+fn read_records(path: &Path) -> Result<Vec<TrialRecord>, MazeError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(io_error(path)(e)),
+    };
+    let complete = text.rfind('\n').map_or(0, |i| i + 1);
+    text[..complete]
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .enumerate()
+        .map(|(i, line)| {
+            serde_json::from_str(line).map_err(|e| MazeError::DataFolder {
+                dir: path.to_path_buf(),
+                message: format!("line {}: {e}", i + 1),
+            })
+        })
+        .collect()
+}
+
+/// Repeat 0 of the main study holds all its trials, 0..n in order.
+fn training_complete(plan: &run_plan::Plan, records: &[TrialRecord]) -> bool {
+    let Some(main) = plan.studies.iter().find(|s| s.role == StudyRole::Main) else {
+        return false;
+    };
+    let mut trials: Vec<usize> = records
+        .iter()
+        .filter(|r| r.study == main.name && r.repeat == 0)
+        .map(|r| r.trial)
+        .collect();
+    trials.sort_unstable();
+    trials.dedup();
+    trials.len() >= main.trials
+        && trials
+            .iter()
+            .take(main.trials)
+            .enumerate()
+            .all(|(i, t)| i == *t)
 }
 
 fn main_study(reused: &Reused) -> Result<run_plan::StudyPlan, MazeError> {
@@ -1086,7 +1216,7 @@ fn execute_replanned(
     setup: &TrialSetup,
     maze: &Maze,
     plan_spec: &PlanSpec,
-    g: &LearnedPrimitives,
+    g: &Trusted<'_, LearnedPrimitives>,
     steps_of: &StepMapper,
     seconds: f64,
     seed: u64,
@@ -1119,7 +1249,7 @@ fn execute_replanned(
         let Some(theta) = next.steps.first().cloned() else {
             break;
         };
-        let prediction = compose(pose, &g.predict(&theta));
+        let prediction = compose(pose, &g.model.predict(&theta));
         executed.push(theta.clone());
         predicted.push(prediction);
         sds.push(next.predicted_sd_mm.get(1).copied().unwrap_or(0.0));

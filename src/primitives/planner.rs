@@ -40,6 +40,12 @@ pub struct PlanOptions {
     /// Cell size (mm) of the geodesic distance-to-goal field used in the score; `None`
     /// scores the straight distance (the paper's "expected error").
     pub geodesic_cell_mm: Option<f64>,
+    /// Where candidate steps are drawn from: `None` uniformly from the bounds; else each
+    /// step is one of these θ (e.g. the training trials' parameters, where a learned model
+    /// knows what it predicts) drawn uniformly, plus Gaussian noise of
+    /// `proposal_jitter` × each parameter's range, clamped to the bounds.
+    pub proposals: Option<Vec<Vec<f64>>>,
+    pub proposal_jitter: f64,
 }
 
 impl Default for PlanOptions {
@@ -50,6 +56,8 @@ impl Default for PlanOptions {
             arc_segments: 4,
             refine_rounds: 200,
             geodesic_cell_mm: Some(2.5),
+            proposals: None,
+            proposal_jitter: 0.05,
         }
     }
 }
@@ -356,13 +364,38 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
         });
     }
 
+    let proposals = match &options.proposals {
+        Some(p) if p.is_empty() || p.iter().any(|t| t.len() != bounds.len()) => {
+            return Err(PlanError::BadOption(
+                "proposals must be non-empty, one value per parameter".into(),
+            ));
+        }
+        Some(_) if !(options.proposal_jitter.is_finite() && options.proposal_jitter >= 0.0) => {
+            return Err(PlanError::BadOption(format!(
+                "proposal jitter {}",
+                options.proposal_jitter
+            )));
+        }
+        Some(p) => Some(p.as_slice()),
+        None => None,
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let candidates: Vec<Vec<Vec<f64>>> = (0..spec.candidates)
-        .map(|_| {
-            (0..spec.steps)
-                .map(|_| uniform_theta(&mut rng, &bounds))
+    let draw = |rng: &mut ChaCha8Rng| match proposals {
+        None => uniform_theta(rng, &bounds),
+        Some(p) => {
+            let centre = &p[rng.random_range(0..p.len())];
+            centre
+                .iter()
+                .zip(&bounds)
+                .map(|(&v, &(lo, hi))| {
+                    let z: f64 = rng.sample(StandardNormal);
+                    (v + z * options.proposal_jitter * (hi - lo)).clamp(lo, hi)
+                })
                 .collect()
-        })
+        }
+    };
+    let candidates: Vec<Vec<Vec<f64>>> = (0..spec.candidates)
+        .map(|_| (0..spec.steps).map(|_| draw(&mut rng)).collect())
         .collect();
     let field = match options.geodesic_cell_mm {
         Some(cell) if !(cell.is_finite() && cell > 0.0) => {
