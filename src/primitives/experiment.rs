@@ -19,7 +19,11 @@
 //! `solve_target(g, target)` are executed on flat ground for one trial length; the error is
 //! `|(dx, dy) − target|` (mm).
 //!
-//! Maze: `plan_with(g, maze, plan)` from the maze's start, then the sequence runs in the
+//! Maze: `plan_with(g, maze, plan)` from the maze's start, with two guards against planning
+//! with what `g` does not know (trained on 250 cBO trials clustered round five targets, it
+//! reverts to its mean elsewhere): candidate steps are drawn round the training θ (5% of each
+//! range jitter, [`PlanOptions::proposals`]) and steps whose predictive sd exceeds 10 mm /
+//! 15° are rejected ([`Trusted`]). Then the sequence runs in the
 //! simulator with the walls (open loop). If that misses the goal, a closed-loop run replans
 //! from the observed pose after each executed step (receding horizon, `plan.steps` ahead, at
 //! most `2 · plan.steps` steps in all); both are reported, and `reached_by` says which one
@@ -380,9 +384,7 @@ pub fn run_maze(
             &reused, &main, &training, &g, &steps_of, &plan_spec, seed, &pool,
         )?;
         records.extend(map.records);
-        for (name, figure) in [("accuracy_map", &map.figure)] {
-            files.extend(write_figure(out_dir, name, figure)?);
-        }
+        files.extend(write_figure(out_dir, "accuracy_map", &map.figure)?);
         say(format!(
             "median target error: cBO {} mm, g {} mm",
             fmt_mm(map.summary.median_error_mm_cbo),
@@ -1120,6 +1122,7 @@ fn simulate_steps(
     Ok((result, poses))
 }
 
+#[allow(clippy::too_many_arguments)]
 fn step_record(
     study: &str,
     k: usize,
@@ -1401,4 +1404,97 @@ fn plan_csv(names: &[String], plan: &Plan, open: &Execution) -> String {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+    use crate::primitives::{StepPrediction, SyntheticPrimitives};
+
+    fn record(study: &str, repeat: usize, trial: usize) -> TrialRecord {
+        TrialRecord {
+            study: study.into(),
+            repeat,
+            trial,
+            params: BTreeMap::new(),
+            context: BTreeMap::new(),
+            metrics: BTreeMap::new(),
+            objectives: Vec::new(),
+            status: Status::Ok,
+            error: None,
+            seconds: 0.0,
+        }
+    }
+
+    #[test]
+    fn trusted_rejects_uncertain_steps_only() {
+        let model = SyntheticPrimitives::new();
+        let sure = Trusted {
+            model: &model,
+            max_sd_mm: f64::INFINITY,
+            max_heading_sd: f64::INFINITY,
+        };
+        let theta: Vec<f64> = model
+            .bounds()
+            .iter()
+            .map(|(lo, hi)| (lo + hi) / 2.0)
+            .collect();
+        assert_eq!(sure.predict(&theta), model.predict(&theta));
+        let step = StepPrediction {
+            dx: 1.0,
+            var_dx: 9.0,
+            var_dy: 16.0,
+            ..StepPrediction::default()
+        };
+        let strict = Trusted {
+            model: &model,
+            max_sd_mm: 4.9,
+            max_heading_sd: 1.0,
+        };
+        assert!(!strict.screen(step).is_valid());
+        let loose = Trusted {
+            max_sd_mm: 5.0,
+            ..strict
+        };
+        assert!(loose.screen(step).is_valid());
+    }
+
+    #[test]
+    fn training_needs_every_trial_of_main_repeat_zero() {
+        let curve = crate::check::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/curve.flik"),
+            &["optimizer.init=2".into(), "optimizer.iterations=1".into()],
+        )
+        .unwrap()
+        .0
+        .experiments
+        .remove(0);
+        let plan = run_plan::plan(&curve, None);
+        let full: Vec<TrialRecord> = (0..3).map(|t| record("curve", 0, t)).collect();
+        assert!(training_complete(&plan, &full));
+        assert!(!training_complete(&plan, &full[..2]));
+        let other_repeat: Vec<TrialRecord> = (0..3).map(|t| record("curve", 1, t)).collect();
+        assert!(!training_complete(&plan, &other_repeat));
+        let gap = vec![
+            record("curve", 0, 0),
+            record("curve", 0, 2),
+            record("curve", 0, 3),
+        ];
+        assert!(!training_complete(&plan, &gap));
+    }
+
+    #[test]
+    fn reading_a_log_in_progress_ignores_a_torn_line_and_leaves_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trials.jsonl");
+        let text = format!("{}{{\"study\":\"cu", log::to_line(&record("curve", 0, 0)));
+        std::fs::write(&path, &text).unwrap();
+        let records = read_records(&path).unwrap();
+        assert_eq!(records, vec![record("curve", 0, 0)]);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
+        assert!(read_records(&dir.path().join("missing"))
+            .unwrap()
+            .is_empty());
+    }
 }
