@@ -18,11 +18,7 @@ fn best_min(obs: &[Observation]) -> f64 {
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
 }
 
 fn branin_regret(kind: OptimizerKind, seed: u64) -> f64 {
@@ -35,9 +31,7 @@ fn branin_regret(kind: OptimizerKind, seed: u64) -> f64 {
 
 #[test]
 fn bo_branin_median_regret_below_1e_3() {
-    let regrets: Vec<f64> = (0..10)
-        .map(|s| branin_regret(OptimizerKind::Bo, s))
-        .collect();
+    let regrets: Vec<f64> = (0..10).map(|s| branin_regret(OptimizerKind::Bo, s)).collect();
     let m = median(regrets.clone());
     eprintln!("BO Branin regrets {regrets:?} median {m:e}");
     assert!(m < 1e-3, "median regret {m}");

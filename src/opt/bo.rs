@@ -15,9 +15,7 @@ pub struct Bo {
 impl Bo {
     /// Fails with [`OptError::Infeasible`] when the constraints leave no point for the design.
     pub fn new(spec: &OptimizerSpec, problem: Problem, seed: u64) -> Result<Self, OptError> {
-        Ok(Bo {
-            inner: SingleObjective::new(spec, problem, seed, false)?,
-        })
+        Ok(Bo { inner: SingleObjective::new(spec, problem, seed, false)? })
     }
 
     /// The GP on everything told (maximisation form: minimised objectives are negated);

@@ -21,9 +21,7 @@ pub struct Cbo {
 impl Cbo {
     /// The initial design covers the parameters; the caller's contexts complete each point.
     pub fn new(spec: &OptimizerSpec, problem: Problem, seed: u64) -> Result<Self, OptError> {
-        Ok(Cbo {
-            inner: SingleObjective::new(spec, problem, seed, true)?,
-        })
+        Ok(Cbo { inner: SingleObjective::new(spec, problem, seed, true)? })
     }
 
     /// The GP over (θ, c) on everything told (maximisation form); `None` while fewer than two
@@ -33,11 +31,7 @@ impl Cbo {
     }
 
     /// The model's prediction of the objective (maximisation form) at `theta` in `context`.
-    pub fn predict(
-        &mut self,
-        theta: &[f64],
-        context: &[f64],
-    ) -> Result<Option<Prediction>, OptError> {
+    pub fn predict(&mut self, theta: &[f64], context: &[f64]) -> Result<Option<Prediction>, OptError> {
         self.inner.problem.check_context(context)?;
         let mut z = theta.to_vec();
         z.extend_from_slice(context);

@@ -13,9 +13,7 @@ use crate::spec::InitialDesign;
 
 /// Whether `x` lies in the box and satisfies every constraint (exactly, no tolerance).
 pub fn is_feasible(x: &[f64], bounds: &[(f64, f64)], constraints: &[Constraint]) -> bool {
-    x.iter()
-        .zip(bounds)
-        .all(|(&v, &(lo, hi))| v >= lo && v <= hi)
+    x.iter().zip(bounds).all(|(&v, &(lo, hi))| v >= lo && v <= hi)
         && constraints.iter().all(|c| constraint_value(c, x) <= c.rhs)
 }
 
@@ -25,21 +23,9 @@ pub(crate) fn constraint_value(c: &Constraint, x: &[f64]) -> f64 {
 
 /// A source of points in the unit cube.
 enum UnitStream {
-    Sobol {
-        seed: u32,
-        index: u32,
-        dims: usize,
-    },
-    Lhs {
-        rng: ChaCha8Rng,
-        batch: Vec<Vec<f64>>,
-        n: usize,
-        dims: usize,
-    },
-    Uniform {
-        rng: ChaCha8Rng,
-        dims: usize,
-    },
+    Sobol { seed: u32, index: u32, dims: usize },
+    Lhs { rng: ChaCha8Rng, batch: Vec<Vec<f64>>, n: usize, dims: usize },
+    Uniform { rng: ChaCha8Rng, dims: usize },
 }
 
 /// sobol_burley supports 256 dimensions and 2^16 points.
@@ -56,12 +42,7 @@ impl UnitStream {
                 dims,
             },
             InitialDesign::Sobol | InitialDesign::Random => UnitStream::Uniform { rng, dims },
-            InitialDesign::Lhs => UnitStream::Lhs {
-                rng,
-                batch: Vec::new(),
-                n: n.max(1),
-                dims,
-            },
+            InitialDesign::Lhs => UnitStream::Lhs { rng, batch: Vec::new(), n: n.max(1), dims },
         }
     }
 
@@ -77,12 +58,7 @@ impl UnitStream {
                     .collect()
             }
             UnitStream::Uniform { rng, dims } => (0..*dims).map(|_| rng.random::<f64>()).collect(),
-            UnitStream::Lhs {
-                rng,
-                batch,
-                n,
-                dims,
-            } => {
+            UnitStream::Lhs { rng, batch, n, dims } => {
                 if batch.is_empty() {
                     *batch = latin_hypercube_unit(*n, *dims, rng);
                     batch.reverse();
@@ -185,41 +161,18 @@ pub fn project(
         .collect();
     let mut rows = Vec::new();
     for c in constraints {
-        let coefficients: Vec<f64> = c
-            .coefficients
-            .iter()
-            .zip(&ranges)
-            .map(|(a, r)| a * r)
-            .collect();
-        let offset: f64 = c
-            .coefficients
-            .iter()
-            .zip(bounds)
-            .map(|(a, (lo, _))| a * lo)
-            .sum();
-        let scale = coefficients
-            .iter()
-            .map(|a| a.abs())
-            .sum::<f64>()
-            .max(1e-300);
-        rows.push(Row {
-            coefficients,
-            rhs: c.rhs - offset - 1e-9 * scale,
-        });
+        let coefficients: Vec<f64> = c.coefficients.iter().zip(&ranges).map(|(a, r)| a * r).collect();
+        let offset: f64 = c.coefficients.iter().zip(bounds).map(|(a, (lo, _))| a * lo).sum();
+        let scale = coefficients.iter().map(|a| a.abs()).sum::<f64>().max(1e-300);
+        rows.push(Row { coefficients, rhs: c.rhs - offset - 1e-9 * scale });
     }
     for i in 0..dims {
         let mut up = vec![0.0; dims];
         up[i] = 1.0;
-        rows.push(Row {
-            coefficients: up,
-            rhs: 1.0,
-        });
+        rows.push(Row { coefficients: up, rhs: 1.0 });
         let mut down = vec![0.0; dims];
         down[i] = -1.0;
-        rows.push(Row {
-            coefficients: down,
-            rhs: 0.0,
-        });
+        rows.push(Row { coefficients: down, rhs: 0.0 });
     }
     let q: Vec<f64> = target.iter().map(|t| -t).collect();
     let u = qp::solve(&vec![1.0; dims], &q, &[], &rows).map_err(|e| match e {
@@ -229,10 +182,7 @@ pub fn project(
     let projected = from_unit(&u, bounds);
     if is_feasible(&projected, bounds, constraints) {
         Ok(projected)
-    } else if constraints
-        .iter()
-        .any(|c| constraint_value(c, &projected) > c.rhs + 1e-6)
-    {
+    } else if constraints.iter().any(|c| constraint_value(c, &projected) > c.rhs + 1e-6) {
         // The solver "solved" but the point is clearly outside: treat as no feasible point.
         Err(OptError::Infeasible)
     } else {
@@ -249,11 +199,7 @@ mod tests {
     #[test]
     fn designs_are_in_the_box_and_deterministic() {
         let bounds = [(-5.0, 10.0), (0.0, 15.0), (1.0, 2.0)];
-        for kind in [
-            InitialDesign::Sobol,
-            InitialDesign::Lhs,
-            InitialDesign::Random,
-        ] {
+        for kind in [InitialDesign::Sobol, InitialDesign::Lhs, InitialDesign::Random] {
             let a = initial_design(kind, 16, &bounds, &[], 7).unwrap();
             let b = initial_design(kind, 16, &bounds, &[], 7).unwrap();
             let c = initial_design(kind, 16, &bounds, &[], 8).unwrap();
@@ -278,16 +224,10 @@ mod tests {
     fn thin_feasible_region_is_reached_by_projection_and_empty_one_is_reported() {
         let bounds = [(0.0, 1.0), (0.0, 1.0)];
         // x + y <= 1e-4: a sliver rejection sampling essentially never hits.
-        let thin = [Constraint {
-            coefficients: vec![1.0, 1.0],
-            rhs: 1e-4,
-        }];
+        let thin = [Constraint { coefficients: vec![1.0, 1.0], rhs: 1e-4 }];
         let pts = initial_design(InitialDesign::Sobol, 5, &bounds, &thin, 1).unwrap();
         assert!(pts.iter().all(|x| is_feasible(x, &bounds, &thin)));
-        let empty = [Constraint {
-            coefficients: vec![1.0, 1.0],
-            rhs: -1.0,
-        }];
+        let empty = [Constraint { coefficients: vec![1.0, 1.0], rhs: -1.0 }];
         assert_eq!(
             initial_design(InitialDesign::Sobol, 5, &bounds, &empty, 1),
             Err(OptError::Infeasible)

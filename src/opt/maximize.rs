@@ -37,9 +37,7 @@ impl Score {
     fn value(&self, gp: &Gp, z: &[f64]) -> f64 {
         let p = gp.predict(z);
         let v = match self {
-            Score::Acquisition { acquisition, best } => {
-                acquisition.value(p.mean, p.variance, *best)
-            }
+            Score::Acquisition { acquisition, best } => acquisition.value(p.mean, p.variance, *best),
             Score::Mean => p.mean,
         };
         finite_or_worst(v)
@@ -107,11 +105,7 @@ pub struct MaximizeConfig {
 
 impl Default for MaximizeConfig {
     fn default() -> Self {
-        MaximizeConfig {
-            candidates: 2000,
-            local_starts: 5,
-            max_steps: 40,
-        }
+        MaximizeConfig { candidates: 2000, local_starts: 5, max_steps: 40 }
     }
 }
 
@@ -129,15 +123,12 @@ impl Space<'_> {
 
     fn too_close_to_failure(&self, theta: &[f64]) -> bool {
         self.avoid.iter().any(|f| {
-            theta
+            theta.iter().zip(f).zip(self.bounds).all(|((a, b), (lo, hi))| {
+                ((a - b) / (hi - lo)).abs() < AVOID_RADIUS
+            }) && f[theta.len()..]
                 .iter()
-                .zip(f)
-                .zip(self.bounds)
-                .all(|((a, b), (lo, hi))| ((a - b) / (hi - lo)).abs() < AVOID_RADIUS)
-                && f[theta.len()..]
-                    .iter()
-                    .zip(self.fixed)
-                    .all(|(a, b)| (a - b).abs() <= AVOID_RADIUS * (1.0 + b.abs()))
+                .zip(self.fixed)
+                .all(|(a, b)| (a - b).abs() <= AVOID_RADIUS * (1.0 + b.abs()))
         })
     }
 
@@ -176,11 +167,7 @@ fn candidates(
     rng: &mut ChaCha8Rng,
 ) -> Result<Vec<Vec<f64>>, OptError> {
     let dims = space.bounds.len();
-    let local = if space.incumbents.is_empty() {
-        0
-    } else {
-        count / 5
-    };
+    let local = if space.incumbents.is_empty() { 0 } else { count / 5 };
     let global = count - local;
     let sobol_seed: u32 = rng.random();
     let mut out = Vec::with_capacity(count);
@@ -189,16 +176,11 @@ fn candidates(
         let theta: Vec<f64> = if dims <= 256 && i < (1 << 16) {
             (0..dims)
                 .map(|d| {
-                    to_box(
-                        f64::from(sobol_burley::sample(i as u32, d as u32, sobol_seed)),
-                        space.bounds[d],
-                    )
+                    to_box(f64::from(sobol_burley::sample(i as u32, d as u32, sobol_seed)), space.bounds[d])
                 })
                 .collect()
         } else {
-            (0..dims)
-                .map(|d| to_box(rng.random::<f64>(), space.bounds[d]))
-                .collect()
+            (0..dims).map(|d| to_box(rng.random::<f64>(), space.bounds[d])).collect()
         };
         if space.admissible(&theta) {
             out.push(theta);
@@ -224,11 +206,7 @@ fn candidates(
         // Rejection found nothing: project a few samples onto the feasible set (this is also
         // where an empty feasible set is detected and reported).
         for _ in 0..16 {
-            let raw: Vec<f64> = space
-                .bounds
-                .iter()
-                .map(|&b| to_box(rng.random::<f64>(), b))
-                .collect();
+            let raw: Vec<f64> = space.bounds.iter().map(|&b| to_box(rng.random::<f64>(), b)).collect();
             let theta = project(&raw, space.bounds, space.constraints)?;
             if space.admissible(&theta) {
                 out.push(theta);
@@ -260,28 +238,16 @@ fn refine(
             break;
         }
         // Gradient in unit-scaled parameters.
-        let h: Vec<f64> = gradient[..dims]
-            .iter()
-            .zip(&ranges)
-            .map(|(g, r)| g * r)
-            .collect();
+        let h: Vec<f64> = gradient[..dims].iter().zip(&ranges).map(|(g, r)| g * r).collect();
         let norm = h.iter().map(|v| v * v).sum::<f64>().sqrt();
         if norm == 0.0 || !norm.is_finite() {
             break;
         }
         let upper: Vec<f64> = (0..dims)
-            .map(|i| {
-                trust
-                    .min((space.bounds[i].1 - theta[i]) / ranges[i])
-                    .max(0.0)
-            })
+            .map(|i| trust.min((space.bounds[i].1 - theta[i]) / ranges[i]).max(0.0))
             .collect();
         let lower: Vec<f64> = (0..dims)
-            .map(|i| {
-                trust
-                    .min((theta[i] - space.bounds[i].0) / ranges[i])
-                    .max(0.0)
-            })
+            .map(|i| trust.min((theta[i] - space.bounds[i].0) / ranges[i]).max(0.0))
             .collect();
         let step_unit: Vec<f64> = if use_qp {
             match qp_step(space, &theta, &ranges, &h, norm, trust, &upper, &lower) {
@@ -338,26 +304,15 @@ fn qp_step(
     for i in 0..dims {
         let mut up = vec![0.0; dims];
         up[i] = 1.0;
-        rows.push(Row {
-            coefficients: up,
-            rhs: upper[i],
-        });
+        rows.push(Row { coefficients: up, rhs: upper[i] });
         let mut down = vec![0.0; dims];
         down[i] = -1.0;
-        rows.push(Row {
-            coefficients: down,
-            rhs: lower[i],
-        });
+        rows.push(Row { coefficients: down, rhs: lower[i] });
     }
     for c in space.constraints {
         let slack = (c.rhs - constraint_value(c, theta)).max(0.0);
         rows.push(Row {
-            coefficients: c
-                .coefficients
-                .iter()
-                .zip(ranges)
-                .map(|(a, r)| a * r)
-                .collect(),
+            coefficients: c.coefficients.iter().zip(ranges).map(|(a, r)| a * r).collect(),
             rhs: slack,
         });
     }

@@ -212,11 +212,7 @@ pub fn run_loop(
             Some(v) if v.iter().all(|f| f.is_finite()) => Outcome::Values(v),
             _ => Outcome::Failed,
         };
-        optimizer.tell(Observation {
-            x,
-            context: Vec::new(),
-            outcome,
-        });
+        optimizer.tell(Observation { x, context: Vec::new(), outcome });
     }
     Ok(optimizer.observations().to_vec())
 }

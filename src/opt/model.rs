@@ -60,11 +60,7 @@ pub(crate) fn training_set(
     } else {
         let worst = values.iter().copied().fold(f64::INFINITY, f64::min);
         let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let margin = if top > worst {
-            0.1 * (top - worst)
-        } else {
-            0.1 * worst.abs().max(1.0)
-        };
+        let margin = if top > worst { 0.1 * (top - worst) } else { 0.1 * worst.abs().max(1.0) };
         Some(worst - margin)
     };
     let mut set = TrainingSet::default();
@@ -108,18 +104,8 @@ pub(crate) fn fit_gp(
     seed: u64,
     initial: Option<Hyperparameters>,
 ) -> Result<Gp, OptError> {
-    let restarts = if initial.is_some() {
-        WARM_RESTARTS
-    } else {
-        FULL_RESTARTS
-    };
-    let config = GpConfig {
-        kernel,
-        restarts,
-        seed,
-        initial,
-        ..GpConfig::default()
-    };
+    let restarts = if initial.is_some() { WARM_RESTARTS } else { FULL_RESTARTS };
+    let config = GpConfig { kernel, restarts, seed, initial, ..GpConfig::default() };
     Gp::fit(&set.z, &set.y, bounds, &config).map_err(|e| OptError::Numerical(e.to_string()))
 }
 
@@ -237,13 +223,7 @@ impl SingleObjective {
         if self.anchor.as_ref().is_none_or(|(n, _)| *n != anchor_told) {
             let set = self.data_at(anchor_told);
             self.anchor = if set.y.len() >= 2 {
-                let gp = fit_gp(
-                    &set,
-                    &bounds,
-                    self.settings.kernel,
-                    self.fit_seed(anchor_told),
-                    None,
-                )?;
+                let gp = fit_gp(&set, &bounds, self.settings.kernel, self.fit_seed(anchor_told), None)?;
                 Some((anchor_told, gp.hyperparameters().clone()))
             } else {
                 None
@@ -286,11 +266,7 @@ impl SingleObjective {
         let Some(gp) = self.fitted() else {
             return self.fallback(&failed, &mut rng);
         };
-        let fixed = if self.contextual {
-            context.to_vec()
-        } else {
-            Vec::new()
-        };
+        let fixed = if self.contextual { context.to_vec() } else { Vec::new() };
         let space = Space {
             bounds: &self.problem.bounds,
             constraints: &self.problem.constraints,
@@ -306,8 +282,7 @@ impl SingleObjective {
     /// context, and the parameters of the three best by that mean.
     fn incumbents(&mut self, context: &[f64]) -> Result<Option<(f64, Vec<Vec<f64>>)>, OptError> {
         let dims = self.problem.bounds.len();
-        let thetas: Vec<Vec<f64>> = self
-            .data_at(self.observations.len())
+        let thetas: Vec<Vec<f64>> = self.data_at(self.observations.len())
             .z
             .iter()
             .map(|z| z[..dims].to_vec())
@@ -317,9 +292,7 @@ impl SingleObjective {
             return Ok(None);
         };
         let means: Vec<f64> = gp.predict_batch(&inputs).iter().map(|p| p.mean).collect();
-        let mut order: Vec<usize> = (0..thetas.len())
-            .filter(|&i| means[i].is_finite())
-            .collect();
+        let mut order: Vec<usize> = (0..thetas.len()).filter(|&i| means[i].is_finite()).collect();
         if order.is_empty() {
             return Ok(None);
         }
@@ -353,20 +326,12 @@ impl SingleObjective {
         let told = self.observations.len();
         let incumbents = self.incumbents(context)?;
         let maximize_config = self.settings.maximize;
-        let fixed = if self.contextual {
-            context.to_vec()
-        } else {
-            Vec::new()
-        };
+        let fixed = if self.contextual { context.to_vec() } else { Vec::new() };
         let Some((_, incumbents)) = incumbents else {
             return match best_observed(&self.observations, self.problem.senses[0], context) {
                 Some(x) => Ok(x),
                 None => Ok(self.design.first().cloned().unwrap_or_else(|| {
-                    self.problem
-                        .bounds
-                        .iter()
-                        .map(|(lo, hi)| 0.5 * (lo + hi))
-                        .collect()
+                    self.problem.bounds.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect()
                 })),
             };
         };

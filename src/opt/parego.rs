@@ -42,9 +42,7 @@ impl Parego {
             ));
         }
         if !(spec.rho.is_finite() && spec.rho >= 0.0) {
-            return Err(OptError::InvalidProblem(
-                "rho must be finite and ≥ 0".into(),
-            ));
+            return Err(OptError::InvalidProblem("rho must be finite and ≥ 0".into()));
         }
         let mut settings = Settings::from_spec(spec);
         // The scalarisation is an expected-improvement problem whatever the spec says for
@@ -57,14 +55,7 @@ impl Parego {
             &problem.constraints,
             seed,
         )?;
-        Ok(Parego {
-            problem,
-            settings,
-            rho: spec.rho,
-            seed,
-            design,
-            observations: Vec::new(),
-        })
+        Ok(Parego { problem, settings, rho: spec.rho, seed, design, observations: Vec::new() })
     }
 
     /// Indices of the told observations on the Pareto front (raw values, problem senses).
@@ -183,11 +174,7 @@ impl Optimizer for Parego {
                     let normalised: Vec<f64> = (0..k)
                         .map(|j| {
                             let range = high[j] - low[j];
-                            if range > 0.0 {
-                                (m[j] - low[j]) / range
-                            } else {
-                                0.0
-                            }
+                            if range > 0.0 { (m[j] - low[j]) / range } else { 0.0 }
                         })
                         .collect();
                     -augmented_tchebycheff(&normalised, &weights, self.rho)
@@ -224,10 +211,7 @@ impl Optimizer for Parego {
             avoid: &set.failed,
             incumbents: &incumbents,
         };
-        let score = Score::Acquisition {
-            acquisition: self.settings.acquisition,
-            best,
-        };
+        let score = Score::Acquisition { acquisition: self.settings.acquisition, best };
         maximize(&gp, &score, &space, &self.settings.maximize, &mut rng).map(|(theta, _)| theta)
     }
 

@@ -43,9 +43,10 @@ pub fn non_dominated(points: &[Vec<f64>], senses: &[Sense]) -> Vec<usize> {
     (0..mins.len())
         .filter(|&i| mins[i].iter().all(|v| v.is_finite()))
         .filter(|&i| {
-            !mins.iter().enumerate().any(|(j, q)| {
-                j != i && q.iter().all(|v| v.is_finite()) && dominates_min(q, &mins[i])
-            })
+            !mins
+                .iter()
+                .enumerate()
+                .any(|(j, q)| j != i && q.iter().all(|v| v.is_finite()) && dominates_min(q, &mins[i]))
         })
         .collect()
 }
@@ -137,12 +138,7 @@ mod tests {
     #[test]
     fn two_d_staircase_by_hand() {
         // (1,3), (2,2), (3,1) w.r.t. (4,4): 3·1 + 2·1 + 1·1 = 6.
-        let pts = vec![
-            vec![1.0, 3.0],
-            vec![2.0, 2.0],
-            vec![3.0, 1.0],
-            vec![3.5, 3.5],
-        ];
+        let pts = vec![vec![1.0, 3.0], vec![2.0, 2.0], vec![3.0, 1.0], vec![3.5, 3.5]];
         assert_eq!(non_dominated(&pts, &MIN2), vec![0, 1, 2]);
         assert!((hypervolume(&pts, &MIN2, &[4.0, 4.0]) - 6.0).abs() < 1e-12);
     }
@@ -159,11 +155,7 @@ mod tests {
         // Boxes [p, (2,2,2)]: A=(0,1,1) → 2·1·1=2, B=(1,0,1) → 1·2·1=2, C=(1,1,0) → 1·1·2=2;
         // pairwise intersections are (1,1,1)-boxes of volume 1 each, the triple one too:
         // 6 - 3 + 1 = 4.
-        let pts = vec![
-            vec![0.0, 1.0, 1.0],
-            vec![1.0, 0.0, 1.0],
-            vec![1.0, 1.0, 0.0],
-        ];
+        let pts = vec![vec![0.0, 1.0, 1.0], vec![1.0, 0.0, 1.0], vec![1.0, 1.0, 0.0]];
         let senses = [Sense::Minimize; 3];
         assert!((hypervolume(&pts, &senses, &[2.0, 2.0, 2.0]) - 4.0).abs() < 1e-12);
     }

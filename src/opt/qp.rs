@@ -5,7 +5,9 @@
 //! steps of the constrained acquisition maximiser.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
 
 /// One linear row `coefficients · u (≤ or =) rhs`.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,11 +66,7 @@ pub fn solve(
         .map(|r| r.coefficients.as_slice())
         .collect();
     let a = dense_to_csc(&a_refs, n);
-    let b: Vec<f64> = equalities
-        .iter()
-        .chain(inequalities)
-        .map(|r| r.rhs)
-        .collect();
+    let b: Vec<f64> = equalities.iter().chain(inequalities).map(|r| r.rhs).collect();
     let mut cones = Vec::new();
     if !equalities.is_empty() {
         cones.push(SupportedConeT::ZeroConeT(equalities.len()));

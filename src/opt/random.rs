@@ -15,11 +15,7 @@ pub struct RandomSearch {
 
 impl RandomSearch {
     pub fn new(problem: Problem, seed: u64) -> Self {
-        RandomSearch {
-            problem,
-            seed,
-            observations: Vec::new(),
-        }
+        RandomSearch { problem, seed, observations: Vec::new() }
     }
 }
 
@@ -31,14 +27,10 @@ pub(crate) fn best_observed(
     context: &[f64],
 ) -> Option<Vec<f64>> {
     let score = |o: &Observation| match &o.outcome {
-        Outcome::Values(v) => v
-            .first()
-            .copied()
-            .filter(|x| x.is_finite())
-            .map(|x| match sense {
-                Sense::Maximize => x,
-                Sense::Minimize => -x,
-            }),
+        Outcome::Values(v) => v.first().copied().filter(|x| x.is_finite()).map(|x| match sense {
+            Sense::Maximize => x,
+            Sense::Minimize => -x,
+        }),
         Outcome::Failed => None,
     };
     let pick = |only_context: bool| {
