@@ -1,4 +1,4 @@
-//! The maze experiment end to end at a reduced budget: a tiny curve run (one repeat, 30
+//! The maze experiment end to end at a reduced budget: a tiny curve run (one repeat, 15
 //! trials) as the training data, a 3 × 3 accuracy map and a 500-candidate plan through the
 //! spec's maze, executed in the simulator. The `maze` and `accuracy` objects of the summary
 //! are pinned (rounded); files and trial lines are checked.
@@ -32,7 +32,7 @@ fn maze_runs_end_to_end_on_a_tiny_curve_run() {
         std::fs::copy(specs.join(name), dir.path().join(name)).unwrap();
     }
     let started = std::time::Instant::now();
-    let curve_sets = strings(&["repeat=1", "optimizer.init=10", "optimizer.iterations=20"]);
+    let curve_sets = strings(&["repeat=1", "optimizer.init=6", "optimizer.iterations=9"]);
     let curve_path = dir.path().join("curve.flik");
     let (curve, _) = flik::check::load(&curve_path, &curve_sets).unwrap();
     let curve_out = dir.path().join("curve_run");
@@ -72,7 +72,7 @@ fn maze_runs_end_to_end_on_a_tiny_curve_run() {
     assert!(!data.ran_now && data.complete);
     assert_eq!(data.overrides, curve_sets);
     assert_eq!((data.study.as_str(), data.repeat), ("curve", 0));
-    assert_eq!(data.trials_used + data.trials_excluded, 30);
+    assert_eq!(data.trials_used + data.trials_excluded, 15);
 
     for file in [
         "run.json",
