@@ -1,9 +1,10 @@
 //! Every paper spec in specs/ runs end to end at a tiny budget through `--set` (the built-in
 //! hexapod, the real optimizers); the summary's figure data is pinned, rounded, per spec.
-//! `maze.flik` (reuse + planning) is refused as not built here until primitives are wired.
+//! `maze.flik` (reuse + planning) is covered end to end by tests/maze_run.rs at its own
+//! reduced budget, so it is skipped here.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use flik::run::{run_file, RunError, RunOptions};
+use flik::run::{run_file, RunOptions};
 use std::path::Path;
 
 fn round(value: &serde_json::Value) -> serde_json::Value {
@@ -34,9 +35,10 @@ fn paper_specs_run_at_a_tiny_budget() {
     assert!(files.len() >= 5);
     for path in files {
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
-        // maze.flik has no optimizer of its own: nothing to reduce.
-        let sets_here: &[String] = if name == "maze" { &[] } else { &sets };
-        let (spec, _) = flik::check::load(&path, sets_here).unwrap_or_else(|d| panic!("{d:?}"));
+        if name == "maze" {
+            continue;
+        }
+        let (spec, _) = flik::check::load(&path, &sets).unwrap_or_else(|d| panic!("{d:?}"));
         let out = tempfile::tempdir().unwrap();
         let options = RunOptions {
             out: Some(out.path().to_path_buf()),
@@ -48,13 +50,6 @@ fn paper_specs_run_at_a_tiny_budget() {
         let started = std::time::Instant::now();
         let result = run_file(&spec, &path, &options);
         eprintln!("{name}: {:.1} s", started.elapsed().as_secs_f64());
-        if name == "maze" {
-            assert!(
-                matches!(result, Err(RunError::NotBuilt { .. })),
-                "{result:?}"
-            );
-            continue;
-        }
         let report = result.unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(
             report.experiments[0].stops.is_empty(),

@@ -342,7 +342,7 @@ pub fn run_maze(
     let seed = options.seed.unwrap_or(experiment.seed);
     let fingerprint = crate::run::fingerprint(experiment, seed, &options.overrides_text);
 
-    let mut reused = resolve_data(experiment, spec_dir, options)?;
+    let mut reused = resolve_data(experiment, spec_dir, out_dir, options)?;
     let main = main_study(&reused)?;
     let training: Vec<TrialRecord> = reused
         .records
@@ -556,6 +556,7 @@ fn maze_of(experiment: &Experiment) -> Result<(&RobotSpec, Maze), MazeError> {
 fn resolve_data(
     experiment: &Experiment,
     spec_dir: &Path,
+    out_dir: &Path,
     options: &MazeOptions,
 ) -> Result<Reused, MazeError> {
     let reuse = experiment
@@ -581,15 +582,31 @@ fn resolve_data(
         })
     };
     let base = load(&[])?;
-    let dir = options
+    let mut dir = options
         .data_dir
         .clone()
         .unwrap_or_else(|| Path::new("runs").join(&base.name));
+    let mut meta = log::read_meta(&dir.join(RUN_FILE))?;
+    // With no run of the data experiment at hand, run only what the maze uses — the main
+    // study's repeat 0 (the paper's 250 trials), without its compare studies and figures —
+    // into the maze's own folder, so `flik run specs/maze.flik` on a fresh checkout takes
+    // minutes, not the full curriculum's hour, and never leaves a partial run in runs/curve.
+    let mut minimal = false;
+    if meta.is_none() && options.data_dir.is_none() {
+        dir = out_dir.join(format!("data-{}", base.name));
+        meta = log::read_meta(&dir.join(RUN_FILE))?;
+        minimal = true;
+    }
+    let minimal_experiment = |mut e: Experiment| {
+        e.repeat = 1;
+        e.compare.clear();
+        e.figures.clear();
+        e
+    };
     let folder_error = |message: String| MazeError::DataFolder {
         dir: dir.clone(),
         message,
     };
-    let meta = log::read_meta(&dir.join(RUN_FILE))?;
     let (data_experiment, seed, overrides, needs_run) = match meta {
         Some(meta) => {
             if meta.experiment != base.name {
@@ -598,7 +615,10 @@ fn resolve_data(
                     meta.experiment, base.name
                 )));
             }
-            let with_sets = load(&meta.overrides)?;
+            let mut with_sets = load(&meta.overrides)?;
+            if minimal {
+                with_sets = minimal_experiment(with_sets);
+            }
             if crate::run::fingerprint(&with_sets, meta.seed, &meta.overrides) != meta.fingerprint {
                 return Err(folder_error(format!(
                     "holds a run of another version of {}; rerun it with `flik run {} --fresh` \
@@ -618,7 +638,12 @@ fn resolve_data(
         }
         None => {
             let seed = options.seed.unwrap_or(base.seed);
-            (base, seed, Vec::new(), true)
+            let data = if minimal {
+                minimal_experiment(base)
+            } else {
+                base
+            };
+            (data, seed, Vec::new(), true)
         }
     };
     if needs_run {
