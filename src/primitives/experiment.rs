@@ -45,7 +45,7 @@ use crate::report::{self, Figure, HeatmapPanel, Heatmaps, MazeFigure, PlannedPoi
 use crate::run::log::{self, RunMeta, Status, TrialRecord, RUN_FILE, TRIALS_FILE};
 use crate::run::plan::{self as run_plan, StudyRole};
 use crate::run::{ExperimentReport, RunOptions};
-use crate::sim::{HexapodEvaluator, RobotModel, Stepping, TerrainSetup, TrialSetup};
+use crate::sim::{HexapodEvaluator, TrialSetup};
 use crate::spec::{
     EvaluatorSpec, Experiment, Gait, Maze, PlanSpec, Point2, Pose2, RobotSpec, Spec, Terrain,
 };
@@ -838,32 +838,7 @@ fn trial_setup(
     robot: &RobotSpec,
     walls: Vec<crate::spec::Segment>,
 ) -> Result<TrialSetup, MazeError> {
-    let mut model_overrides = BTreeMap::new();
-    let mut stepping = Stepping::default();
-    let mut fail_on_fall = false;
-    for (name, &value) in &robot.overrides {
-        match name.as_str() {
-            "dt" => stepping.dt = value,
-            "substeps" if (1.0..=64.0).contains(&value) => {
-                stepping.substeps = value.round() as usize
-            }
-            "substeps" => {
-                return Err(MazeError::Sim(format!("bad override substeps = {value}")));
-            }
-            "fail_on_fall" => fail_on_fall = value != 0.0,
-            _ => {
-                model_overrides.insert(name.clone(), value);
-            }
-        }
-    }
-    let model =
-        RobotModel::with_overrides(&model_overrides).map_err(|e| MazeError::Sim(e.to_string()))?;
-    Ok(TrialSetup {
-        model,
-        terrain: TerrainSetup { slope: 0.0, walls },
-        stepping,
-        fail_on_fall,
-    })
+    TrialSetup::from_overrides(&robot.overrides, walls).map_err(|e| MazeError::Sim(e.to_string()))
 }
 
 /// A rayon pool of `jobs` threads, or sequential.

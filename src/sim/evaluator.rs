@@ -17,10 +17,8 @@ use crate::cpg::CpgParams;
 use crate::eval::{Evaluator, TrialFailure, TrialInput, TrialOutput};
 use crate::spec;
 
-use super::robot::RobotModel;
-use super::terrain::{mm_to_sim, TerrainSetup};
+use super::terrain::mm_to_sim;
 use super::trial::{Hexapod, TrialSetup};
-use super::world::Stepping;
 use super::SimError;
 
 /// Default oscillator rate: 4 Hz, rad/s.
@@ -70,28 +68,6 @@ impl HexapodEvaluator {
         if !(trial_seconds.is_finite() && trial_seconds > 0.0) {
             return Err(SimError::BadTrialLength(trial_seconds));
         }
-        let mut model_overrides = BTreeMap::new();
-        let mut stepping = Stepping::default();
-        let mut fail_on_fall = false;
-        for (name, &value) in &robot.overrides {
-            match name.as_str() {
-                "dt" => stepping.dt = value,
-                "substeps" if (1.0..=64.0).contains(&value) => {
-                    stepping.substeps = value.round() as usize
-                }
-                "substeps" => {
-                    return Err(SimError::BadOverride {
-                        name: name.clone(),
-                        value,
-                    })
-                }
-                "fail_on_fall" => fail_on_fall = value != 0.0,
-                _ => {
-                    model_overrides.insert(name.clone(), value);
-                }
-            }
-        }
-        let model = RobotModel::with_overrides(&model_overrides)?;
         let (leg_phases, free_names) = match gait {
             spec::Gait::Table { phases, .. } => (*phases, None),
             spec::Gait::Free { phase_params, .. } => ([0.0; 6], Some(phase_params)),
@@ -157,12 +133,7 @@ impl HexapodEvaluator {
             };
         }
         Ok(HexapodEvaluator {
-            base: TrialSetup {
-                model,
-                terrain: TerrainSetup { slope: 0.0, walls },
-                stepping,
-                fail_on_fall,
-            },
+            base: TrialSetup::from_overrides(&robot.overrides, walls)?,
             start,
             slope,
             leg_phases,

@@ -21,6 +21,42 @@ pub struct TrialSetup {
 }
 
 impl TrialSetup {
+    /// The setup a spec's `robot hexapod { ... }` overrides describe, on flat ground with
+    /// `walls`: `dt`, `substeps` and `fail_on_fall` set the stepping and the fall policy, every
+    /// other name is a [`RobotModel`] constant (unknown names are errors).
+    pub fn from_overrides(
+        overrides: &std::collections::BTreeMap<String, f64>,
+        walls: Vec<spec::Segment>,
+    ) -> Result<Self, SimError> {
+        let mut model_overrides = std::collections::BTreeMap::new();
+        let mut stepping = Stepping::default();
+        let mut fail_on_fall = false;
+        for (name, &value) in overrides {
+            match name.as_str() {
+                "dt" => stepping.dt = value,
+                "substeps" if (1.0..=64.0).contains(&value) => {
+                    stepping.substeps = value.round() as usize
+                }
+                "substeps" => {
+                    return Err(SimError::BadOverride {
+                        name: name.clone(),
+                        value,
+                    })
+                }
+                "fail_on_fall" => fail_on_fall = value != 0.0,
+                _ => {
+                    model_overrides.insert(name.clone(), value);
+                }
+            }
+        }
+        Ok(TrialSetup {
+            model: RobotModel::with_overrides(&model_overrides)?,
+            terrain: TerrainSetup { slope: 0.0, walls },
+            stepping,
+            fail_on_fall,
+        })
+    }
+
     /// Flat ground, default model and stepping.
     pub fn flat() -> Self {
         TrialSetup::default()
