@@ -428,3 +428,48 @@ fn fitted_branin_model_snapshot() {
     });
     insta::assert_json_snapshot!(summary);
 }
+
+/// Conditioning with a fit's own hyperparameters reproduces that fit; with more data it is
+/// the posterior at those hyperparameters (what BO uses between refits), and bad
+/// hyperparameters are refused, not panicked on.
+#[test]
+fn conditioning_reuses_hyperparameters_without_a_fit() {
+    let x = random_points(40, &BRANIN_BOUNDS, 11);
+    let y: Vec<f64> = x.iter().map(|p| branin(p)).collect();
+    let fitted = Gp::fit(&x, &y, &BRANIN_BOUNDS, &GpConfig::default()).unwrap();
+    let hyper = fitted.hyperparameters().clone();
+    let same = Gp::condition(&x, &y, &BRANIN_BOUNDS, KernelKind::Matern52, &hyper).unwrap();
+    for p in random_points(25, &BRANIN_BOUNDS, 12) {
+        let (a, b) = (fitted.predict(&p), same.predict(&p));
+        assert!(rel_err(a.mean, b.mean) < 1e-9 && rel_err(a.variance, b.variance) < 1e-9);
+    }
+    assert!(
+        rel_err(
+            fitted.log_marginal_likelihood(),
+            same.log_marginal_likelihood()
+        ) < 1e-9
+    );
+    // One more point: conditioned, the posterior passes near it.
+    let extra = vec![2.0, 7.0];
+    let mut x2 = x.clone();
+    x2.push(extra.clone());
+    let mut y2 = y.clone();
+    y2.push(branin(&extra));
+    let more = Gp::condition(&x2, &y2, &BRANIN_BOUNDS, KernelKind::Matern52, &hyper).unwrap();
+    assert_eq!(more.len(), 41);
+    assert_eq!(more.hyperparameters().lengthscales.len(), 2);
+    assert!(more.predict(&extra).variance < fitted.predict(&extra).variance);
+    let bad = Hyperparameters {
+        noise_variance: f64::NAN,
+        ..hyper.clone()
+    };
+    assert!(Gp::condition(&x, &y, &BRANIN_BOUNDS, KernelKind::Matern52, &bad).is_err());
+    let short = Hyperparameters {
+        lengthscales: vec![1.0],
+        ..hyper
+    };
+    assert!(matches!(
+        Gp::condition(&x, &y, &BRANIN_BOUNDS, KernelKind::Matern52, &short),
+        Err(GpError::DimensionMismatch { .. })
+    ));
+}

@@ -455,6 +455,47 @@ impl Gp {
         Ok(gp)
     }
 
+    /// Conditions a GP on `x`, `y` with the given hyperparameters, without fitting them: one
+    /// Cholesky instead of the tens of likelihood evaluations of [`Gp::fit`]. BO uses it
+    /// between hyperparameter refits, as Limbo (the paper's library) does with `hp_period`.
+    pub fn condition(
+        x: &[Vec<f64>],
+        y: &[f64],
+        bounds: &[(f64, f64)],
+        kernel: KernelKind,
+        hyper: &Hyperparameters,
+    ) -> Result<Gp, GpError> {
+        let positive = |v: &f64| v.is_finite() && *v > 0.0;
+        if !(hyper.lengthscales.iter().all(positive)
+            && positive(&hyper.signal_variance)
+            && positive(&hyper.noise_variance))
+        {
+            return Err(GpError::BadConfig(
+                "hyperparameters must be finite and positive".into(),
+            ));
+        }
+        if hyper.lengthscales.len() != bounds.len() {
+            return Err(GpError::DimensionMismatch {
+                expected: bounds.len(),
+                got: hyper.lengthscales.len(),
+            });
+        }
+        let Prepared {
+            training,
+            scale,
+            inputs,
+            y_mean,
+            y_std,
+        } = prepare(x, y, bounds, kernel)?;
+        let theta: Vec<f64> = hyper
+            .lengthscales
+            .iter()
+            .map(|l| l.ln())
+            .chain([hyper.signal_variance.ln(), hyper.noise_variance.ln()])
+            .collect();
+        Self::assemble(training, theta, scale, inputs, y_mean, y_std)
+    }
+
     fn assemble(
         training: Training,
         theta: Vec<f64>,

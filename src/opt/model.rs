@@ -102,6 +102,7 @@ const WARM_ITERATIONS: usize = 20;
 /// below 50, every 10 below 100, every 25 beyond, since a cold fit costs ~1 s at n = 250.
 /// Fits in between start from the last cold fit's hyperparameters. Anchoring warm starts to
 /// told counts (not to whatever this process fitted last) keeps resumed runs bit-identical.
+/// ParEGO follows this schedule; BO and cBO follow [`single_objective_fit`].
 pub(crate) fn is_cold_fit(told: usize) -> bool {
     let every = match told {
         0..50 => 5,
@@ -114,6 +115,56 @@ pub(crate) fn is_cold_fit(told: usize) -> bool {
 /// The told count of the cold fit that warm-starts the fit after `told` observations.
 pub(crate) fn cold_anchor(told: usize) -> usize {
     (0..=told).rev().find(|&k| is_cold_fit(k)).unwrap_or(0)
+}
+
+/// How the GP after `told` observations gets its hyperparameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum FitKind {
+    /// Multi-start maximum likelihood.
+    Cold,
+    /// One short local fit from the last cold fit's hyperparameters.
+    Warm,
+    /// No fit: the hyperparameters of the last cold or warm fit, conditioned on all data.
+    Condition,
+}
+
+/// Told count from which BO and cBO stop refitting hyperparameters at every ask.
+const CONDITION_FROM: usize = 100;
+
+/// The BO/cBO schedule. Below 100 told it is [`is_cold_fit`]'s (a fit at every ask). From
+/// 100 on, the hyperparameters move little per point while a likelihood evaluation costs
+/// O(n³) (≈ 50 ms at n = 500, where a cBO continued at a new context gets to): cold every
+/// 50 told, a warm refit every 5, and the GP in between is conditioned on the new data with
+/// the last refit's hyperparameters (Limbo's `hp_period`). Each kind is a function of the
+/// told count alone, so resumed runs stay bit-identical.
+pub(crate) fn single_objective_fit(told: usize) -> FitKind {
+    if told < CONDITION_FROM {
+        if is_cold_fit(told) {
+            FitKind::Cold
+        } else {
+            FitKind::Warm
+        }
+    } else if told % 50 == 0 {
+        FitKind::Cold
+    } else if told % 5 == 0 {
+        FitKind::Warm
+    } else {
+        FitKind::Condition
+    }
+}
+
+/// The last told count at or before `told` whose fit has the given kind, or any refit
+/// (cold or warm) when `kind` is `Warm`.
+fn last_fit(told: usize, kind: FitKind) -> usize {
+    (0..=told)
+        .rev()
+        .find(|&k| {
+            matches!(
+                (kind, single_objective_fit(k)),
+                (FitKind::Cold, FitKind::Cold) | (FitKind::Warm, FitKind::Cold | FitKind::Warm)
+            )
+        })
+        .unwrap_or(0)
 }
 
 pub(crate) fn fit_gp(
@@ -150,8 +201,10 @@ pub(crate) struct SingleObjective {
     pub contextual: bool,
     pub design: Vec<Vec<f64>>,
     pub observations: Vec<Observation>,
-    /// Hyperparameters of the cold fit at a given told count.
+    /// Hyperparameters of the last cold fit, keyed by its told count.
     anchor: Option<(usize, Hyperparameters)>,
+    /// Hyperparameters of the last cold or warm fit, keyed by its told count.
+    refit: Option<(usize, Hyperparameters)>,
     /// The GP fitted on everything told, keyed by the told count (None: too little data).
     model: Option<(usize, Option<Gp>)>,
 }
@@ -191,6 +244,7 @@ impl SingleObjective {
             design,
             observations: Vec::new(),
             anchor: None,
+            refit: None,
             model: None,
         })
     }
@@ -252,40 +306,85 @@ impl SingleObjective {
     }
 
     fn fit_at(&mut self, told: usize) -> Result<Option<Gp>, OptError> {
+        let set = self.data_at(told);
+        if set.y.len() < 2 {
+            return Ok(None);
+        }
         let bounds = self.gp_bounds();
-        let anchor_told = cold_anchor(told);
-        if self.anchor.as_ref().is_none_or(|(n, _)| *n != anchor_told) {
-            let set = self.data_at(anchor_told);
-            self.anchor = if set.y.len() >= 2 {
-                let gp = fit_gp(
-                    &set,
-                    &bounds,
-                    self.settings.kernel,
-                    self.fit_seed(anchor_told),
-                    None,
-                )?;
-                Some((anchor_told, gp.hyperparameters().clone()))
-            } else {
-                None
-            };
+        let kernel = self.settings.kernel;
+        if single_objective_fit(told) == FitKind::Condition {
+            if let Some(hyper) = self.refit_hyperparameters(last_fit(told, FitKind::Warm))? {
+                if let Ok(gp) = Gp::condition(&set.z, &set.y, &bounds, kernel, &hyper) {
+                    return Ok(Some(gp));
+                }
+            }
+        }
+        self.refit(told, &set).map(Some)
+    }
+
+    /// The cold or warm fit at `told` (a refit point, or a fallback when conditioning is not
+    /// possible), remembered for the asks that condition on its hyperparameters.
+    fn refit(&mut self, told: usize, set: &TrainingSet) -> Result<Gp, OptError> {
+        let bounds = self.gp_bounds();
+        let kernel = self.settings.kernel;
+        let seed = self.fit_seed(told);
+        let anchor_told = last_fit(told, FitKind::Cold);
+        let initial = if anchor_told == told {
+            None
+        } else {
+            self.cold_hyperparameters(anchor_told)?
+        };
+        let warm = initial.is_some();
+        let gp = match fit_gp(set, &bounds, kernel, seed, initial) {
+            Ok(gp) => gp,
+            // A warm start that fails numerically gets one cold retry.
+            Err(_) if warm => fit_gp(set, &bounds, kernel, seed, None)?,
+            Err(e) => return Err(e),
+        };
+        let hyper = gp.hyperparameters().clone();
+        if anchor_told == told {
+            self.anchor = Some((told, hyper.clone()));
+        }
+        self.refit = Some((told, hyper));
+        Ok(gp)
+    }
+
+    /// Hyperparameters of the cold fit at `told` (None with fewer than two usable values).
+    fn cold_hyperparameters(&mut self, told: usize) -> Result<Option<Hyperparameters>, OptError> {
+        if let Some((n, h)) = &self.anchor {
+            if *n == told {
+                return Ok(Some(h.clone()));
+            }
         }
         let set = self.data_at(told);
         if set.y.len() < 2 {
             return Ok(None);
         }
-        let initial = self
-            .anchor
-            .as_ref()
-            .filter(|(n, _)| *n == anchor_told && anchor_told != told)
-            .map(|(_, h)| h.clone());
-        let warm = initial.is_some();
-        let seed = self.fit_seed(told);
-        match fit_gp(&set, &bounds, self.settings.kernel, seed, initial) {
-            Ok(gp) => Ok(Some(gp)),
-            // A warm start that fails numerically gets one cold retry.
-            Err(_) if warm => fit_gp(&set, &bounds, self.settings.kernel, seed, None).map(Some),
-            Err(e) => Err(e),
+        let gp = fit_gp(
+            &set,
+            &self.gp_bounds(),
+            self.settings.kernel,
+            self.fit_seed(told),
+            None,
+        )?;
+        let hyper = gp.hyperparameters().clone();
+        self.anchor = Some((told, hyper.clone()));
+        Ok(Some(hyper))
+    }
+
+    /// Hyperparameters of the refit (cold or warm) at `told`, fitting it if this process has
+    /// not (a resumed run).
+    fn refit_hyperparameters(&mut self, told: usize) -> Result<Option<Hyperparameters>, OptError> {
+        if let Some((n, h)) = &self.refit {
+            if *n == told {
+                return Ok(Some(h.clone()));
+            }
         }
+        let set = self.data_at(told);
+        if set.y.len() < 2 {
+            return Ok(None);
+        }
+        Ok(Some(self.refit(told, &set)?.hyperparameters().clone()))
     }
 
     pub fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
@@ -417,6 +516,57 @@ mod tests {
         assert_eq!(cold_anchor(57), 50);
         assert_eq!(cold_anchor(249), 225);
         assert!(is_cold_fit(0) && is_cold_fit(250) && !is_cold_fit(255));
+    }
+
+    #[test]
+    fn single_objective_schedule_conditions_between_refits_from_100_told() {
+        use FitKind::*;
+        let kinds: Vec<FitKind> = [0, 3, 50, 57, 99, 100, 101, 105, 125, 150, 499]
+            .iter()
+            .map(|&t| single_objective_fit(t))
+            .collect();
+        assert_eq!(
+            kinds,
+            vec![Cold, Warm, Cold, Warm, Warm, Cold, Condition, Warm, Warm, Cold, Condition]
+        );
+        assert_eq!(last_fit(499, Warm), 495);
+        assert_eq!(last_fit(499, Cold), 450);
+        assert_eq!(last_fit(57, Warm), 57);
+        assert_eq!(last_fit(57, Cold), 50);
+    }
+
+    /// A resumed optimizer (fresh caches, the same told history) proposes exactly what the
+    /// uninterrupted one does, also on conditioned asks past 100 told.
+    #[test]
+    fn conditioned_asks_are_identical_after_a_resume() {
+        use crate::opt::{default_spec, Observation, Outcome, Problem};
+        use crate::spec::OptimizerKind;
+        let problem = Problem {
+            bounds: vec![(0.0, 1.0), (0.0, 1.0)],
+            context_bounds: vec![],
+            constraints: vec![],
+            senses: vec![Sense::Maximize],
+            on_failure: FailurePolicy::Skip,
+        };
+        let spec = OptimizerSpec {
+            candidates: 200,
+            ..default_spec(OptimizerKind::Bo, 5, 200)
+        };
+        let f = |x: &[f64]| -((x[0] - 0.3).powi(2) + (x[1] - 0.6).powi(2));
+        let mut a = SingleObjective::new(&spec, problem.clone(), 7, false).unwrap();
+        for _ in 0..103 {
+            let x = a.ask(&[]).unwrap();
+            let y = f(&x);
+            a.observations.push(Observation {
+                x,
+                context: vec![],
+                outcome: Outcome::Values(vec![y]),
+            });
+        }
+        assert_eq!(single_objective_fit(103), FitKind::Condition);
+        let mut b = SingleObjective::new(&spec, problem, 7, false).unwrap();
+        b.observations = a.observations.clone();
+        assert_eq!(a.ask(&[]).unwrap(), b.ask(&[]).unwrap());
     }
 
     #[test]

@@ -156,13 +156,8 @@ pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
             format!("{main_name}/")
         };
         let mut compares = Vec::new();
-        for compare in &experiment.compare {
-            let at_text = context_dims
-                .iter()
-                .zip(&compare.at)
-                .map(|(d, v)| format!("{d}={v}"))
-                .collect::<Vec<_>>()
-                .join(",");
+        let at_texts = compare_labels(&context_dims, &experiment.compare);
+        for (compare, at_text) in experiment.compare.iter().zip(at_texts) {
             let budget = OptimizerSpec {
                 kind: compare.optimizer,
                 ..experiment.optimizer.clone()
@@ -253,6 +248,49 @@ pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
     }
 }
 
+/// `target_x=39.2314,target_y=7.8036` per compare point: display values to 4 decimals
+/// (trailing zeros dropped), or in full if rounding would make two labels equal.
+fn compare_labels(dims: &[String], compares: &[crate::spec::Compare]) -> Vec<String> {
+    let label = |at: &[f64], round: bool| {
+        dims.iter()
+            .zip(at)
+            .map(|(d, v)| {
+                if round {
+                    format!("{d}={}", short_number(*v))
+                } else {
+                    format!("{d}={v}")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let rounded: Vec<String> = compares.iter().map(|c| label(&c.at, true)).collect();
+    let distinct = rounded
+        .iter()
+        .enumerate()
+        .all(|(i, a)| !rounded[..i].contains(a));
+    if distinct {
+        rounded
+    } else {
+        compares.iter().map(|c| label(&c.at, false)).collect()
+    }
+}
+
+/// `v` to 4 decimals without trailing zeros: 12 → "12", 39.23141 → "39.2314", -0.00001 → "0".
+fn short_number(v: f64) -> String {
+    let text = format!("{v:.4}");
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    };
+    if text == "-0" {
+        "0".to_string()
+    } else {
+        text
+    }
+}
+
 pub fn kind_name(kind: OptimizerKind) -> &'static str {
     match kind {
         OptimizerKind::Random => "random",
@@ -297,5 +335,27 @@ mod tests {
         assert_ne!(a, derive_seed(1, "tripod", 1));
         assert_ne!(a, derive_seed(1, "ripple", 0));
         assert_ne!(a, derive_seed(2, "tripod", 0));
+    }
+
+    #[test]
+    fn compare_labels_round_unless_that_merges_two() {
+        use crate::spec::{Compare, OptimizerKind};
+        assert_eq!(short_number(12.0), "12");
+        assert_eq!(short_number(39.23141121612922), "39.2314");
+        assert_eq!(short_number(-0.00001), "0");
+        assert_eq!(short_number(-2.5), "-2.5");
+        let dims = vec!["x".to_string(), "y".to_string()];
+        let at = |a: f64, b: f64| Compare {
+            optimizer: OptimizerKind::Bo,
+            at: vec![a, b],
+        };
+        assert_eq!(
+            compare_labels(&dims, &[at(39.23141121612922, 7.8036128806451295)]),
+            vec!["x=39.2314,y=7.8036"]
+        );
+        assert_eq!(
+            compare_labels(&dims, &[at(1.00001, 2.0), at(1.00002, 2.0)]),
+            vec!["x=1.00001,y=2", "x=1.00002,y=2"]
+        );
     }
 }
