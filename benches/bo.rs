@@ -1,6 +1,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 //! One BO step (GP fit + acquisition maximisation, i.e. one `ask`) at the gait-discovery and
-//! curve sizes, and one ParEGO step.
+//! curve sizes, and one ParEGO step. From 100 told on, BO refits hyperparameters only every 5
+//! told (cold every 50) and conditions the GP in between (`opt::model::single_objective_fit`):
+//! the `conditioned` and `warm` steps at n = 251 / 255 and 501 / 505 (a cBO continued at a new
+//! context reaches n = 500) measure the two kinds of step.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use flik::opt::bench_functions::{hartmann6, zdt1};
@@ -54,9 +57,11 @@ fn bo_step(c: &mut Criterion, n: usize, d: usize) {
     });
 }
 
-fn bo_step_warm(c: &mut Criterion, n: usize, d: usize) {
+/// The ask after `n` told, on an optimizer that asked (and so fitted) after `n - 1`: the
+/// step of a running BO loop, whose caches hold the last cold and warm fits.
+fn bo_step_after(c: &mut Criterion, n: usize, d: usize, kind: &str) {
     let problem = Problem::new(vec![(0.0, 1.0); d], vec![Sense::Minimize]);
-    let spec = default_spec(OptimizerKind::Bo, 10, 100);
+    let spec = default_spec(OptimizerKind::Bo, 10, 1000);
     let told = history(n, d, objective);
     let mut fresh = Bo::new(&spec, problem, 0).unwrap();
     for o in &told[..n - 1] {
@@ -64,7 +69,7 @@ fn bo_step_warm(c: &mut Criterion, n: usize, d: usize) {
     }
     fresh.ask(&[]).unwrap();
     fresh.tell(told[n - 1].clone());
-    c.bench_function(&format!("bo_step_warm_n{n}_d{d}"), |b| {
+    c.bench_function(&format!("bo_step_{kind}_n{n}_d{d}"), |b| {
         b.iter_batched(
             || fresh.clone(),
             |mut bo| bo.ask(&[]).unwrap(),
@@ -91,9 +96,12 @@ fn parego_step(c: &mut Criterion) {
 
 fn benches(c: &mut Criterion) {
     bo_step(c, 50, 4);
-    bo_step_warm(c, 51, 4);
+    bo_step_after(c, 51, 4, "warm");
     bo_step(c, 250, 8);
-    bo_step_warm(c, 251, 8);
+    bo_step_after(c, 251, 8, "conditioned");
+    bo_step_after(c, 255, 8, "warm");
+    bo_step_after(c, 501, 6, "conditioned");
+    bo_step_after(c, 505, 6, "warm");
     parego_step(c);
 }
 
