@@ -194,6 +194,18 @@ fn svg(
     Ok(())
 }
 
+/// The context dimension to draw the policy against: the first whose values rise or fall
+/// strictly along the test list (the slope of `incline`; `target_y` for `curve`'s polar
+/// test points, whose `target_x` goes up and down again). `None`: draw against the index.
+fn context_axis(tests: &[Vec<f64>]) -> Option<usize> {
+    let dims = tests.first().map_or(0, Vec::len);
+    (0..dims).find(|&j| {
+        let rising = tests.windows(2).all(|w| w[0][j] < w[1][j]);
+        let falling = tests.windows(2).all(|w| w[0][j] > w[1][j]);
+        rising || falling
+    })
+}
+
 /// Legend text of a study's curve.
 fn series_label(plan: &Plan, index: usize) -> String {
     let study = &plan.studies[index];
@@ -782,11 +794,22 @@ pub fn write_outputs(
                     band(&values, settings.stat, settings.coverage)
                 })
                 .collect();
-            let dim = experiment.context.as_ref().and_then(|c| c.dims.first());
-            let x_label = dim.map_or_else(String::new, |d| match d.unit.symbol() {
-                "" => d.name.clone(),
-                unit => format!("{} ({unit})", d.name),
-            });
+            let axis = context_axis(&tests);
+            let dim = experiment
+                .context
+                .as_ref()
+                .and_then(|c| axis.and_then(|j| c.dims.get(j)));
+            let x_label = match dim {
+                Some(d) => match d.unit.symbol() {
+                    "" => d.name.clone(),
+                    unit => format!("{} ({unit})", d.name),
+                },
+                None => format!("test context (1 = first of {})", tests.len()),
+            };
+            let coordinate = |c: &[f64], index: usize| match axis {
+                Some(j) => c.get(j).copied().unwrap_or(f64::NAN),
+                None => (index + 1) as f64,
+            };
             let figure = Figure::ContextCurve(report::ContextCurve {
                 title: format!("{name}: the trained policy over contexts"),
                 x_label,
@@ -801,7 +824,8 @@ pub fn write_outputs(
                 ),
                 x: tests
                     .iter()
-                    .map(|c| c.first().copied().unwrap_or(f64::NAN))
+                    .enumerate()
+                    .map(|(t, c)| coordinate(c, t))
                     .collect(),
                 center: bands
                     .iter()
@@ -809,11 +833,25 @@ pub fn write_outputs(
                     .collect(),
                 lo: bands.iter().map(|b| first(b.as_ref(), |b| b.lo)).collect(),
                 hi: bands.iter().map(|b| first(b.as_ref(), |b| b.hi)).collect(),
-                train_x: experiment
-                    .context
-                    .iter()
-                    .flat_map(|c| c.train.iter().filter_map(|p| p.first().copied()))
-                    .collect(),
+                train_x: match axis {
+                    Some(j) => experiment
+                        .context
+                        .iter()
+                        .flat_map(|c| c.train.iter().filter_map(|p| p.get(j).copied()))
+                        .collect(),
+                    // On the index axis, the test contexts that are training contexts.
+                    None => tests
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, c)| {
+                            experiment
+                                .context
+                                .iter()
+                                .any(|ctx| ctx.train.iter().any(|p| p == *c))
+                        })
+                        .map(|(t, _)| (t + 1) as f64)
+                        .collect(),
+                },
             });
             let file = if policies.len() == 1 {
                 "context_generalisation.svg".to_string()
@@ -1215,6 +1253,20 @@ fn controller_figures(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn policy_is_drawn_against_a_monotonic_context_dimension() {
+        let slopes: Vec<Vec<f64>> = [0.0, 5.0, 10.0].iter().map(|&s| vec![s]).collect();
+        assert_eq!(context_axis(&slopes), Some(0));
+        // Polar test points from -90 to 90 degrees: x rises then falls, y rises.
+        let polar: Vec<Vec<f64>> = [-90.0f64, -45.0, 0.0, 45.0, 90.0]
+            .iter()
+            .map(|a| vec![40.0 * a.to_radians().cos(), 40.0 * a.to_radians().sin()])
+            .collect();
+        assert_eq!(context_axis(&polar), Some(1));
+        let scattered = vec![vec![0.0, 1.0], vec![1.0, 0.0], vec![0.5, 2.0]];
+        assert_eq!(context_axis(&scattered), None);
+    }
 
     #[test]
     fn quantiles_and_fronts() {
