@@ -252,6 +252,35 @@ impl LogBounds {
     }
 }
 
+/// Hyperparameters given by a caller: finite, positive, one lengthscale per input dimension.
+fn check_hyperparameters(h: &Hyperparameters, dims: usize, what: &str) -> Result<(), GpError> {
+    let positive = |v: &f64| v.is_finite() && *v > 0.0;
+    if !(h.lengthscales.iter().all(positive)
+        && positive(&h.signal_variance)
+        && positive(&h.noise_variance))
+    {
+        return Err(GpError::BadConfig(format!(
+            "{what} must be finite and positive"
+        )));
+    }
+    if h.lengthscales.len() != dims {
+        return Err(GpError::DimensionMismatch {
+            expected: dims,
+            got: h.lengthscales.len(),
+        });
+    }
+    Ok(())
+}
+
+/// `[ln ℓ.., ln σ_f², ln σ_n²]`, the likelihood's coordinates.
+fn log_theta(h: &Hyperparameters) -> Vec<f64> {
+    h.lengthscales
+        .iter()
+        .map(|l| l.ln())
+        .chain([h.signal_variance.ln(), h.noise_variance.ln()])
+        .collect()
+}
+
 fn sigmoid(z: f64) -> f64 {
     1.0 / (1.0 + (-z).exp())
 }
@@ -366,21 +395,7 @@ impl Gp {
         check_interval(config.lengthscale_bounds, "lengthscale")?;
         check_interval(config.signal_bounds, "signal")?;
         if let Some(h) = &config.initial {
-            let positive = |v: &f64| v.is_finite() && *v > 0.0;
-            if !(h.lengthscales.iter().all(positive)
-                && positive(&h.signal_variance)
-                && positive(&h.noise_variance))
-            {
-                return Err(GpError::BadConfig(
-                    "initial hyperparameters must be finite and positive".into(),
-                ));
-            }
-            if h.lengthscales.len() != bounds.len() {
-                return Err(GpError::DimensionMismatch {
-                    expected: bounds.len(),
-                    got: h.lengthscales.len(),
-                });
-            }
+            check_hyperparameters(h, bounds.len(), "initial hyperparameters")?;
         }
         let Prepared {
             training,
@@ -401,12 +416,7 @@ impl Gp {
         let log_bounds = LogBounds { lo, hi };
 
         let first: Vec<f64> = match &config.initial {
-            Some(h) => h
-                .lengthscales
-                .iter()
-                .map(|l| l.ln())
-                .chain([h.signal_variance.ln(), h.noise_variance.ln()])
-                .collect(),
+            Some(h) => log_theta(h),
             None => {
                 let mut t = vec![(0.5f64 * (d as f64).sqrt().max(1.0) * 0.5).ln(); d];
                 t.extend([1.0f64.ln(), 1e-3f64.ln()]);
@@ -465,21 +475,7 @@ impl Gp {
         kernel: KernelKind,
         hyper: &Hyperparameters,
     ) -> Result<Gp, GpError> {
-        let positive = |v: &f64| v.is_finite() && *v > 0.0;
-        if !(hyper.lengthscales.iter().all(positive)
-            && positive(&hyper.signal_variance)
-            && positive(&hyper.noise_variance))
-        {
-            return Err(GpError::BadConfig(
-                "hyperparameters must be finite and positive".into(),
-            ));
-        }
-        if hyper.lengthscales.len() != bounds.len() {
-            return Err(GpError::DimensionMismatch {
-                expected: bounds.len(),
-                got: hyper.lengthscales.len(),
-            });
-        }
+        check_hyperparameters(hyper, bounds.len(), "hyperparameters")?;
         let Prepared {
             training,
             scale,
@@ -487,13 +483,7 @@ impl Gp {
             y_mean,
             y_std,
         } = prepare(x, y, bounds, kernel)?;
-        let theta: Vec<f64> = hyper
-            .lengthscales
-            .iter()
-            .map(|l| l.ln())
-            .chain([hyper.signal_variance.ln(), hyper.noise_variance.ln()])
-            .collect();
-        Self::assemble(training, theta, scale, inputs, y_mean, y_std)
+        Self::assemble(training, log_theta(hyper), scale, inputs, y_mean, y_std)
     }
 
     fn assemble(
@@ -737,12 +727,7 @@ pub fn log_marginal_likelihood(
         });
     }
     let training = prepared.training;
-    let theta: Vec<f64> = hyper
-        .lengthscales
-        .iter()
-        .map(|l| l.ln())
-        .chain([hyper.signal_variance.ln(), hyper.noise_variance.ln()])
-        .collect();
+    let theta = log_theta(hyper);
     let e = training
         .evaluate(&theta)
         .ok_or(GpError::NotPositiveDefinite)?;
