@@ -312,6 +312,8 @@ impl SingleObjective {
         }
         let bounds = self.gp_bounds();
         let kernel = self.settings.kernel;
+        // A conditioning that cannot be done (no refit to take hyperparameters from, or a
+        // kernel matrix no jitter repairs) falls back to a fit at this told count.
         if single_objective_fit(told) == FitKind::Condition {
             if let Some(hyper) = self.refit_hyperparameters(last_fit(told, FitKind::Warm))? {
                 if let Ok(gp) = Gp::condition(&set.z, &set.y, &bounds, kernel, &hyper) {
