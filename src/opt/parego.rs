@@ -153,11 +153,11 @@ impl Parego {
         splitmix64(self.seed ^ splitmix64(told as u64 ^ 0x3C6E_F372))
     }
 
-    /// The GP of the ask after `told` observations. As in BO (see `model::is_cold_fit`),
-    /// only asks at fixed told counts fit cold (multi-start); the others refine the
-    /// hyperparameters of the last such anchor — fitted on the anchor's own scalarisation —
-    /// with one short local fit. The anchor is a function of the told history alone, so
-    /// a resumed run proposes exactly what an uninterrupted one would.
+    /// The GP of the ask after `told` observations. As in BO below 100 told (`model::is_cold_fit`),
+    /// only asks at fixed told counts fit cold (multi-start); the others refine the hyperparameters
+    /// of the last such anchor — fitted on the anchor's own scalarisation — with one short local
+    /// fit. The anchor is a function of the told history alone, so a resumed run proposes exactly
+    /// what an uninterrupted one would.
     fn fit_at(&mut self, told: usize, set: &TrainingSet) -> Result<Gp, OptError> {
         let kernel = self.settings.kernel;
         let bounds = self.problem.bounds.clone();
