@@ -19,6 +19,7 @@
 //! | learned motor primitives, maze planning | [`primitives`] |
 //! | interpreter: plan, run, log, resume | [`run`] |
 //! | summary, CSV, SVG | [`report`] |
+//! | shard slicing and merge checks | [`shard`] |
 
 pub mod check;
 pub mod cli;
@@ -30,6 +31,7 @@ pub mod opt;
 pub mod primitives;
 pub mod report;
 pub mod run;
+pub mod shard;
 pub mod sim;
 pub mod spec;
 pub mod syntax;
