@@ -411,6 +411,25 @@ impl Diagnostics {
     pub fn len(&self) -> usize {
         self.items.len()
     }
+    /// Drops repeats of an error already reported at the same place.
+    pub fn dedup(self) -> Diagnostics {
+        let mut seen = std::collections::BTreeSet::new();
+        let mut out = Diagnostics::new();
+        for item in self.items {
+            let key = format!(
+                "{}|{}|{:?}",
+                item.source.as_ref().map_or("", |s| s.name.as_str()),
+                item.error,
+                miette::Diagnostic::labels(&item.error)
+                    .and_then(|mut l| l.next())
+                    .map(|l| l.offset())
+            );
+            if seen.insert(key) {
+                out.items.push(item);
+            }
+        }
+        out
+    }
     /// 2 when any error is a usage error, 1 for spec errors, 0 when empty.
     pub fn exit_code(&self) -> i32 {
         if self.items.is_empty() {

@@ -25,7 +25,7 @@ fn bad_inputs_are_located_and_pinned() {
     insta::glob!("bad/*.flik", |path| {
         let name = format!("bad/{}", path.file_name().unwrap().to_string_lossy());
         let bytes = std::fs::read(path).unwrap();
-        let err = match flik::check::load_bytes(&name, &bytes, &[]) {
+        let err = match flik::load::load_bytes(&name, &bytes, &[]) {
             Ok(_) => panic!("{name} was accepted"),
             Err(e) => e,
         };
@@ -63,7 +63,7 @@ fn set_errors_point_into_the_argument() {
     ];
     let mut out = String::new();
     for (i, c) in cases.iter().enumerate() {
-        let err = flik::check::load(path, &[c.to_string()]).expect_err(c);
+        let err = flik::load::load(path, &[c.to_string()]).expect_err(c);
         let rendered = err.to_string();
         assert!(
             located(&rendered, &format!("--set #{}", 1)),
@@ -78,10 +78,10 @@ fn set_errors_point_into_the_argument() {
 #[test]
 fn every_error_in_a_file_is_reported() {
     let text = std::fs::read("tests/bad/29_several_syntax_errors.flik").unwrap();
-    let err = flik::check::load_bytes("x.flik", &text, &[]).unwrap_err();
+    let err = flik::load::load_bytes("x.flik", &text, &[]).unwrap_err();
     assert_eq!(err.len(), 4);
     let text = std::fs::read("tests/bad/13_missing_everything.flik").unwrap();
-    let err = flik::check::load_bytes("x.flik", &text, &[]).unwrap_err();
+    let err = flik::load::load_bytes("x.flik", &text, &[]).unwrap_err();
     assert_eq!(err.codes(), ["flik::E031", "flik::E031", "flik::E031"]);
 }
 
@@ -106,7 +106,7 @@ fn hostile_inputs_are_rejected_without_panicking() {
         negs.as_bytes(),
         &garbage[..],
     ] {
-        let err = flik::check::load_bytes("h.flik", bytes, &[]).unwrap_err();
+        let err = flik::load::load_bytes("h.flik", bytes, &[]).unwrap_err();
         assert!(located(&err.to_string(), "h.flik"), "{}", err);
     }
 }
@@ -123,7 +123,7 @@ fn backtracking_bombs_stop_quickly() {
         "experiment a {{\n  evaluator command \"x\"\n  param x in [0, 1]\n  context c in [0, 1] train [{s}]\n  maximize y\n  optimizer cbo\n}}\n"
     );
     let start = std::time::Instant::now();
-    let err = flik::check::load_bytes("b.flik", text.as_bytes(), &[]).unwrap_err();
+    let err = flik::load::load_bytes("b.flik", text.as_bytes(), &[]).unwrap_err();
     assert!(located(&err.to_string(), "b.flik"));
     assert_eq!(err.codes(), ["flik::E001"], "{err}");
     assert!(start.elapsed().as_secs() < 20);
@@ -132,7 +132,7 @@ fn backtracking_bombs_stop_quickly() {
 #[test]
 fn reuse_is_checked_against_the_other_file() {
     let err =
-        flik::check::load(std::path::Path::new("tests/reuse/bad_reuse.flik"), &[]).unwrap_err();
+        flik::load::load(std::path::Path::new("tests/reuse/bad_reuse.flik"), &[]).unwrap_err();
     assert_eq!(
         err.codes(),
         ["flik::E052", "flik::E052", "flik::E052"],
@@ -140,5 +140,5 @@ fn reuse_is_checked_against_the_other_file() {
     );
     insta::assert_snapshot!(err.to_string());
     // The paper's maze reuses curve.flik, which checks and has the same parameters.
-    flik::check::load(std::path::Path::new("specs/maze.flik"), &[]).unwrap();
+    flik::load::load(std::path::Path::new("specs/maze.flik"), &[]).unwrap();
 }

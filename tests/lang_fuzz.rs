@@ -204,7 +204,7 @@ fn token_mutation() -> impl Strategy<Value = Mutation> {
 
 /// Loads the mutated text; a rejection must be located inside the input and render.
 fn check_one(text: &[u8]) -> Result<(), TestCaseError> {
-    match flik::check::load_bytes("m.flik", text, &[]) {
+    match flik::load::load_bytes("m.flik", text, &[]) {
         Ok(_) => Ok(()),
         Err(diags) => {
             prop_assert!(!diags.is_empty());

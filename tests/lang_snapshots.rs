@@ -50,7 +50,7 @@ fn example_specs() {
 
 #[test]
 fn load_reads_and_checks_with_sets() {
-    let (spec, _) = flik::check::load(
+    let (spec, _) = flik::load::load(
         std::path::Path::new("specs/walk_straight.flik"),
         &[
             "repeat=3".into(),
@@ -70,7 +70,7 @@ fn load_reads_and_checks_with_sets() {
 
 #[test]
 fn curve_targets_lie_on_the_front_quadrant() {
-    let (spec, _) = flik::check::load(std::path::Path::new("specs/curve.flik"), &[]).unwrap();
+    let (spec, _) = flik::load::load(std::path::Path::new("specs/curve.flik"), &[]).unwrap();
     let ctx = spec.experiments[0].context.as_ref().unwrap();
     assert_eq!(ctx.train.len(), 5);
     for (i, p) in ctx.train.iter().enumerate() {

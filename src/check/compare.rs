@@ -1,0 +1,127 @@
+//! `compare OPT at POINT`: baseline runs at fixed context points.
+
+use super::*;
+
+impl Cx {
+    /// The `compare` statements.
+    pub(super) fn compares(&mut self, s: &Slots, ctx: &Contexts) -> Vec<Compare> {
+        let mut out = Vec::new();
+        for st in &s.compares {
+            let K::Compare { optimizer: o, at } = &st.kind else {
+                continue;
+            };
+            out.extend(self.compare(o, at, ctx.ast, ctx.spec.as_ref(), st));
+        }
+        out
+    }
+
+    pub(super) fn compare(
+        &mut self,
+        o: &ast::Ident,
+        at: &[(ast::Ident, ast::ItemValue)],
+        ctx_ast: Option<&ast::ContextAst>,
+        ctx: Option<&ContextSpec>,
+        st: &ast::Statement,
+    ) -> Option<Compare> {
+        let kind = self.choice(
+            o,
+            "compare",
+            &[("bo", OptimizerKind::Bo), ("random", OptimizerKind::Random)],
+        )?;
+        let (Some(c_ast), Some(ctx)) = (ctx_ast, ctx) else {
+            if ctx_ast.is_none() {
+                self.err(Error::Conflict {
+                    what: "compare needs a context to fix".into(),
+                    span: st.keyword.miette(),
+                    label: "no context in this experiment".into(),
+                    help: Some(
+                        "compare runs a baseline at one context point of a cbo experiment".into(),
+                    ),
+                });
+            }
+            return None;
+        };
+        let mut values: Vec<Option<f64>> = vec![None; ctx.dims.len()];
+        let mut ok = true;
+        for (name, v) in at {
+            if c_ast.grouped && name.name == c_ast.name.name {
+                match self.context_point(v, &ctx.dims, "a comparison context") {
+                    Some(ps) if ps.len() == 1 => {
+                        for (slot, x) in values.iter_mut().zip(&ps[0]) {
+                            *slot = Some(*x);
+                        }
+                    }
+                    Some(ps) => {
+                        self.err(Error::WrongCount {
+                            what: "a comparison context".into(),
+                            expected: "one point".into(),
+                            found: ps.len(),
+                            span: v.span().miette(),
+                        });
+                        ok = false;
+                    }
+                    None => ok = false,
+                }
+            } else if let Some(i) = ctx.dims.iter().position(|d| d.name == name.name) {
+                let d = ctx.dims[i].clone();
+                match self.context_point(v, std::slice::from_ref(&d), "a comparison context") {
+                    Some(ps) if ps.len() == 1 => values[i] = Some(ps[0][0]),
+                    _ => ok = false,
+                }
+            } else {
+                let mut cands: Vec<&str> = ctx.dims.iter().map(|d| d.name.as_str()).collect();
+                if c_ast.grouped {
+                    cands.push(&c_ast.name.name);
+                }
+                self.err(Error::UnknownName {
+                    what: "context",
+                    name: name.name.clone(),
+                    span: name.span.miette(),
+                    help: did_you_mean(&name.name, cands.iter().copied()),
+                });
+                ok = false;
+            }
+        }
+        if !ok {
+            return None;
+        }
+        let mut out = Vec::new();
+        for (v, d) in values.iter().zip(&ctx.dims) {
+            match v {
+                Some(x) => {
+                    let tol = 1e-9 * (d.hi - d.lo).abs().max(1.0);
+                    if *x < d.lo - tol || *x > d.hi + tol {
+                        self.err(Error::OutOfRange {
+                            what: format!("the comparison context for '{}'", d.name),
+                            value: fmt_q(*x, d.unit),
+                            range: format!("[{}, {}]", fmt_q(d.lo, d.unit), fmt_q(d.hi, d.unit)),
+                            span: st.span.miette(),
+                        });
+                        return None;
+                    }
+                    out.push(*x);
+                }
+                None => {
+                    self.err(Error::WrongCount {
+                        what: "compare".into(),
+                        expected: format!(
+                            "a value for every context dimension ({})",
+                            ctx.dims
+                                .iter()
+                                .map(|d| d.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                        found: at.len(),
+                        span: st.span.miette(),
+                    });
+                    return None;
+                }
+            }
+        }
+        Some(Compare {
+            optimizer: kind,
+            at: out,
+        })
+    }
+}

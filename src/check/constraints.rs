@@ -1,0 +1,155 @@
+//! `constraint` statements: linear inequalities over parameters.
+
+use super::*;
+
+impl Cx {
+    /// The `constraint` statements.
+    pub(super) fn constraints(&mut self, s: &Slots, params: &[Param]) -> Vec<LinearConstraint> {
+        let mut out = Vec::new();
+        for st in &s.constraints {
+            let K::Constraint { lhs, op, rhs } = &st.kind else {
+                continue;
+            };
+            out.extend(self.constraint(lhs, *op, rhs, params, st.span));
+        }
+        out
+    }
+
+    pub(super) fn constraint(
+        &mut self,
+        lhs: &ast::Expr,
+        op: ast::CmpOp,
+        rhs: &ast::Expr,
+        params: &[Param],
+        span: ast::Span,
+    ) -> Option<LinearConstraint> {
+        let l = self.linear(lhs, params);
+        let r = self.linear(rhs, params);
+        let (mut terms, mut c) = l?;
+        let (rt, rc) = r?;
+        for (i, v) in rt {
+            *terms.entry(i).or_insert(0.0) -= v;
+        }
+        c -= rc;
+        // terms + c (<= or >=) 0
+        let sign = if op == ast::CmpOp::Le { 1.0 } else { -1.0 };
+        let terms: Vec<(usize, f64)> = terms
+            .into_iter()
+            .filter(|(_, v)| *v != 0.0)
+            .map(|(i, v)| (i, v * sign))
+            .collect();
+        let rhs_v = -c * sign;
+        if terms.is_empty() {
+            self.err(Error::NonLinear {
+                span: span.miette(),
+                reason: "no parameter left after simplifying".into(),
+            });
+            return None;
+        }
+        let min: f64 = terms
+            .iter()
+            .map(|(i, a)| {
+                if *a > 0.0 {
+                    a * params[*i].lo
+                } else {
+                    a * params[*i].hi
+                }
+            })
+            .sum();
+        if min > rhs_v + 1e-12 {
+            self.err(Error::Infeasible {
+                min: format!(
+                    "even at its best corner of the parameter box the constraint misses by {}",
+                    fmt_num(min - rhs_v)
+                ),
+                span: span.miette(),
+            });
+            return None;
+        }
+        Some(LinearConstraint { terms, rhs: rhs_v })
+    }
+
+    /// Linear form: coefficients by parameter index and a constant.
+    pub(super) fn linear(
+        &mut self,
+        e: &ast::Expr,
+        params: &[Param],
+    ) -> Option<(BTreeMap<usize, f64>, f64)> {
+        use ast::ExprKind as E;
+        let nonlinear = |cx: &mut Cx, why: &str| {
+            cx.err(Error::NonLinear {
+                span: e.span.miette(),
+                reason: why.to_string(),
+            });
+        };
+        Some(match &e.kind {
+            E::Num(v) => (BTreeMap::new(), *v),
+            E::Var(n) if n == "pi" => (BTreeMap::new(), std::f64::consts::PI),
+            E::Var(n) => match params.iter().position(|p| &p.name == n) {
+                Some(i) => (BTreeMap::from([(i, 1.0)]), 0.0),
+                None => {
+                    self.err(Error::UnknownName {
+                        what: "parameter",
+                        name: n.clone(),
+                        span: e.span.miette(),
+                        help: did_you_mean(n, params.iter().map(|p| p.name.as_str())),
+                    });
+                    return None;
+                }
+            },
+            E::Neg(x) => {
+                let (t, c) = self.linear(x, params)?;
+                (t.into_iter().map(|(i, v)| (i, -v)).collect(), -c)
+            }
+            E::Bin(op, a, b) => {
+                let (at, ac) = self.linear(a, params)?;
+                let (bt, bc) = self.linear(b, params)?;
+                match op {
+                    ast::BinOpAst::Add | ast::BinOpAst::Sub => {
+                        let s = if *op == ast::BinOpAst::Add { 1.0 } else { -1.0 };
+                        let mut t = at;
+                        for (i, v) in bt {
+                            *t.entry(i).or_insert(0.0) += s * v;
+                        }
+                        (t, ac + s * bc)
+                    }
+                    ast::BinOpAst::Mul => {
+                        if at.is_empty() {
+                            (bt.into_iter().map(|(i, v)| (i, v * ac)).collect(), bc * ac)
+                        } else if bt.is_empty() {
+                            (at.into_iter().map(|(i, v)| (i, v * bc)).collect(), ac * bc)
+                        } else {
+                            nonlinear(self, "a product of parameters");
+                            return None;
+                        }
+                    }
+                    ast::BinOpAst::Div => {
+                        if !bt.is_empty() {
+                            nonlinear(self, "division by a parameter");
+                            return None;
+                        }
+                        if bc == 0.0 {
+                            self.err(Error::NotFinite {
+                                span: e.span.miette(),
+                                value: "a division by zero".into(),
+                            });
+                            return None;
+                        }
+                        (at.into_iter().map(|(i, v)| (i, v / bc)).collect(), ac / bc)
+                    }
+                    ast::BinOpAst::Pow => {
+                        if !at.is_empty() || !bt.is_empty() {
+                            nonlinear(self, "a power of a parameter");
+                            return None;
+                        }
+                        (BTreeMap::new(), ac.powf(bc))
+                    }
+                }
+            }
+            E::Call(..) => {
+                nonlinear(self, "a function call");
+                return None;
+            }
+        })
+    }
+}

@@ -1,0 +1,124 @@
+//! `figure KIND { ... }`: figure kinds, what each needs, statistics and bands.
+
+use super::*;
+
+/// Figure kinds by name (snake_case of [`FigureKind`]).
+pub const FIGURES: &[(&str, FigureKind)] = &[
+    ("learning_curve", FigureKind::LearningCurve),
+    ("pareto_front", FigureKind::ParetoFront),
+    ("context_generalisation", FigureKind::ContextGeneralisation),
+    ("compare_curve", FigureKind::CompareCurve),
+    ("accuracy_map", FigureKind::AccuracyMap),
+    ("maze_path", FigureKind::MazePath),
+    ("cpg_trace", FigureKind::CpgTrace),
+    ("gait_pattern", FigureKind::GaitPattern),
+];
+
+impl Cx {
+    /// The `figure` statements; each kind at most once.
+    pub(super) fn figures(
+        &mut self,
+        s: &Slots,
+        opt: Option<OptimizerKind>,
+        has_plan: bool,
+    ) -> Vec<FigureSpec> {
+        let mut out = Vec::new();
+        let mut spans: BTreeMap<String, ast::Span> = BTreeMap::new();
+        for st in &s.figures {
+            let K::Figure { kind, settings } = &st.kind else {
+                continue;
+            };
+            if let Some(first) = spans.get(&kind.name) {
+                let first = *first;
+                self.err(Error::Duplicate {
+                    what: "figure",
+                    name: kind.name.clone(),
+                    span: kind.span.miette(),
+                    first: first.miette(),
+                });
+                continue;
+            }
+            spans.insert(kind.name.clone(), kind.span);
+            out.extend(self.figure(kind, settings, opt, has_plan));
+        }
+        out
+    }
+
+    pub(super) fn figure(
+        &mut self,
+        kind: &ast::Ident,
+        settings: &[ast::Setting],
+        opt: Option<OptimizerKind>,
+        has_plan: bool,
+    ) -> Option<FigureSpec> {
+        let k = self.choice(kind, "figure", FIGURES)?;
+        let needs = match k {
+            FigureKind::ParetoFront => {
+                (opt != Some(OptimizerKind::Parego)).then_some("optimizer parego")
+            }
+            FigureKind::ContextGeneralisation | FigureKind::CompareCurve => {
+                (opt != Some(OptimizerKind::Cbo)).then_some("optimizer cbo")
+            }
+            FigureKind::AccuracyMap | FigureKind::MazePath => (!has_plan).then_some("a plan"),
+            _ => None,
+        };
+        if let Some(needs) = needs {
+            self.err(Error::Conflict {
+                what: format!("figure {} needs {needs}", kind.name),
+                span: kind.span.miette(),
+                label: format!("needs {needs}"),
+                help: None,
+            });
+        }
+        let mut spec = FigureSpec {
+            kind: k,
+            stat: Stat::Median,
+            band: 0.65,
+        };
+        for s in settings {
+            match s.key.name.as_str() {
+                "stat" => {
+                    if let Some(id) = self.name_value(&s.value, "stat") {
+                        if let Some(st) = self.choice(
+                            &id,
+                            "stat",
+                            &[("median", Stat::Median), ("mean", Stat::Mean)],
+                        ) {
+                            spec.stat = st;
+                        }
+                    }
+                }
+                "band" => {
+                    let Some(q) = self.quantity_value(&s.value, "band") else {
+                        continue;
+                    };
+                    if let Some(id) = q.as_name() {
+                        let pct = id
+                            .name
+                            .strip_prefix('p')
+                            .and_then(|d| d.parse::<u32>().ok());
+                        match pct {
+                            Some(p) if (1..100).contains(&p) => spec.band = f64::from(p) / 100.0,
+                            _ => self.err(Error::WrongKind {
+                                what: "band".into(),
+                                expected: "a percentile like p65, or a number in (0, 1)".into(),
+                                found: format!("'{}'", id.name),
+                                span: id.span.miette(),
+                            }),
+                        }
+                    } else if let Some(v) = self.number_in(q, "band", 0.0, 1.0, true) {
+                        spec.band = v;
+                    }
+                }
+                _ => self.err(Error::UnknownName {
+                    what: "figure option",
+                    name: s.key.name.clone(),
+                    span: s.key.span.miette(),
+                    help: did_you_mean(&s.key.name, ["stat", "band"])
+                        .or_else(|| Some("figure options: stat, band".into())),
+                }),
+            }
+        }
+        needs.is_none().then_some(spec)
+    }
+}

@@ -1,0 +1,105 @@
+//! `plan { ... }`: the maze plan's options.
+
+use super::*;
+
+impl Cx {
+    /// The `plan` statement's options.
+    pub(super) fn plan_of(&mut self, s: &Slots) -> Option<PlanSpec> {
+        s.plan.and_then(|st| match &st.kind {
+            K::Plan(settings) => self.plan(settings),
+            _ => None,
+        })
+    }
+
+    /// A plan needs a maze terrain and a `data from` source.
+    pub(super) fn plan_needs(
+        &mut self,
+        e: &ast::ExperimentAst,
+        s: &Slots,
+        evaluator: &EvaluatorSpec,
+    ) {
+        let Some(st) = s.plan else { return };
+        let declares_maze = matches!(s.robot.map(|r| &r.kind), Some(K::Robot { settings, .. })
+            if settings.iter().any(|s| s.key.name == "terrain" && matches!(s.value, ast::Value::Maze(_))));
+        let robot_failed = declares_maze || s.failed("robot");
+        if !robot_failed
+            && !matches!(evaluator, EvaluatorSpec::Hexapod(r) if matches!(r.terrain, Terrain::Maze(_)))
+        {
+            self.err(Error::Conflict {
+                what: "a plan needs a maze".into(),
+                span: st.keyword.miette(),
+                label: "plan without a maze".into(),
+                help: Some(
+                    "write `robot hexapod { terrain = maze { wall ... start ... goal ... } }`"
+                        .into(),
+                ),
+            });
+        }
+        if s.data.is_none() && !self.suppress_missing {
+            self.err(Error::Missing {
+                experiment: e.name.name.clone(),
+                what: "data source for its plan",
+                span: e.name.span.miette(),
+                help: "add e.g. `data from \"curve.flik\"`: the plan learns primitives from those trials".into(),
+            });
+        }
+    }
+
+    pub(super) fn plan(&mut self, settings: &[ast::Setting]) -> Option<PlanSpec> {
+        let mut spec = PlanSpec {
+            steps: 4,
+            candidates: 10_000,
+            grid: 9,
+        };
+        let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
+        for s in settings {
+            if let Some(first) = seen.get(s.key.name.as_str()) {
+                let first = *first;
+                self.err(Error::Duplicate {
+                    what: "plan option",
+                    name: s.key.name.clone(),
+                    span: s.key.span.miette(),
+                    first: first.miette(),
+                });
+                continue;
+            }
+            seen.insert(&s.key.name, s.key.span);
+            self.plan_option(&mut spec, &s.key, &s.value);
+        }
+        Some(spec)
+    }
+
+    pub(super) fn plan_option(
+        &mut self,
+        spec: &mut PlanSpec,
+        key: &ast::Ident,
+        value: &ast::Value,
+    ) {
+        let (lo, hi) = match key.name.as_str() {
+            "steps" => (1, 100),
+            "candidates" => (1, 10_000_000),
+            "grid" => (2, 1000),
+            _ => {
+                self.err(Error::UnknownName {
+                    what: "plan option",
+                    name: key.name.clone(),
+                    span: key.span.miette(),
+                    help: did_you_mean(&key.name, ["steps", "candidates", "grid"])
+                        .or_else(|| Some("plan options: steps, candidates, grid".into())),
+                });
+                return;
+            }
+        };
+        let what = format!("plan option '{}'", key.name);
+        let Some(q) = self.quantity_value(value, &what) else {
+            return;
+        };
+        if let Some(v) = self.integer(q, &what, lo, hi) {
+            match key.name.as_str() {
+                "steps" => spec.steps = v as usize,
+                "candidates" => spec.candidates = v as usize,
+                _ => spec.grid = v as usize,
+            }
+        }
+    }
+}

@@ -1,0 +1,251 @@
+//! `optimizer KIND { ... }` and `design`: kinds, options, ranges and defaults.
+
+use super::*;
+
+pub(super) const KINDS: &[(&str, OptimizerKind)] = &[
+    ("random", OptimizerKind::Random),
+    ("bo", OptimizerKind::Bo),
+    ("cbo", OptimizerKind::Cbo),
+    ("parego", OptimizerKind::Parego),
+];
+
+pub(super) const DESIGNS: &[(&str, InitialDesign)] = &[
+    ("sobol", InitialDesign::Sobol),
+    ("lhs", InitialDesign::Lhs),
+    ("random", InitialDesign::Random),
+];
+
+pub(super) fn kind_name(k: OptimizerKind) -> &'static str {
+    KINDS.iter().find(|(_, v)| *v == k).map_or("?", |(n, _)| n)
+}
+
+/// Defaults: bo/cbo/parego init 10, iterations 40, ei, matern52, sobol, beta 2,
+/// candidates 2000, rho 0.05; random init 0.
+pub fn default_optimizer(kind: OptimizerKind) -> OptimizerSpec {
+    OptimizerSpec {
+        kind,
+        init: if kind == OptimizerKind::Random { 0 } else { 10 },
+        iterations: 40,
+        acquisition: AcquisitionKind::Ei,
+        kernel: KernelKind::Matern52,
+        design: InitialDesign::Sobol,
+        rho: 0.05,
+        beta: 2.0,
+        candidates: 2000,
+    }
+}
+
+impl Cx {
+    /// The `optimizer` (with `design`); a plan without one gets a zero-trial random search.
+    pub(super) fn optimizer_of(&mut self, s: &Slots) -> Option<OptimizerSpec> {
+        let mut opt = match s.optimizer.map(|st| &st.kind) {
+            Some(K::Optimizer { kind, settings }) => self.optimizer(kind, settings),
+            _ => None,
+        };
+        if let (Some(st), Some(o)) = (s.design, opt.as_mut()) {
+            if let K::Design(id) = &st.kind {
+                if let Some(d) = self.choice(id, "design", DESIGNS) {
+                    o.design = d;
+                }
+            }
+        }
+        if opt.is_none() && s.optimizer.is_none() && s.plan.is_some() {
+            opt = Some(OptimizerSpec {
+                kind: OptimizerKind::Random,
+                init: 0,
+                iterations: 0,
+                ..default_optimizer(OptimizerKind::Random)
+            });
+        }
+        opt
+    }
+
+    /// After overrides: the objective count, context and budget fit the optimizer.
+    pub(super) fn optimizer_fit(&mut self, s: &Slots, opt: Option<&OptimizerSpec>) {
+        let (Some(o), Some(span)) = (opt, s.optimizer.map(|st| st.span)) else {
+            return;
+        };
+        let n = s.objectives.len();
+        let name = kind_name(o.kind);
+        let bad = match o.kind {
+            OptimizerKind::Parego => (n < 2).then_some("2 or more"),
+            _ => (n != 1 && (n > 1 || !self.suppress_missing)).then_some("exactly 1"),
+        };
+        let objective_failed = s.failed("maximize") || s.failed("minimize");
+        if let Some(expected) = bad.filter(|_| !objective_failed) {
+            if n > 0 || !self.suppress_missing {
+                self.err(Error::ObjectiveCount {
+                    optimizer: name.into(),
+                    expected,
+                    found: n,
+                    span: span.miette(),
+                    help: if o.kind == OptimizerKind::Parego {
+                        "add another `maximize`/`minimize` line, or use bo".into()
+                    } else {
+                        "for several objectives use `optimizer parego { ... }`".into()
+                    },
+                });
+            }
+        }
+        if o.kind == OptimizerKind::Cbo && s.context.is_none() && !s.failed("context") {
+            self.err(Error::CboWithoutContext {
+                span: span.miette(),
+            });
+        }
+        if o.kind != OptimizerKind::Cbo {
+            if let Some(c) = s.context {
+                self.err(Error::ContextWithoutCbo {
+                    optimizer: name.into(),
+                    span: c.keyword.miette(),
+                });
+            }
+        }
+        if o.trials() == 0 && s.plan.is_none() {
+            self.err(Error::OutOfRange {
+                what: "the trial budget (init + iterations)".into(),
+                value: "0".into(),
+                range: "at least 1".into(),
+                span: span.miette(),
+            });
+        }
+    }
+
+    pub(super) fn optimizer(
+        &mut self,
+        kind: &ast::Ident,
+        settings: &[ast::Setting],
+    ) -> Option<OptimizerSpec> {
+        let k = self.choice(kind, "optimizer", KINDS)?;
+        let mut spec = default_optimizer(k);
+        let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
+        for s in settings {
+            if let Some(first) = seen.get(s.key.name.as_str()) {
+                let first = *first;
+                self.err(Error::Duplicate {
+                    what: "optimizer option",
+                    name: s.key.name.clone(),
+                    span: s.key.span.miette(),
+                    first: first.miette(),
+                });
+                continue;
+            }
+            seen.insert(&s.key.name, s.key.span);
+            self.optimizer_option(&mut spec, &s.key, &s.value);
+        }
+        Some(spec)
+    }
+
+    pub(super) fn optimizer_option(
+        &mut self,
+        spec: &mut OptimizerSpec,
+        key: &ast::Ident,
+        value: &ast::Value,
+    ) {
+        const OPTIONS: [&str; 8] = [
+            "init",
+            "iterations",
+            "acquisition",
+            "kernel",
+            "design",
+            "beta",
+            "candidates",
+            "rho",
+        ];
+        let k = spec.kind;
+        let applicable = match key.name.as_str() {
+            "iterations" => true,
+            "init" | "acquisition" | "kernel" | "design" | "beta" | "candidates" => {
+                k != OptimizerKind::Random
+            }
+            "rho" => k == OptimizerKind::Parego,
+            _ => {
+                self.err(Error::UnknownName {
+                    what: "optimizer option",
+                    name: key.name.clone(),
+                    span: key.span.miette(),
+                    help: did_you_mean(&key.name, OPTIONS)
+                        .or_else(|| Some(format!("options: {}", OPTIONS.join(", ")))),
+                });
+                return;
+            }
+        };
+        if !applicable {
+            self.err(Error::OptionNotApplicable {
+                name: key.name.clone(),
+                optimizer: kind_name(k).into(),
+                span: key.span.miette(),
+                help: Some(match key.name.as_str() {
+                    "rho" => "rho is ParEGO's scalarisation weight".into(),
+                    _ => "random search takes only `iterations`".into(),
+                }),
+            });
+            return;
+        }
+        let what = format!("optimizer option '{}'", key.name);
+        match key.name.as_str() {
+            "init" | "iterations" | "candidates" => {
+                let Some(q) = self.quantity_value(value, &what) else {
+                    return;
+                };
+                let (lo, hi) = match key.name.as_str() {
+                    "init" => (0, 100_000),
+                    "iterations" => (0, 1_000_000),
+                    _ => (1, 10_000_000),
+                };
+                if let Some(v) = self.integer(q, &what, lo, hi) {
+                    match key.name.as_str() {
+                        "init" => spec.init = v as usize,
+                        "iterations" => spec.iterations = v as usize,
+                        _ => spec.candidates = v as usize,
+                    }
+                }
+            }
+            "beta" | "rho" => {
+                let Some(q) = self.quantity_value(value, &what) else {
+                    return;
+                };
+                let hi = if key.name == "beta" { 100.0 } else { 1.0 };
+                if let Some(v) = self.number_in(q, &what, 0.0, hi, true) {
+                    if key.name == "beta" {
+                        spec.beta = v;
+                    } else {
+                        spec.rho = v;
+                    }
+                }
+            }
+            "acquisition" => {
+                if let Some(id) = self.name_value(value, &what) {
+                    if let Some(a) = self.choice(
+                        &id,
+                        "acquisition",
+                        &[
+                            ("ei", AcquisitionKind::Ei),
+                            ("ucb", AcquisitionKind::Ucb),
+                            ("pi", AcquisitionKind::Pi),
+                        ],
+                    ) {
+                        spec.acquisition = a;
+                    }
+                }
+            }
+            "kernel" => {
+                if let Some(id) = self.name_value(value, &what) {
+                    if let Some(a) = self.choice(
+                        &id,
+                        "kernel",
+                        &[("matern52", KernelKind::Matern52), ("se", KernelKind::Se)],
+                    ) {
+                        spec.kernel = a;
+                    }
+                }
+            }
+            _ => {
+                if let Some(id) = self.name_value(value, &what) {
+                    if let Some(d) = self.choice(&id, "design", DESIGNS) {
+                        spec.design = d;
+                    }
+                }
+            }
+        }
+    }
+}

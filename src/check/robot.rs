@@ -1,0 +1,294 @@
+//! `robot hexapod { ... }`: model overrides and terrain (flat, incline, maze).
+
+use super::*;
+
+impl Cx {
+    pub(super) fn robot(
+        &mut self,
+        robot: Option<&ast::Statement>,
+        ctx: &[String],
+        used: &mut Vec<String>,
+    ) -> RobotSpec {
+        let mut spec = RobotSpec {
+            model: "hexapod".into(),
+            terrain: Terrain::Flat,
+            overrides: BTreeMap::new(),
+        };
+        let Some(K::Robot { model, settings }) = robot.map(|s| &s.kind) else {
+            return spec;
+        };
+        if model.name != "hexapod" {
+            self.err(Error::UnknownName {
+                what: "robot model",
+                name: model.name.clone(),
+                span: model.span.miette(),
+                help: did_you_mean(&model.name, ["hexapod"]).or_else(|| {
+                    Some("the built-in robot is 'hexapod'; use `evaluator command \"...\"` for others".into())
+                }),
+            });
+        }
+        let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
+        for s in settings {
+            if let Some(first) = seen.get(s.key.name.as_str()) {
+                let first = *first;
+                self.err(Error::Duplicate {
+                    what: "robot setting",
+                    name: s.key.name.clone(),
+                    span: s.key.span.miette(),
+                    first: first.miette(),
+                });
+                continue;
+            }
+            seen.insert(&s.key.name, s.key.span);
+            if s.key.name == "terrain" {
+                if let Some(t) = self.terrain(&s.value, ctx, used) {
+                    spec.terrain = t;
+                }
+                continue;
+            }
+            let Some((_, d, u)) = HEXAPOD_OVERRIDES.iter().find(|(n, _, _)| *n == s.key.name)
+            else {
+                let known: Vec<&str> = std::iter::once("terrain")
+                    .chain(HEXAPOD_OVERRIDES.iter().map(|(n, _, _)| *n))
+                    .collect();
+                self.err(Error::UnknownName {
+                    what: "robot setting",
+                    name: s.key.name.clone(),
+                    span: s.key.span.miette(),
+                    help: did_you_mean(&s.key.name, known.iter().copied())
+                        .or_else(|| Some(format!("settings: {}", known.join(", ")))),
+                });
+                continue;
+            };
+            let what = format!("robot setting '{}'", s.key.name);
+            if let Some(q) = self.quantity_value(&s.value, &what) {
+                if let Some((v, unit)) = self.quantity(q, &what, *d, *u) {
+                    let v = v * unit.scale();
+                    if v < 0.0 {
+                        self.err(Error::OutOfRange {
+                            what,
+                            value: fmt_num(v),
+                            range: "[0, ∞)".into(),
+                            span: q.span.miette(),
+                        });
+                    } else {
+                        spec.overrides.insert(s.key.name.clone(), v);
+                    }
+                }
+            }
+        }
+        spec
+    }
+
+    pub(super) fn terrain(
+        &mut self,
+        v: &ast::Value,
+        ctx: &[String],
+        used: &mut Vec<String>,
+    ) -> Option<Terrain> {
+        const TERRAINS: [&str; 3] = ["flat", "incline", "maze"];
+        match v {
+            ast::Value::Maze(m) => self.maze(m).map(Terrain::Maze),
+            ast::Value::Quantity(q) => {
+                if let Some(id) = q.as_name() {
+                    if id.name == "flat" {
+                        return Some(Terrain::Flat);
+                    }
+                    self.err(Error::UnknownName {
+                        what: "terrain",
+                        name: id.name.clone(),
+                        span: id.span.miette(),
+                        help: did_you_mean(&id.name, TERRAINS).or_else(|| {
+                            Some("terrains: flat, incline(ANGLE or CONTEXT), maze { ... }".into())
+                        }),
+                    });
+                    return None;
+                }
+                if let (ast::ExprKind::Call(f, args), None) = (&q.expr.kind, &q.unit) {
+                    if f.name != "incline" {
+                        self.err(Error::UnknownName {
+                            what: "terrain",
+                            name: f.name.clone(),
+                            span: f.span.miette(),
+                            help: did_you_mean(&f.name, TERRAINS),
+                        });
+                        return None;
+                    }
+                    let [ast::Arg::Quantity(a)] = args.as_slice() else {
+                        self.err(Error::WrongCount {
+                            what: "incline()".into(),
+                            expected: "one angle or context name".into(),
+                            found: args.len(),
+                            span: q.span.miette(),
+                        });
+                        return None;
+                    };
+                    if let Some(id) = a.as_name() {
+                        if id.name != "pi" {
+                            if ctx.contains(&id.name) {
+                                used.push(id.name.clone());
+                                return Some(Terrain::Incline(spec::Quantity::Context(id.name)));
+                            }
+                            self.err(Error::UnknownName {
+                                what: "context",
+                                name: id.name.clone(),
+                                span: id.span.miette(),
+                                help: did_you_mean(&id.name, ctx.iter().map(String::as_str))
+                                    .or_else(|| {
+                                        Some(format!(
+                                        "declare it: `context {} in [0 deg, 30 deg] train [...]`",
+                                        id.name
+                                    ))
+                                    }),
+                            });
+                            return None;
+                        }
+                    }
+                    if a.unit.is_none() {
+                        self.err(Error::UnitMismatch {
+                            what: "an incline angle".into(),
+                            expected: Dim::Angle.describe().into(),
+                            found: "a plain number".into(),
+                            span: a.span.miette(),
+                            help: Some("write e.g. incline(12 deg)".into()),
+                        });
+                        return None;
+                    }
+                    let angle = self.quantity_as(a, "an incline angle", Unit::Rad)?;
+                    if angle.abs() >= std::f64::consts::FRAC_PI_2 {
+                        self.err(Error::OutOfRange {
+                            what: "the incline angle".into(),
+                            value: fmt_q(angle.to_degrees(), Unit::Deg),
+                            range: "(-90 deg, 90 deg)".into(),
+                            span: a.span.miette(),
+                        });
+                        return None;
+                    }
+                    return Some(Terrain::Incline(spec::Quantity::Fixed(angle)));
+                }
+                self.err(Error::WrongKind {
+                    what: "terrain".into(),
+                    expected: "flat, incline(...) or maze { ... }".into(),
+                    found: "a number".into(),
+                    span: q.span.miette(),
+                });
+                None
+            }
+            other => {
+                self.err(Error::WrongKind {
+                    what: "terrain".into(),
+                    expected: "flat, incline(...) or maze { ... }".into(),
+                    found: value_kind(other).into(),
+                    span: other.span().miette(),
+                });
+                None
+            }
+        }
+    }
+
+    pub(super) fn point2(&mut self, p: &ast::Point, what: &str) -> Option<Point2> {
+        if p.coords.len() != 2 {
+            self.err(Error::WrongCount {
+                what: what.to_string(),
+                expected: "2 coordinates (x, y)".into(),
+                found: p.coords.len(),
+                span: p.span.miette(),
+            });
+            return None;
+        }
+        let x = self.quantity_as(&p.coords[0], what, Unit::Millimetre);
+        let y = self.quantity_as(&p.coords[1], what, Unit::Millimetre);
+        Some(Point2 { x: x?, y: y? })
+    }
+
+    pub(super) fn maze(&mut self, m: &ast::MazeAst) -> Option<Maze> {
+        let mut ok = true;
+        let mut walls = Vec::new();
+        for (pts, _) in &m.walls {
+            let pts: Vec<Option<Point2>> =
+                pts.iter().map(|p| self.point2(p, "a wall point")).collect();
+            for w in pts.windows(2) {
+                match (w[0], w[1]) {
+                    (Some(a), Some(b)) => walls.push(Segment { a, b }),
+                    _ => ok = false,
+                }
+            }
+        }
+        if m.walls.is_empty() && !self.suppress_missing {
+            self.err(Error::WrongCount {
+                what: "a maze".into(),
+                expected: "at least one wall".into(),
+                found: 0,
+                span: m.span.miette(),
+            });
+            ok = false;
+        }
+        let start = match m.starts.as_slice() {
+            [(p, heading, _)] => {
+                let (xy, h) = if p.coords.len() == 3 && heading.is_none() {
+                    let x = self.quantity_as(&p.coords[0], "the start", Unit::Millimetre);
+                    let y = self.quantity_as(&p.coords[1], "the start", Unit::Millimetre);
+                    let h = self.quantity_as(&p.coords[2], "the start heading", Unit::Rad);
+                    (x.zip(y).map(|(x, y)| Point2 { x, y }), h)
+                } else {
+                    let xy = self.point2(p, "the start");
+                    let h = match heading {
+                        Some(q) => self.quantity_as(q, "the start heading", Unit::Rad),
+                        None => Some(0.0),
+                    };
+                    (xy, h)
+                };
+                xy.zip(h).map(|(p, h)| Pose2 {
+                    x: p.x,
+                    y: p.y,
+                    heading: h,
+                })
+            }
+            list => {
+                self.err(Error::WrongCount {
+                    what: "a maze".into(),
+                    expected: "exactly one start".into(),
+                    found: list.len(),
+                    span: list.get(1).map_or(m.span, |s| s.2).miette(),
+                });
+                None
+            }
+        };
+        let goal = match m.goals.as_slice() {
+            [(p, r, _)] => {
+                let c = self.point2(p, "the goal");
+                let radius = self.quantity_as(r, "the goal radius", Unit::Millimetre);
+                if let Some(rv) = radius {
+                    if rv <= 0.0 {
+                        self.err(Error::OutOfRange {
+                            what: "the goal radius".into(),
+                            value: fmt_q(rv, Unit::Millimetre),
+                            range: "(0 mm, ∞)".into(),
+                            span: r.span.miette(),
+                        });
+                        ok = false;
+                    }
+                }
+                c.zip(radius)
+                    .map(|(center, radius)| Goal { center, radius })
+            }
+            list => {
+                self.err(Error::WrongCount {
+                    what: "a maze".into(),
+                    expected: "exactly one goal".into(),
+                    found: list.len(),
+                    span: list.get(1).map_or(m.span, |s| s.2).miette(),
+                });
+                None
+            }
+        };
+        if !ok {
+            return None;
+        }
+        Some(Maze {
+            walls,
+            start: start?,
+            goal: goal?,
+        })
+    }
+}
