@@ -112,7 +112,7 @@ where
                 quiet,
                 fresh,
             };
-            match crate::check::load(&opts.file, &opts.sets) {
+            match crate::load::load(&opts.file, &opts.sets) {
                 Ok((mut spec, _)) => {
                     // --seed replaces every experiment's base seed (exact u64, no float trip).
                     if let Some(seed) = opts.seed {
@@ -136,7 +136,7 @@ fn report(d: &Diagnostics) -> i32 {
 fn check_files(files: &[PathBuf]) -> i32 {
     let mut code = exit::OK;
     for f in files {
-        match crate::check::load(f, &[]) {
+        match crate::load::load(f, &[]) {
             Ok((spec, _)) => {
                 let names: Vec<&str> = spec.experiments.iter().map(|e| e.name.as_str()).collect();
                 println!("{}: ok ({})", f.display(), names.join(", "));

@@ -26,6 +26,7 @@ pub mod cpg;
 pub mod diag;
 pub mod eval;
 pub mod gp;
+pub mod load;
 pub mod opt;
 pub mod primitives;
 pub mod report;

@@ -34,7 +34,7 @@ fn maze_runs_end_to_end_on_a_tiny_curve_run() {
     let started = std::time::Instant::now();
     let curve_sets = strings(&["repeat=1", "optimizer.init=6", "optimizer.iterations=9"]);
     let curve_path = dir.path().join("curve.flik");
-    let (curve, _) = flik::check::load(&curve_path, &curve_sets).unwrap();
+    let (curve, _) = flik::load::load(&curve_path, &curve_sets).unwrap();
     let curve_out = dir.path().join("curve_run");
     run_file(
         &curve,
@@ -52,7 +52,7 @@ fn maze_runs_end_to_end_on_a_tiny_curve_run() {
 
     let maze_sets = strings(&["plan.grid=3", "plan.candidates=500"]);
     let maze_path = dir.path().join("maze.flik");
-    let (maze, _) = flik::check::load(&maze_path, &maze_sets).unwrap();
+    let (maze, _) = flik::load::load(&maze_path, &maze_sets).unwrap();
     let out = dir.path().join("maze_run");
     let options = MazeOptions {
         jobs: 2,
@@ -150,7 +150,7 @@ fn a_maze_without_its_data_run_is_an_error_not_a_silent_rerun_when_the_folder_is
         r#"{"experiment":"walk","fingerprint":"x","seed":0,"overrides":[],"flik_version":"0"}"#,
     )
     .unwrap();
-    let (maze, _) = flik::check::load(&dir.path().join("maze.flik"), &[]).unwrap();
+    let (maze, _) = flik::load::load(&dir.path().join("maze.flik"), &[]).unwrap();
     let options = MazeOptions {
         quiet: true,
         data_dir: Some(data_dir.clone()),

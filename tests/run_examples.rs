@@ -24,7 +24,7 @@ fn run_example(file: &str, sets: &[&str]) -> serde_json::Value {
         .join("examples/specs")
         .join(file);
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let (spec, _) = flik::check::load(&path, &sets).unwrap_or_else(|d| panic!("{d:?}"));
+    let (spec, _) = flik::load::load(&path, &sets).unwrap_or_else(|d| panic!("{d:?}"));
     let out = tempfile::tempdir().unwrap();
     let options = RunOptions {
         out: Some(out.path().to_path_buf()),
@@ -76,7 +76,7 @@ fn builtin_benchmarks_run_each_experiment_into_its_own_folder() {
         .iter()
         .map(|s| s.to_string())
         .collect();
-    let (spec, _) = flik::check::load(&path, &sets).unwrap_or_else(|d| panic!("{d:?}"));
+    let (spec, _) = flik::load::load(&path, &sets).unwrap_or_else(|d| panic!("{d:?}"));
     let out = tempfile::tempdir().unwrap();
     let options = RunOptions {
         out: Some(out.path().to_path_buf()),

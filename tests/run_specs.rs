@@ -38,7 +38,7 @@ fn paper_specs_run_at_a_tiny_budget() {
         if name == "maze" {
             continue;
         }
-        let (spec, _) = flik::check::load(&path, &sets).unwrap_or_else(|d| panic!("{d:?}"));
+        let (spec, _) = flik::load::load(&path, &sets).unwrap_or_else(|d| panic!("{d:?}"));
         let out = tempfile::tempdir().unwrap();
         let options = RunOptions {
             out: Some(out.path().to_path_buf()),

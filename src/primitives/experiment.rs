@@ -565,7 +565,7 @@ fn resolve_data(
         .ok_or_else(|| MazeError::NoData(experiment.name.clone()))?;
     let path = spec_dir.join(&reuse.path);
     let load = |sets: &[String]| -> Result<Experiment, MazeError> {
-        let (spec, _) = crate::check::load(&path, sets).map_err(|d| MazeError::Load {
+        let (spec, _) = crate::load::load(&path, sets).map_err(|d| MazeError::Load {
             path: path.clone(),
             message: d.to_string(),
         })?;
@@ -1462,7 +1462,7 @@ mod tests {
 
     #[test]
     fn training_needs_every_trial_of_main_repeat_zero() {
-        let curve = crate::check::load(
+        let curve = crate::load::load(
             &Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/curve.flik"),
             &["optimizer.init=2".into(), "optimizer.iterations=1".into()],
         )
