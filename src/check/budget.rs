@@ -12,29 +12,29 @@ pub(super) struct RunSettings {
 }
 
 impl Cx {
-    /// Defaults: trial 5 s, repeat 1, seed 0, timeout 30 s, on_failure penalize.
+    /// Defaults ([`defaults`]): trial 5 s, repeat 1, seed 0, timeout 30 s, on_failure penalize.
     pub(super) fn run_settings(&mut self, s: &Slots) -> RunSettings {
         RunSettings {
             trial_seconds: s
                 .trial
                 .and_then(|q| self.seconds(q, "the trial length", 3600.0))
-                .unwrap_or(5.0),
+                .unwrap_or(defaults::TRIAL_SECONDS),
             repeat: s
                 .repeat
                 .and_then(|q| self.integer(q, "repeat", 1, 100_000))
-                .unwrap_or(1) as usize,
+                .map_or(defaults::REPEAT, |n| n as usize),
             seed: s
                 .seed
                 .and_then(|q| self.integer(q, "seed", 0, u64::MAX))
-                .unwrap_or(0),
+                .unwrap_or(defaults::SEED),
             timeout_seconds: s
                 .timeout
                 .and_then(|q| self.seconds(q, "the timeout", 86_400.0))
-                .unwrap_or(30.0),
+                .unwrap_or(defaults::TIMEOUT_SECONDS),
             on_failure: s
                 .on_failure
-                .and_then(|id| self.choice(id, "on_failure", FAILURES))
-                .unwrap_or(FailurePolicy::Penalize),
+                .and_then(|id| self.choice(id, "on_failure", FailurePolicy::KEYWORDS))
+                .unwrap_or(defaults::ON_FAILURE),
         }
     }
 }

@@ -23,11 +23,7 @@ impl Cx {
         ctx: Option<&ContextSpec>,
         st: &ast::Statement,
     ) -> Option<Compare> {
-        let kind = self.choice(
-            o,
-            "compare",
-            &[("bo", OptimizerKind::Bo), ("random", OptimizerKind::Random)],
-        )?;
+        let kind = self.choice(o, "compare", COMPARE_BASELINES)?;
         let (Some(c_ast), Some(ctx)) = (ctx_ast, ctx) else {
             if ctx_ast.is_none() {
                 self.err(Error::Conflict {

@@ -27,15 +27,7 @@ impl Cx {
         match s.evaluator.map(|st| &st.kind) {
             Some(K::EvaluatorCommand(_)) => EvalKind::Command,
             Some(K::EvaluatorBenchmark(id)) => {
-                match self.choice(
-                    id,
-                    "benchmark",
-                    &[
-                        ("branin", Benchmark::Branin),
-                        ("hartmann6", Benchmark::Hartmann6),
-                        ("zdt1", Benchmark::Zdt1),
-                    ],
-                ) {
+                match self.choice(id, "benchmark", Benchmark::KEYWORDS) {
                     Some(b) => EvalKind::Benchmark(b),
                     None => EvalKind::Command,
                 }

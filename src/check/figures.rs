@@ -2,18 +2,6 @@
 
 use super::*;
 
-/// Figure kinds by name (snake_case of [`FigureKind`]).
-pub const FIGURES: &[(&str, FigureKind)] = &[
-    ("learning_curve", FigureKind::LearningCurve),
-    ("pareto_front", FigureKind::ParetoFront),
-    ("context_generalisation", FigureKind::ContextGeneralisation),
-    ("compare_curve", FigureKind::CompareCurve),
-    ("accuracy_map", FigureKind::AccuracyMap),
-    ("maze_path", FigureKind::MazePath),
-    ("cpg_trace", FigureKind::CpgTrace),
-    ("gait_pattern", FigureKind::GaitPattern),
-];
-
 impl Cx {
     /// The `figure` statements; each kind at most once.
     pub(super) fn figures(
@@ -51,7 +39,7 @@ impl Cx {
         opt: Option<OptimizerKind>,
         has_plan: bool,
     ) -> Option<FigureSpec> {
-        let k = self.choice(kind, "figure", FIGURES)?;
+        let k = self.choice(kind, "figure", FigureKind::KEYWORDS)?;
         let needs = match k {
             FigureKind::ParetoFront => {
                 (opt != Some(OptimizerKind::Parego)).then_some("optimizer parego")
@@ -79,11 +67,7 @@ impl Cx {
             match s.key.name.as_str() {
                 "stat" => {
                     if let Some(id) = self.name_value(&s.value, "stat") {
-                        if let Some(st) = self.choice(
-                            &id,
-                            "stat",
-                            &[("median", Stat::Median), ("mean", Stat::Mean)],
-                        ) {
+                        if let Some(st) = self.choice(&id, "stat", Stat::KEYWORDS) {
                             spec.stat = st;
                         }
                     }

@@ -18,7 +18,7 @@ impl Cx {
         let Some(st) = s.gait else {
             if eval_kind == EvalKind::Hexapod {
                 gaits.push(Gait::Table {
-                    name: "tripod".into(),
+                    name: defaults::GAIT.into(),
                     phases: builtin_gaits()[0].1,
                 });
             }

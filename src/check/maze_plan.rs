@@ -4,7 +4,7 @@ use super::*;
 
 impl Cx {
     /// The `plan` statement's options.
-    pub(super) fn plan_of(&mut self, s: &Slots) -> Option<PlanSpec> {
+    pub(super) fn plan_of(&mut self, s: &Slots) -> Option<MazePlan> {
         s.plan.and_then(|st| match &st.kind {
             K::Plan(settings) => self.plan(settings),
             _ => None,
@@ -45,12 +45,8 @@ impl Cx {
         }
     }
 
-    pub(super) fn plan(&mut self, settings: &[ast::Setting]) -> Option<PlanSpec> {
-        let mut spec = PlanSpec {
-            steps: 4,
-            candidates: 10_000,
-            grid: 9,
-        };
+    pub(super) fn plan(&mut self, settings: &[ast::Setting]) -> Option<MazePlan> {
+        let mut spec = MazePlan::DEFAULT;
         let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
         for s in settings {
             if let Some(first) = seen.get(s.key.name.as_str()) {
@@ -71,7 +67,7 @@ impl Cx {
 
     pub(super) fn plan_option(
         &mut self,
-        spec: &mut PlanSpec,
+        spec: &mut MazePlan,
         key: &ast::Ident,
         value: &ast::Value,
     ) {

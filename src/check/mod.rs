@@ -30,10 +30,8 @@ mod values;
 use budget::RunSettings;
 use context::Contexts;
 use evaluator::EvalKind;
-pub use figures::FIGURES;
 use gait::FreePhases;
 pub use objectives::expr_text;
-pub use optimizer::default_optimizer;
 pub use overrides::{parse_override, Override, OVERRIDE_KEYS};
 pub use reuse::{check_reuse, DataSource};
 use slots::Slots;
@@ -220,9 +218,3 @@ impl Cx {
         }
     }
 }
-
-const FAILURES: &[(&str, FailurePolicy)] = &[
-    ("skip", FailurePolicy::Skip),
-    ("penalize", FailurePolicy::Penalize),
-    ("abort", FailurePolicy::Abort),
-];

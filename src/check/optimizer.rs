@@ -2,39 +2,6 @@
 
 use super::*;
 
-pub(super) const KINDS: &[(&str, OptimizerKind)] = &[
-    ("random", OptimizerKind::Random),
-    ("bo", OptimizerKind::Bo),
-    ("cbo", OptimizerKind::Cbo),
-    ("parego", OptimizerKind::Parego),
-];
-
-pub(super) const DESIGNS: &[(&str, InitialDesign)] = &[
-    ("sobol", InitialDesign::Sobol),
-    ("lhs", InitialDesign::Lhs),
-    ("random", InitialDesign::Random),
-];
-
-pub(super) fn kind_name(k: OptimizerKind) -> &'static str {
-    KINDS.iter().find(|(_, v)| *v == k).map_or("?", |(n, _)| n)
-}
-
-/// Defaults: bo/cbo/parego init 10, iterations 40, ei, matern52, sobol, beta 2,
-/// candidates 2000, rho 0.05; random init 0.
-pub fn default_optimizer(kind: OptimizerKind) -> OptimizerSpec {
-    OptimizerSpec {
-        kind,
-        init: if kind == OptimizerKind::Random { 0 } else { 10 },
-        iterations: 40,
-        acquisition: AcquisitionKind::Ei,
-        kernel: KernelKind::Matern52,
-        design: InitialDesign::Sobol,
-        rho: 0.05,
-        beta: 2.0,
-        candidates: 2000,
-    }
-}
-
 impl Cx {
     /// The `optimizer` (with `design`); a plan without one gets a zero-trial random search.
     pub(super) fn optimizer_of(&mut self, s: &Slots) -> Option<OptimizerSpec> {
@@ -44,7 +11,7 @@ impl Cx {
         };
         if let (Some(st), Some(o)) = (s.design, opt.as_mut()) {
             if let K::Design(id) = &st.kind {
-                if let Some(d) = self.choice(id, "design", DESIGNS) {
+                if let Some(d) = self.choice(id, "design", InitialDesign::KEYWORDS) {
                     o.design = d;
                 }
             }
@@ -54,7 +21,7 @@ impl Cx {
                 kind: OptimizerKind::Random,
                 init: 0,
                 iterations: 0,
-                ..default_optimizer(OptimizerKind::Random)
+                ..OptimizerSpec::defaults(OptimizerKind::Random)
             });
         }
         opt
@@ -66,7 +33,7 @@ impl Cx {
             return;
         };
         let n = s.objectives.len();
-        let name = kind_name(o.kind);
+        let name = o.kind.keyword();
         let bad = match o.kind {
             OptimizerKind::Parego => (n < 2).then_some("2 or more"),
             _ => (n != 1 && (n > 1 || !self.suppress_missing)).then_some("exactly 1"),
@@ -115,8 +82,8 @@ impl Cx {
         kind: &ast::Ident,
         settings: &[ast::Setting],
     ) -> Option<OptimizerSpec> {
-        let k = self.choice(kind, "optimizer", KINDS)?;
-        let mut spec = default_optimizer(k);
+        let k = self.choice(kind, "optimizer", OptimizerKind::KEYWORDS)?;
+        let mut spec = OptimizerSpec::defaults(k);
         let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
         for s in settings {
             if let Some(first) = seen.get(s.key.name.as_str()) {
@@ -172,7 +139,7 @@ impl Cx {
         if !applicable {
             self.err(Error::OptionNotApplicable {
                 name: key.name.clone(),
-                optimizer: kind_name(k).into(),
+                optimizer: k.keyword().into(),
                 span: key.span.miette(),
                 help: Some(match key.name.as_str() {
                     "rho" => "rho is ParEGO's scalarisation weight".into(),
@@ -215,33 +182,21 @@ impl Cx {
             }
             "acquisition" => {
                 if let Some(id) = self.name_value(value, &what) {
-                    if let Some(a) = self.choice(
-                        &id,
-                        "acquisition",
-                        &[
-                            ("ei", AcquisitionKind::Ei),
-                            ("ucb", AcquisitionKind::Ucb),
-                            ("pi", AcquisitionKind::Pi),
-                        ],
-                    ) {
+                    if let Some(a) = self.choice(&id, "acquisition", AcquisitionKind::KEYWORDS) {
                         spec.acquisition = a;
                     }
                 }
             }
             "kernel" => {
                 if let Some(id) = self.name_value(value, &what) {
-                    if let Some(a) = self.choice(
-                        &id,
-                        "kernel",
-                        &[("matern52", KernelKind::Matern52), ("se", KernelKind::Se)],
-                    ) {
+                    if let Some(a) = self.choice(&id, "kernel", KernelKind::KEYWORDS) {
                         spec.kernel = a;
                     }
                 }
             }
             _ => {
                 if let Some(id) = self.name_value(value, &what) {
-                    if let Some(d) = self.choice(&id, "design", DESIGNS) {
+                    if let Some(d) = self.choice(&id, "design", InitialDesign::KEYWORDS) {
                         spec.design = d;
                     }
                 }

@@ -86,7 +86,7 @@ impl Cx {
         &mut self,
         ov: &Override,
         opt: &mut Option<OptimizerSpec>,
-        plan: &mut Option<PlanSpec>,
+        plan: &mut Option<MazePlan>,
         run: &mut RunSettings,
     ) {
         let saved = std::mem::replace(&mut self.src, ov.source.clone());
@@ -98,7 +98,7 @@ impl Cx {
         &mut self,
         ov: &Override,
         opt: &mut Option<OptimizerSpec>,
-        plan: &mut Option<PlanSpec>,
+        plan: &mut Option<MazePlan>,
         run: &mut RunSettings,
     ) {
         let key = ast::Ident {
@@ -137,7 +137,7 @@ impl Cx {
             }
             "on_failure" => {
                 if let Some(id) = self.name_value(v, "on_failure") {
-                    if let Some(f) = self.choice(&id, "on_failure", FAILURES) {
+                    if let Some(f) = self.choice(&id, "on_failure", FailurePolicy::KEYWORDS) {
                         run.on_failure = f;
                     }
                 }

@@ -99,27 +99,3 @@ pub const HEXAPOD_OVERRIDES: [(&str, Dim, Unit); 8] = [
     ("warmup", Dim::Time, Unit::Second),
     ("substeps", Dim::None, Unit::None),
 ];
-
-/// Built-in gait tables (design.md §4), leg order FL, ML, BL, BR, MR, FR.
-pub fn builtin_gaits() -> [(&'static str, [f64; 6]); 4] {
-    use std::f64::consts::PI;
-    [
-        ("tripod", [0.0, PI, 0.0, PI, 0.0, PI]),
-        ("ripple", [0.0, 1.5 * PI, PI, 0.0, 0.5 * PI, PI]),
-        (
-            "wave",
-            [
-                2.0 * PI / 3.0,
-                PI / 3.0,
-                0.0,
-                PI,
-                4.0 * PI / 3.0,
-                5.0 * PI / 3.0,
-            ],
-        ),
-        (
-            "four_two",
-            [0.0, PI, 4.0 * PI / 3.0, 4.0 * PI / 3.0, PI, 0.0],
-        ),
-    ]
-}

@@ -6,6 +6,14 @@
 //! figures keep the spec's own unit via [`Unit`], so `display = canonical / unit.scale()`.
 //!
 //! No spans live here: diagnostics are the checker's business; a `Spec` is known-good.
+//!
+//! The keywords that name these values (`bo`, `ei`, `sobol`, `learning_curve`, ...) and the
+//! defaults live in one place, [`vocab`]: `OptimizerKind::from_keyword("bo")`,
+//! `FigureKind::LearningCurve.keyword()`, `OptimizerSpec::defaults(kind)`, [`defaults`].
+
+mod vocab;
+
+pub use vocab::{builtin_gaits, defaults, COMPARE_BASELINES};
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -42,7 +50,7 @@ pub struct Experiment {
     /// `data from "curve.flik"`: reuse another experiment's trials.
     pub reuse: Option<Reuse>,
     /// Maze planning with learned motor primitives (paper §V, §VI-G).
-    pub plan: Option<PlanSpec>,
+    pub plan: Option<MazePlan>,
     pub figures: Vec<FigureSpec>,
     pub on_failure: FailurePolicy,
     /// Per-trial timeout for external evaluators, seconds.
@@ -53,7 +61,7 @@ pub struct Experiment {
 pub enum EvaluatorSpec {
     /// The built-in simulated microrobot.
     Hexapod(RobotSpec),
-    /// `evaluator command "CMD"`: JSON lines over stdin/stdout (design.md §8).
+    /// `evaluator command "CMD"`: JSON lines over stdin/stdout (docs/evaluator-protocol.md).
     Command { command: String },
     /// `evaluator benchmark branin`: built-in test functions for checking optimizers.
     Benchmark(Benchmark),
@@ -371,9 +379,13 @@ pub struct Reuse {
     pub experiment: Option<String>,
 }
 
-/// `plan { steps = 4, candidates = 10000 }`: chain learned primitives through the maze.
+/// Former name of [`MazePlan`], kept so callers can move at their pace.
+pub type PlanSpec = MazePlan;
+
+/// `plan { steps = 4, candidates = 10000 }`: chain learned primitives through the maze (not
+/// to be confused with `run::plan`, the study schedule, or `primitives::plan`, the path).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PlanSpec {
+pub struct MazePlan {
     pub steps: usize,
     pub candidates: usize,
     /// Targets grid for the accuracy map: displacements (mm) per axis.
