@@ -292,12 +292,7 @@ fn short_number(v: f64) -> String {
 }
 
 pub fn kind_name(kind: OptimizerKind) -> &'static str {
-    match kind {
-        OptimizerKind::Random => "random",
-        OptimizerKind::Bo => "bo",
-        OptimizerKind::Cbo => "cbo",
-        OptimizerKind::Parego => "parego",
-    }
+    kind.keyword()
 }
 
 /// FNV-1a, 64 bit.
