@@ -26,11 +26,7 @@ pub struct BenchmarkEvaluator {
 }
 
 pub fn benchmark_name(benchmark: Benchmark) -> &'static str {
-    match benchmark {
-        Benchmark::Branin => "branin",
-        Benchmark::Hartmann6 => "hartmann6",
-        Benchmark::Zdt1 => "zdt1",
-    }
+    benchmark.keyword()
 }
 
 impl BenchmarkEvaluator {
