@@ -195,19 +195,13 @@ pub(crate) fn validate(problem: &Problem) -> Result<(), OptError> {
     Ok(())
 }
 
-/// An [`OptimizerSpec`] with the design.md §5 defaults (EI, Matérn 5/2, Sobol design,
-/// ρ = 0.05, β = 2, 2000 candidates), for library users and tests.
+/// An [`OptimizerSpec`] with the language's defaults ([`OptimizerSpec::defaults`]) and the
+/// given budget, for library users and tests.
 pub fn default_spec(kind: OptimizerKind, init: usize, iterations: usize) -> OptimizerSpec {
     OptimizerSpec {
-        kind,
         init,
         iterations,
-        acquisition: crate::spec::AcquisitionKind::Ei,
-        kernel: crate::spec::KernelKind::Matern52,
-        design: crate::spec::InitialDesign::Sobol,
-        rho: 0.05,
-        beta: 2.0,
-        candidates: 2000,
+        ..OptimizerSpec::defaults(kind)
     }
 }
 
