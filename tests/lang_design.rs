@@ -1,4 +1,6 @@
-//! The examples of design.md §2, copied verbatim, are accepted as written.
+//! The language's founding examples, copied verbatim from the original design notes, are
+//! accepted as written (docs/language.md is the reference; tests/lang_docs.rs checks its
+//! examples).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 const DESIGN_EXAMPLES: &str = r#"# specs/walk_straight.flik — paper §VI-B
