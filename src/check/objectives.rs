@@ -175,24 +175,7 @@ impl Cx {
                     || metrics.iter().any(|(m, _)| m == n)
                     || ctx.contains(n);
                 if !known {
-                    let mut cands: Vec<&str> = metrics.iter().map(|(m, _)| m.as_str()).collect();
-                    cands.extend(ctx.iter().map(String::as_str));
-                    let help = did_you_mean(n, cands.iter().copied()).or_else(|| {
-                        Some(if params.iter().any(|p| &p.name == n) {
-                            format!(
-                                "'{n}' is a parameter; objectives are over trial metrics: {}",
-                                cands.join(", ")
-                            )
-                        } else {
-                            format!("metrics: {}", cands.join(", "))
-                        })
-                    });
-                    self.err(Error::UnknownName {
-                        what: "metric",
-                        name: n.clone(),
-                        span: e.span.miette(),
-                        help,
-                    });
+                    self.unknown_metric(n, e.span, metrics, ctx, params);
                     return None;
                 }
                 names.push(n.clone());
@@ -258,6 +241,35 @@ impl Cx {
                 }
             }
         })
+    }
+
+    /// An objective names something that is neither a metric nor a context.
+    fn unknown_metric(
+        &mut self,
+        n: &str,
+        span: ast::Span,
+        metrics: &[(String, Unit)],
+        ctx: &[String],
+        params: &[Param],
+    ) {
+        let mut cands: Vec<&str> = metrics.iter().map(|(m, _)| m.as_str()).collect();
+        cands.extend(ctx.iter().map(String::as_str));
+        let help = did_you_mean(n, cands.iter().copied()).or_else(|| {
+            Some(if params.iter().any(|p| p.name == n) {
+                format!(
+                    "'{n}' is a parameter; objectives are over trial metrics: {}",
+                    cands.join(", ")
+                )
+            } else {
+                format!("metrics: {}", cands.join(", "))
+            })
+        });
+        self.err(Error::UnknownName {
+            what: "metric",
+            name: n.to_string(),
+            span: span.miette(),
+            help,
+        });
     }
 
     /// `a ± b` where both sides are (abs/neg of) names with known, different units.

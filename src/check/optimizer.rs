@@ -181,26 +181,36 @@ impl Cx {
                 }
             }
             "acquisition" => {
-                if let Some(id) = self.name_value(value, &what) {
-                    if let Some(a) = self.choice(&id, "acquisition", AcquisitionKind::KEYWORDS) {
-                        spec.acquisition = a;
-                    }
+                if let Some(a) =
+                    self.keyword_value(value, &what, &key.name, AcquisitionKind::KEYWORDS)
+                {
+                    spec.acquisition = a;
                 }
             }
             "kernel" => {
-                if let Some(id) = self.name_value(value, &what) {
-                    if let Some(a) = self.choice(&id, "kernel", KernelKind::KEYWORDS) {
-                        spec.kernel = a;
-                    }
+                if let Some(k) = self.keyword_value(value, &what, &key.name, KernelKind::KEYWORDS) {
+                    spec.kernel = k;
                 }
             }
             _ => {
-                if let Some(id) = self.name_value(value, &what) {
-                    if let Some(d) = self.choice(&id, "design", InitialDesign::KEYWORDS) {
-                        spec.design = d;
-                    }
+                if let Some(d) =
+                    self.keyword_value(value, &what, &key.name, InitialDesign::KEYWORDS)
+                {
+                    spec.design = d;
                 }
             }
         }
+    }
+
+    /// An option whose value is one of `table`'s keywords (named like the option).
+    fn keyword_value<T: Copy>(
+        &mut self,
+        value: &ast::Value,
+        what: &str,
+        option: &str,
+        table: &[(&str, T)],
+    ) -> Option<T> {
+        let id = self.name_value(value, what)?;
+        self.choice(&id, option, table)
     }
 }
