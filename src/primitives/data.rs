@@ -164,6 +164,35 @@ impl PrimitiveData {
         self.theta.len()
     }
 
+    /// The trials at `indices` (in that order; out-of-range indices are skipped), e.g. one
+    /// cross-validation fold. `excluded` is carried over.
+    pub fn subset(&self, indices: &[usize]) -> PrimitiveData {
+        let pick =
+            |v: &[f64]| -> Vec<f64> { indices.iter().filter_map(|&i| v.get(i).copied()).collect() };
+        PrimitiveData {
+            param_names: self.param_names.clone(),
+            bounds: self.bounds.clone(),
+            theta: indices
+                .iter()
+                .filter_map(|&i| self.theta.get(i).cloned())
+                .collect(),
+            dx: pick(&self.dx),
+            dy: pick(&self.dy),
+            heading: pick(&self.heading),
+            excluded: self.excluded,
+        }
+    }
+
+    /// Appends trials (θ, outcome), e.g. extra executions of a plan's primitives.
+    pub fn extend(&mut self, trials: impl IntoIterator<Item = (Vec<f64>, super::StepOutcome)>) {
+        for (theta, o) in trials {
+            self.theta.push(theta);
+            self.dx.push(o.dx);
+            self.dy.push(o.dy);
+            self.heading.push(o.dheading);
+        }
+    }
+
     pub fn is_empty(&self) -> bool {
         self.theta.is_empty()
     }

@@ -11,15 +11,21 @@
 //! - the random-shooting maze planner ([`plan`]);
 //! - the accuracy-map helpers ([`target_grid`], [`solve_target`]).
 
+mod calibration;
 mod data;
 pub mod experiment;
 mod field;
 mod geometry;
 mod learned;
 mod planner;
+mod risk;
 mod synthetic;
 mod targets;
 
+pub use calibration::{
+    calibration, cross_validated, cross_validated_with, outcomes, Calibration, OutputCalibration,
+    PositionCalibration, StepOutcome,
+};
 pub use data::{DataError, MetricNames, PrimitiveData, PrimitiveTrial};
 pub use geometry::{
     arc_sagitta, chain, compose, path_clear, point_segment_distance, position_sd, propagate,
@@ -27,8 +33,11 @@ pub use geometry::{
 };
 pub use learned::{LearnedPrimitives, PrimitiveFitError};
 pub use planner::{plan, plan_with, Plan, PlanError, PlanOptions};
+pub use risk::{plan_risk_aware, RiskOptions, RiskPlan};
 pub use synthetic::SyntheticPrimitives;
-pub use targets::{solve_target, target_grid, TargetSolution};
+pub use targets::{
+    convex_hull, inside_hull, reachable_targets, solve_target, target_grid, TargetSolution,
+};
 
 /// The robot's footprint radius at real scale (mm): half the diagonal of its 13 mm × 9.6 mm
 /// body, `sqrt(13² + 9.6²) / 2 ≈ 8.08 mm`. A disc of this radius covers the body at any

@@ -144,6 +144,30 @@ pub(crate) fn uniform_theta(rng: &mut ChaCha8Rng, bounds: &[(f64, f64)]) -> Vec<
         .collect()
 }
 
+/// One candidate step: uniform in the bounds, or one of `proposals` drawn uniformly plus
+/// Gaussian noise of `jitter` × each parameter's range, clamped to the bounds.
+pub(crate) fn draw_candidate(
+    rng: &mut ChaCha8Rng,
+    bounds: &[(f64, f64)],
+    proposals: Option<&[Vec<f64>]>,
+    jitter: f64,
+) -> Vec<f64> {
+    match proposals {
+        None => uniform_theta(rng, bounds),
+        Some(p) => {
+            let centre = &p[rng.random_range(0..p.len())];
+            centre
+                .iter()
+                .zip(bounds)
+                .map(|(&v, &(lo, hi))| {
+                    let z: f64 = rng.sample(StandardNormal);
+                    (v + z * jitter * (hi - lo)).clamp(lo, hi)
+                })
+                .collect()
+        }
+    }
+}
+
 /// A candidate's progress through the maze.
 struct Walk {
     pose: Pose2,
@@ -380,22 +404,12 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
         None => None,
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let draw = |rng: &mut ChaCha8Rng| match proposals {
-        None => uniform_theta(rng, &bounds),
-        Some(p) => {
-            let centre = &p[rng.random_range(0..p.len())];
-            centre
-                .iter()
-                .zip(&bounds)
-                .map(|(&v, &(lo, hi))| {
-                    let z: f64 = rng.sample(StandardNormal);
-                    (v + z * options.proposal_jitter * (hi - lo)).clamp(lo, hi)
-                })
-                .collect()
-        }
-    };
     let candidates: Vec<Vec<Vec<f64>>> = (0..spec.candidates)
-        .map(|_| (0..spec.steps).map(|_| draw(&mut rng)).collect())
+        .map(|_| {
+            (0..spec.steps)
+                .map(|_| draw_candidate(&mut rng, &bounds, proposals, options.proposal_jitter))
+                .collect()
+        })
         .collect();
     let field = match options.geodesic_cell_mm {
         Some(cell) if !(cell.is_finite() && cell > 0.0) => {

@@ -104,3 +104,68 @@ pub fn solve_target<M: PrimitiveModel + ?Sized>(
         tried: TARGET_SAMPLES,
     })
 }
+
+/// The convex hull of `points` (Andrew's monotone chain), counter-clockwise, without repeated
+/// or collinear points; fewer than three distinct points give what there is. Non-finite points
+/// are ignored.
+pub fn convex_hull(points: &[Point2]) -> Vec<Point2> {
+    let mut pts: Vec<Point2> = points
+        .iter()
+        .copied()
+        .filter(|p| p.x.is_finite() && p.y.is_finite())
+        .collect();
+    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross =
+        |o: Point2, a: Point2, b: Point2| (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+    let mut hull: Vec<Point2> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &Point2>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &p in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// Whether `p` lies inside or on the counter-clockwise convex polygon `hull` (three or more
+/// points; a smaller hull contains nothing).
+pub fn inside_hull(hull: &[Point2], p: Point2) -> bool {
+    if hull.len() < 3 {
+        return false;
+    }
+    (0..hull.len()).all(|i| {
+        let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
+        (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x) >= -1e-9
+    })
+}
+
+/// Indices of the `targets` within the convex hull of the displacements `(dx, dy)` seen in
+/// `data`: the targets one primitive is known to reach (paper Fig. 11 compares g and cBO
+/// over those).
+pub fn reachable_targets(data: &super::PrimitiveData, targets: &[Point2]) -> Vec<usize> {
+    let seen: Vec<Point2> = data
+        .dx
+        .iter()
+        .zip(&data.dy)
+        .map(|(&x, &y)| Point2 { x, y })
+        .collect();
+    let hull = convex_hull(&seen);
+    (0..targets.len())
+        .filter(|&i| inside_hull(&hull, targets[i]))
+        .collect()
+}

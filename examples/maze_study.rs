@@ -1,0 +1,439 @@
+//! Stand-alone maze study (issue 14): for each maze × data seed, fit g on the curve data,
+//! check its calibration, plan open loop with the risk-aware planner, execute in the
+//! simulator with the walls, and replan after every step when the open loop misses.
+//!
+//! ```sh
+//! cargo run --release --example maze_study -- \
+//!     --data '/tmp/mz/{seed}/out/data-curve' --seeds 0,1,2,3,4 \
+//!     specs/maze.flik examples/mazes/*.flik
+//! ```
+//!
+//! `--data` is a folder pattern (`{seed}` replaced) holding a curve run's `trials.jsonl`
+//! (e.g. the `data-curve/` folder `flik run specs/maze.flik --seed S` makes on a fresh
+//! checkout). Options: `--curve FILE` (default `specs/curve.flik`), `--risk R` (0.05),
+//! `--candidates N` (the spec's), `--no-replan`, `--accuracy` (also execute g's solutions
+//! over the reachable part of the 9 × 9 target grid, and score their calibration).
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use flik::eval::{TrialInput, Values};
+use flik::gp::GpConfig;
+use flik::primitives::{
+    calibration, compose, cross_validated, plan_risk_aware, reachable_targets, solve_target,
+    target_grid, Calibration, LearnedPrimitives, MetricNames, PrimitiveData, PrimitiveModel,
+    RiskOptions, StepOutcome, StepPrediction,
+};
+use flik::sim::{HexapodEvaluator, TrialSetup};
+use flik::spec::{EvaluatorSpec, Experiment, Maze, Pose2, RobotSpec, Terrain};
+use std::path::{Path, PathBuf};
+
+type Error = Box<dyn std::error::Error>;
+
+struct Args {
+    data: String,
+    seeds: Vec<u64>,
+    curve: PathBuf,
+    mazes: Vec<PathBuf>,
+    risk: f64,
+    candidates: Option<usize>,
+    replan: bool,
+    accuracy: bool,
+}
+
+fn parse_args() -> Result<Args, Error> {
+    let mut args = Args {
+        data: "/tmp/mz/{seed}/out/data-curve".into(),
+        seeds: vec![0, 1, 2, 3, 4],
+        curve: PathBuf::from("specs/curve.flik"),
+        mazes: Vec::new(),
+        risk: RiskOptions::default().risk,
+        candidates: None,
+        replan: true,
+        accuracy: false,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        let mut value = || it.next().ok_or_else(|| format!("{a} needs a value"));
+        match a.as_str() {
+            "--data" => args.data = value()?,
+            "--seeds" => {
+                args.seeds = value()?
+                    .split(',')
+                    .map(|s| s.trim().parse())
+                    .collect::<Result<_, _>>()?
+            }
+            "--curve" => args.curve = value()?.into(),
+            "--risk" => args.risk = value()?.parse()?,
+            "--candidates" => args.candidates = Some(value()?.parse()?),
+            "--no-replan" => args.replan = false,
+            "--accuracy" => args.accuracy = true,
+            _ => args.mazes.push(a.into()),
+        }
+    }
+    if args.mazes.is_empty() {
+        args.mazes.push("specs/maze.flik".into());
+    }
+    Ok(args)
+}
+
+fn load_experiment(path: &Path) -> Result<Experiment, Error> {
+    let (spec, _) = flik::check::load(path, &[]).map_err(|d| format!("{}: {d}", path.display()))?;
+    spec.experiments
+        .into_iter()
+        .next()
+        .ok_or_else(|| format!("{}: no experiment", path.display()).into())
+}
+
+fn maze_of(e: &Experiment) -> Result<(RobotSpec, Maze), Error> {
+    match &e.evaluator {
+        EvaluatorSpec::Hexapod(robot) => match &robot.terrain {
+            Terrain::Maze(m) => Ok((robot.clone(), m.clone())),
+            _ => Err(format!("{}: no maze terrain", e.name).into()),
+        },
+        _ => Err(format!("{}: not the hexapod", e.name).into()),
+    }
+}
+
+/// θ → CPG through the curve experiment's evaluator (as the maze experiment does).
+struct Steps {
+    evaluator: HexapodEvaluator,
+    names: Vec<String>,
+    curve: Experiment,
+}
+
+impl Steps {
+    fn new(curve: &Experiment) -> Result<Self, Error> {
+        let EvaluatorSpec::Hexapod(robot) = &curve.evaluator else {
+            return Err("curve does not run the hexapod".into());
+        };
+        let gait = curve.gaits.first().ok_or("curve has no gait")?;
+        Ok(Steps {
+            evaluator: HexapodEvaluator::new(
+                robot,
+                gait,
+                curve.trial_seconds,
+                &curve.params,
+                curve.context.as_ref(),
+            )?,
+            names: curve.params.iter().map(|p| p.name.clone()).collect(),
+            curve: curve.clone(),
+        })
+    }
+
+    fn input(&self, theta: &[f64]) -> TrialInput {
+        TrialInput {
+            trial: 0,
+            params: self
+                .names
+                .iter()
+                .cloned()
+                .zip(theta.iter().copied())
+                .collect::<Values>(),
+            context: Values::new(),
+        }
+    }
+
+    /// Executes a sequence from `start`: per-step executed poses (start first), contacts, end.
+    fn execute(
+        &self,
+        setup: &TrialSetup,
+        start: Pose2,
+        thetas: &[Vec<f64>],
+    ) -> Result<(Vec<Pose2>, usize), Error> {
+        let cpgs = thetas
+            .iter()
+            .map(|t| self.evaluator.cpg_params(&self.input(t)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let seconds = self.curve.trial_seconds;
+        let result = flik::sim::simulate_sequence(setup, start, &cpgs, seconds)?;
+        let mut poses = vec![start];
+        for k in 1..=thetas.len() {
+            let t = k as f64 * seconds;
+            let nearest = result
+                .trajectory
+                .iter()
+                .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
+            poses.push(match (k == thetas.len(), nearest) {
+                (false, Some(s)) => Pose2 {
+                    x: s.x_mm,
+                    y: s.y_mm,
+                    heading: s.heading_rad,
+                },
+                _ => result.end_pose,
+            });
+        }
+        Ok((poses, result.wall_contacts))
+    }
+
+    /// One flat-ground trial: its (dx, dy, heading change).
+    fn single(&self, theta: &[f64]) -> Result<StepOutcome, Error> {
+        let setup = TrialSetup::from_overrides(&Default::default(), Vec::new())?;
+        let (poses, _) = self.execute(
+            &setup,
+            Pose2 {
+                x: 0.0,
+                y: 0.0,
+                heading: 0.0,
+            },
+            &[theta.to_vec()],
+        )?;
+        Ok(relative(poses[0], poses[1]))
+    }
+}
+
+/// The displacement from `a` to `b` in `a`'s frame.
+fn relative(a: Pose2, b: Pose2) -> StepOutcome {
+    let (s, c) = a.heading.sin_cos();
+    let (ex, ey) = (b.x - a.x, b.y - a.y);
+    StepOutcome {
+        dx: c * ex + s * ey,
+        dy: -s * ex + c * ey,
+        dheading: b.heading - a.heading,
+    }
+}
+
+fn goal_distance(maze: &Maze, p: Pose2) -> f64 {
+    (p.x - maze.goal.center.x).hypot(p.y - maze.goal.center.y)
+}
+
+fn print_calibration(c: &Calibration) {
+    println!(
+        "  calibration [{}], n = {}: 1-sd {:.0}/{:.0}/{:.0} %  2-sd {:.0}/{:.0}/{:.0} % (dx/dy/heading); \
+         2-D Mahalanobis 1-sd {:.0} %, 2-sd {:.0} %; rms z {:.2}/{:.2}/{:.2}; median error {:.1} mm vs median sd {:.1} mm",
+        c.source,
+        c.samples,
+        100.0 * c.dx.within_1sd,
+        100.0 * c.dy.within_1sd,
+        100.0 * c.heading.within_1sd,
+        100.0 * c.dx.within_2sd,
+        100.0 * c.dy.within_2sd,
+        100.0 * c.heading.within_2sd,
+        100.0 * c.position.within_1sd,
+        100.0 * c.position.within_2sd,
+        c.dx.rms_z,
+        c.dy.rms_z,
+        c.heading.rms_z,
+        c.position.median_error_mm,
+        c.position.median_sd_mm,
+    );
+}
+
+struct Row {
+    maze: String,
+    seed: u64,
+    steps: usize,
+    p_success: f64,
+    open_reached: bool,
+    open_contacts: usize,
+    open_dist: f64,
+    planned_vs_executed: f64,
+    replanned: Option<(bool, usize, usize, f64)>,
+}
+
+fn main() -> Result<(), Error> {
+    let args = parse_args()?;
+    let curve = load_experiment(&args.curve)?;
+    let steps_of = Steps::new(&curve)?;
+    let gp = GpConfig::default();
+    let mut rows: Vec<Row> = Vec::new();
+    let mut executed_pred: Vec<StepPrediction> = Vec::new();
+    let mut executed_obs: Vec<StepOutcome> = Vec::new();
+    let mut map_pred: Vec<StepPrediction> = Vec::new();
+    let mut map_obs: Vec<StepOutcome> = Vec::new();
+    for &seed in &args.seeds {
+        let dir = PathBuf::from(args.data.replace("{seed}", &seed.to_string()));
+        let jsonl = std::fs::read_to_string(dir.join("trials.jsonl"))?;
+        let study = curve.name.clone();
+        let all = PrimitiveData::from_jsonl(
+            &curve.params,
+            &MetricNames::default(),
+            &jsonl,
+            Some(&study),
+        )?;
+        // repeat 0 of the main study: the first 250 lines of that study in a minimal run.
+        let data = all.subset(&(0..all.len().min(250)).collect::<Vec<_>>());
+        let t0 = std::time::Instant::now();
+        let g = LearnedPrimitives::fit(&data, &gp)?;
+        println!(
+            "seed {seed}: g fitted on {} trials in {:.1} s",
+            data.len(),
+            t0.elapsed().as_secs_f64()
+        );
+        print_calibration(&cross_validated(&data, 5, &gp)?);
+        if args.accuracy {
+            let targets = target_grid(60.0, 9);
+            let reachable = reachable_targets(&data, &targets);
+            let mut errors = Vec::new();
+            for &i in &reachable {
+                let sol = solve_target(&g, targets[i], seed ^ i as u64)?;
+                let out = steps_of.single(&sol.theta)?;
+                errors.push((out.dx - targets[i].x).hypot(out.dy - targets[i].y));
+                map_pred.push(g.predict(&sol.theta));
+                map_obs.push(out);
+            }
+            errors.sort_by(f64::total_cmp);
+            println!(
+                "  accuracy map: {} of {} targets inside the data's hull; g median error there {:.1} mm",
+                reachable.len(),
+                targets.len(),
+                errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN)
+            );
+        }
+        for path in &args.mazes {
+            let experiment = load_experiment(path)?;
+            let (robot, maze) = maze_of(&experiment)?;
+            let mut plan_spec = experiment.plan.clone().ok_or("no plan")?;
+            if let Some(c) = args.candidates {
+                plan_spec.candidates = c;
+            }
+            let options = RiskOptions {
+                risk: args.risk,
+                proposals: Some(data.theta.clone()),
+                ..RiskOptions::default()
+            };
+            let t0 = std::time::Instant::now();
+            let plan = plan_risk_aware(&g, &maze, &plan_spec, seed, &options)?;
+            let plan_s = t0.elapsed().as_secs_f64();
+            let setup = TrialSetup::from_overrides(&robot.overrides, maze.walls.clone())?;
+            let (poses, contacts) = steps_of.execute(&setup, maze.start, &plan.plan.steps)?;
+            let end = *poses.last().ok_or("no pose")?;
+            let planned_end = *plan.plan.predicted.last().ok_or("no prediction")?;
+            for (k, theta) in plan.plan.steps.iter().enumerate() {
+                executed_pred.push(g.predict(theta));
+                executed_obs.push(relative(poses[k], poses[k + 1]));
+            }
+            let open_reached = goal_distance(&maze, end) <= maze.goal.radius;
+            let replanned = if args.replan && !(open_reached && contacts == 0) {
+                Some(replan(
+                    &g, &maze, &plan_spec, seed, &options, &setup, &steps_of,
+                )?)
+            } else {
+                None
+            };
+            let row = Row {
+                maze: experiment.name.clone(),
+                seed,
+                steps: plan.plan.steps.len(),
+                p_success: plan.success_probability,
+                open_reached,
+                open_contacts: contacts,
+                open_dist: goal_distance(&maze, end),
+                planned_vs_executed: (planned_end.x - end.x).hypot(planned_end.y - end.y),
+                replanned,
+            };
+            println!(
+                "  {:<11} steps {} P(success) {:.2} (search {:.2}, clear {:.2}, goal {:.2}) plan {:.1} s | open loop: {} contacts {} end {:.1} mm from goal, planned vs executed {:.1} mm{}",
+                row.maze,
+                row.steps,
+                row.p_success,
+                plan.search_success_probability,
+                plan.clear_probability,
+                plan.goal_probability,
+                plan_s,
+                if row.open_reached { "REACHED" } else { "missed " },
+                row.open_contacts,
+                row.open_dist,
+                row.planned_vs_executed,
+                match row.replanned {
+                    Some((r, c, n, d)) => format!(" | replanned: {} contacts {c} in {n} steps, {d:.1} mm", if r { "REACHED" } else { "missed" }),
+                    None => String::new(),
+                }
+            );
+            rows.push(row);
+        }
+    }
+    println!("\nsummary (open loop success = inside the goal with 0 wall contacts):");
+    println!("| maze | seed | steps | predicted P(success) | open loop | contacts | end–goal mm | planned vs executed mm | replanned |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for r in &rows {
+        println!(
+            "| {} | {} | {} | {:.2} | {} | {} | {:.1} | {:.1} | {} |",
+            r.maze,
+            r.seed,
+            r.steps,
+            r.p_success,
+            if r.open_reached { "reached" } else { "missed" },
+            r.open_contacts,
+            r.open_dist,
+            r.planned_vs_executed,
+            match r.replanned {
+                Some((true, c, n, _)) => format!("reached, {c} contacts, {n} steps"),
+                Some((false, c, n, _)) => format!("missed, {c} contacts, {n} steps"),
+                None => "-".into(),
+            }
+        );
+    }
+    let ok = rows
+        .iter()
+        .filter(|r| r.open_reached && r.open_contacts == 0)
+        .count();
+    let fallback = rows
+        .iter()
+        .filter(|r| {
+            (r.open_reached && r.open_contacts == 0)
+                || r.replanned
+                    .is_some_and(|(reached, c, _, _)| reached && c == 0)
+        })
+        .count();
+    let mean_p = rows.iter().map(|r| r.p_success).sum::<f64>() / rows.len().max(1) as f64;
+    println!(
+        "\nopen loop: {ok} of {} cases reach the goal with 0 contacts (mean predicted P {:.2}); with the replanned fallback {fallback} of {}",
+        rows.len(),
+        mean_p,
+        rows.len()
+    );
+    print_calibration(&calibration(
+        "open-loop maze steps, executed in a chain",
+        &executed_pred,
+        &executed_obs,
+    ));
+    if !map_pred.is_empty() {
+        print_calibration(&calibration(
+            "accuracy-map executions (reachable targets)",
+            &map_pred,
+            &map_obs,
+        ));
+    }
+    Ok(())
+}
+
+/// Closed loop: plan from the observed pose, execute its first step, repeat (at most twice
+/// the plan's steps). Returns (reached, contacts, steps, end distance).
+fn replan(
+    g: &LearnedPrimitives,
+    maze: &Maze,
+    spec: &flik::spec::PlanSpec,
+    seed: u64,
+    options: &RiskOptions,
+    setup: &TrialSetup,
+    steps_of: &Steps,
+) -> Result<(bool, usize, usize, f64), Error> {
+    let mut executed: Vec<Vec<f64>> = Vec::new();
+    let mut pose = maze.start;
+    let mut contacts = 0;
+    while executed.len() < 2 * spec.steps && goal_distance(maze, pose) > maze.goal.radius {
+        let here = Maze {
+            start: pose,
+            ..maze.clone()
+        };
+        let mut opts = options.clone();
+        let step_seed = seed ^ ((executed.len() as u64 + 1) << 20);
+        let mut next = plan_risk_aware(g, &here, spec, step_seed, &opts);
+        while matches!(next, Err(flik::primitives::PlanError::StartBlocked { .. }))
+            && opts.clearance_mm > 0.5
+        {
+            opts.clearance_mm /= 2.0;
+            next = plan_risk_aware(g, &here, spec, step_seed, &opts);
+        }
+        let Ok(next) = next else { break };
+        let Some(theta) = next.plan.steps.first().cloned() else {
+            break;
+        };
+        let _ = compose(pose, &g.predict(&theta));
+        executed.push(theta);
+        let (poses, c) = steps_of.execute(setup, maze.start, &executed)?;
+        pose = *poses.last().ok_or("no pose")?;
+        contacts = c;
+    }
+    let d = goal_distance(maze, pose);
+    Ok((d <= maze.goal.radius, contacts, executed.len(), d))
+}
