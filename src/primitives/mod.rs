@@ -24,7 +24,7 @@ mod targets;
 
 pub use calibration::{
     calibration, cross_validated, cross_validated_with, outcomes, Calibration, OutputCalibration,
-    PositionCalibration, StepOutcome,
+    PositionCalibration, StepOutcome, ONE_SD, TWO_SD,
 };
 pub use data::{DataError, MetricNames, PrimitiveData, PrimitiveTrial};
 pub use geometry::{
