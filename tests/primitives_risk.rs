@@ -235,3 +235,59 @@ fn hull_selects_the_targets_inside_the_data() {
     assert_eq!(reachable_targets(&data, &targets), vec![0, 2]);
     assert_eq!(data.subset(&[4, 0]).dx, vec![5.0, 0.0]);
 }
+
+#[test]
+fn refining_adds_the_executed_steps_and_replans() {
+    // Data: a synthetic model's mean steps over a grid of θ; the "robot" is that model.
+    let truth = SyntheticPrimitives::new();
+    let mut data = PrimitiveData {
+        param_names: vec!["amp_l".into(), "amp_r".into()],
+        bounds: vec![(0.2, 1.0), (0.2, 1.0)],
+        theta: Vec::new(),
+        dx: Vec::new(),
+        dy: Vec::new(),
+        heading: Vec::new(),
+        excluded: 0,
+    };
+    let grid: Vec<Vec<f64>> = (0..5)
+        .flat_map(|i| (0..5).map(move |j| vec![0.2 + 0.2 * i as f64, 0.2 + 0.2 * j as f64]))
+        .collect();
+    data.extend(grid.iter().map(|t| {
+        let s = truth.predict(t);
+        (
+            t.clone(),
+            StepOutcome {
+                dx: s.dx,
+                dy: s.dy,
+                dheading: s.dheading,
+            },
+        )
+    }));
+    let mut maze = detour();
+    maze.walls.pop();
+    let mut executions = 0;
+    let refined = plan_refined(
+        &data,
+        &flik::gp::GpConfig::default(),
+        &maze,
+        &spec(4, 300),
+        3,
+        &quick(),
+        2,
+        |steps: &[Vec<f64>]| -> Result<Vec<Pose2>, std::io::Error> {
+            executions += 1;
+            let mut pose = maze.start;
+            let mut poses = vec![pose];
+            for t in steps {
+                pose = compose(pose, &truth.predict(t));
+                poses.push(pose);
+            }
+            Ok(poses)
+        },
+    )
+    .unwrap();
+    assert_eq!(executions, 2);
+    assert_eq!(refined.rounds.len(), 3);
+    let added: usize = refined.rounds[..2].iter().map(|r| r.plan.steps.len()).sum();
+    assert_eq!(refined.data.len(), 25 + added);
+}

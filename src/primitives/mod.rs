@@ -18,6 +18,7 @@ mod field;
 mod geometry;
 mod learned;
 mod planner;
+mod refine;
 mod risk;
 mod synthetic;
 mod targets;
@@ -33,6 +34,7 @@ pub use geometry::{
 };
 pub use learned::{LearnedPrimitives, PrimitiveFitError};
 pub use planner::{plan, plan_with, Plan, PlanError, PlanOptions};
+pub use refine::{plan_refined, relative_step, RefineError, Refined};
 pub use risk::{plan_risk_aware, RiskOptions, RiskPlan};
 pub use synthetic::SyntheticPrimitives;
 pub use targets::{
