@@ -76,7 +76,7 @@ fn parse_args() -> Result<Args, Error> {
 }
 
 fn load_experiment(path: &Path) -> Result<Experiment, Error> {
-    let (spec, _) = flik::check::load(path, &[]).map_err(|d| format!("{}: {d}", path.display()))?;
+    let (spec, _) = flik::load::load(path, &[]).map_err(|d| format!("{}: {d}", path.display()))?;
     spec.experiments
         .into_iter()
         .next()
