@@ -6,7 +6,7 @@ use std::f64::consts::TAU;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use flik::cpg::{builtin_gait, CpgParams};
-use flik::sim::{Hexapod, TrialSetup};
+use flik::sim::{Hexapod, Stepping, TrialSetup};
 use rayon::prelude::*;
 
 fn params() -> CpgParams {
@@ -20,6 +20,23 @@ fn one_trial(c: &mut Criterion) {
     group.sample_size(20);
     group.bench_function("trial_1s_dt240x2", |b| {
         b.iter(|| hex.simulate(&p, 1.0).unwrap().metrics.speed)
+    });
+    // The fast gait the optimizer finds (53 rad/s, amplitude 1), at the default step and at
+    // half of it (the convergence study's candidate).
+    let fast = CpgParams::symmetric(53.0, -1.3, 1.0, builtin_gait("tripod").unwrap());
+    group.bench_function("trial_1s_fast_tripod_dt240x2", |b| {
+        b.iter(|| hex.simulate(&fast, 1.0).unwrap().metrics.speed)
+    });
+    let half = Hexapod::new(&TrialSetup {
+        stepping: Stepping {
+            dt: 1.0 / 480.0,
+            substeps: 2,
+        },
+        ..TrialSetup::flat()
+    })
+    .unwrap();
+    group.bench_function("trial_1s_fast_tripod_dt480x2", |b| {
+        b.iter(|| half.simulate(&fast, 1.0).unwrap().metrics.speed)
     });
     group.bench_function("build_and_settle", |b| {
         b.iter(|| Hexapod::new(&TrialSetup::flat()).unwrap())

@@ -505,3 +505,34 @@ fn zero_amplitude_stands_still_without_falling() {
         );
     }
 }
+
+/// Issue 11's convergence criterion on a reduced set (the fast points of every gait, the
+/// curve's turning tripod and a wave corner): at the model's stepping, speed, dx, dy and
+/// energy within 5 % (floors 0.02 cm/s, 0.2 mm) and heading within 10 % or 2° of a
+/// reference at a quarter of the step. The full table is
+/// `cargo run --release --example convergence`.
+///
+/// Ignored: the model does not meet it yet at any affordable step (see the `sim` module
+/// docs, "Step-size convergence"); run by hand with `-- --ignored`.
+#[test]
+#[ignore]
+fn reduced_set_is_converged_at_the_model_step() {
+    use flik::sim::convergence::{compare, reduced_cases, reference_stepping, Robots};
+    let stepping = Stepping::default();
+    let mut coarse = Robots::new(RobotModel::default(), stepping);
+    let mut fine = Robots::new(RobotModel::default(), reference_stepping(stepping));
+    let mut failures = Vec::new();
+    for case in reduced_cases() {
+        let a = coarse.run(&case, 1.0).unwrap();
+        let b = fine.run(&case, 1.0).unwrap();
+        for check in compare(&a, &b) {
+            if check.ratio > 1.0 {
+                failures.push(format!(
+                    "{} {} {}: {:.3} vs {:.3}",
+                    case.gait, case.label, check.name, check.value, check.reference
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}

@@ -197,6 +197,15 @@ impl RobotModel {
     }
 }
 
+/// Collision groups: the robot's colliders only ever meet the terrain's (ground and walls),
+/// so the chassis–foot and foot–foot pairs, which never touch (the feet hang outside the side
+/// walls), are never tested nor given speculative contacts, each of which would cost the
+/// multibody an LU solve per step.
+pub const ROBOT_GROUPS: InteractionGroups =
+    InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
+pub const TERRAIN_GROUPS: InteractionGroups =
+    InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
+
 /// Handles of the built robot.
 #[derive(Debug, Clone)]
 pub struct RobotHandles {
@@ -275,7 +284,8 @@ pub fn build_robot(
             f(half_h),
         )
         .mass(f(model.body_mass))
-        .friction(f(model.friction)),
+        .friction(f(model.friction))
+        .collision_groups(ROBOT_GROUPS),
         chassis,
         bodies,
     );
@@ -303,7 +313,8 @@ pub fn build_robot(
                     f(model.foot_radius - model.foot_clearance),
                 ))
                 .mass(f(model.leg_mass))
-                .friction(f(model.friction)),
+                .friction(f(model.friction))
+                .collision_groups(ROBOT_GROUPS),
             leg_body,
             bodies,
         );

@@ -5,7 +5,7 @@ use rapier3d::prelude::*;
 
 use crate::spec;
 
-use super::robot::SCALE;
+use super::robot::{SCALE, TERRAIN_GROUPS};
 
 /// The terrain of one trial, resolved to numbers.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -41,7 +41,8 @@ pub fn build_terrain(
     let ground = colliders.insert(
         ColliderBuilder::cuboid(1000.0, 1000.0, 1.0)
             .translation(Vector::new(0.0, 0.0, -1.0))
-            .friction(friction as f32),
+            .friction(friction as f32)
+            .collision_groups(TERRAIN_GROUPS),
     );
     let walls = terrain
         .walls
@@ -68,7 +69,8 @@ pub fn build_terrain(
                 ),
                 Rotation::from_rotation_z(angle as f32),
             ))
-            .friction(friction as f32);
+            .friction(friction as f32)
+            .collision_groups(TERRAIN_GROUPS);
             Some(colliders.insert(collider))
         })
         .collect();
