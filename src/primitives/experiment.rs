@@ -42,6 +42,7 @@ use crate::eval::{TrialInput, Values};
 use crate::gp::GpConfig;
 use crate::opt::{Observation, Outcome};
 use crate::report::{self, Figure, HeatmapPanel, Heatmaps, MazeFigure, PlannedPoint};
+use crate::run::folder::RunFolder;
 use crate::run::log::{self, RunMeta, Status, TrialRecord, RUN_FILE, TRIALS_FILE};
 use crate::run::plan::{self as run_plan, StudyRole};
 use crate::run::{ExperimentReport, RunOptions};
@@ -66,6 +67,8 @@ pub enum MazeError {
     Unsupported(String),
     #[error("running the data experiment: {0}")]
     DataRun(Box<crate::run::RunError>),
+    #[error(transparent)]
+    Folder(Box<crate::run::RunError>),
     #[error("{dir}: {message}")]
     DataFolder { dir: PathBuf, message: String },
     #[error("training data: {0}")]
@@ -97,6 +100,8 @@ pub struct MazeOptions {
     /// Parallel simulator executions (0 or 1: sequential). Also the data run's `--jobs`.
     pub jobs: usize,
     pub quiet: bool,
+    /// Discard an existing run in the output folder (`--fresh`).
+    pub fresh: bool,
     /// The `--set` texts (part of the fingerprint).
     pub overrides_text: Vec<String>,
     /// Where the data experiment's run lives; default `runs/<name>/`.
@@ -120,6 +125,7 @@ impl Default for MazeOptions {
             seed: None,
             jobs: 1,
             quiet: false,
+            fresh: false,
             overrides_text: Vec::new(),
             data_dir: None,
             planner: PlanOptions {
@@ -143,6 +149,7 @@ impl MazeOptions {
             seed: options.seed,
             jobs: options.jobs,
             quiet: options.quiet,
+            fresh: options.fresh,
             overrides_text: options.overrides_text.clone(),
             ..MazeOptions::default()
         }
@@ -341,6 +348,20 @@ pub fn run_maze(
     let (robot, maze) = maze_of(experiment)?;
     let seed = options.seed.unwrap_or(experiment.seed);
     let fingerprint = crate::run::fingerprint(experiment, seed, &options.overrides_text);
+    // The folder is checked (and refused if it holds another spec's run) before anything,
+    // the data run in `data-<name>/` included, is written.
+    let folder = RunFolder::open(
+        out_dir,
+        &RunMeta {
+            experiment: experiment.name.clone(),
+            fingerprint: fingerprint.clone(),
+            seed,
+            overrides: options.overrides_text.clone(),
+            flik_version: env!("CARGO_PKG_VERSION").to_string(),
+        },
+        options.fresh,
+    )
+    .map_err(|e| MazeError::Folder(Box::new(e)))?;
 
     let mut reused = resolve_data(experiment, spec_dir, out_dir, options)?;
     let main = main_study(&reused)?;
@@ -373,7 +394,6 @@ pub fn run_maze(
     let pool = Pool::new(options.jobs);
     let mut records = Vec::new();
     let mut files = vec![RUN_FILE.to_string(), TRIALS_FILE.to_string()];
-    std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
 
     let accuracy = if plan_spec.grid > 0 {
         say(format!(
@@ -502,17 +522,9 @@ pub fn run_maze(
         },
         files,
     };
-    log::write_meta(
-        &out_dir.join(RUN_FILE),
-        &RunMeta {
-            experiment: experiment.name.clone(),
-            fingerprint,
-            seed,
-            overrides: options.overrides_text.clone(),
-            flik_version: env!("CARGO_PKG_VERSION").to_string(),
-        },
-    )?;
-    log::write_canonical(&out_dir.join(TRIALS_FILE), &records)?;
+    folder
+        .write_trials(&records)
+        .map_err(|e| MazeError::Folder(Box::new(e)))?;
     report::write_json(&summary, &out_dir.join("summary.json"))?;
     say(format!(
         "reached goal: {reached_goal} ({reached_by}), {collisions} wall contacts, {:.1} s",

@@ -6,6 +6,7 @@
 //! |---|---|
 //! | studies, repeats, seeds | [`plan`] |
 //! | the ask → evaluate → log → tell loop | [`executor`] |
+//! | the run folder: fingerprint, refusal, `--fresh`, owned files | [`folder`] |
 //! | trial log, fingerprint sidecar, repair | [`log`] |
 //! | summary.json and figure CSVs | [`outputs`] |
 //! | progress bars / lines | [`progress`] |
@@ -20,6 +21,7 @@
 //! refused unless `fresh`.
 
 pub mod executor;
+pub mod folder;
 pub mod log;
 pub mod outputs;
 pub mod plan;
@@ -28,6 +30,8 @@ pub mod progress;
 use crate::eval::{BenchmarkEvaluator, CommandEvaluator, Evaluator};
 use crate::opt::{OptError, Optimizer, Problem};
 use crate::spec::{EvaluatorSpec, Experiment, OptimizerSpec, Spec};
+pub use folder::fingerprint;
+use folder::RunFolder;
 use log::{LogError, LogSink, RunMeta, TrialRecord, RUN_FILE, TRIALS_FILE};
 use plan::{Plan, StudyPlan};
 use rayon::prelude::*;
@@ -219,26 +223,6 @@ pub fn run_file_with(
     Ok(RunReport { experiments })
 }
 
-/// The fingerprint of a resolved experiment: FNV-1a of its JSON, the seed and the overrides.
-pub fn fingerprint(experiment: &Experiment, seed: u64, overrides: &[String]) -> String {
-    let mut text = serde_json::to_string(experiment).unwrap_or_default();
-    text.push_str(&format!("\nseed={seed}"));
-    for o in overrides {
-        text.push_str("\nset ");
-        text.push_str(o);
-    }
-    let a = plan::fnv1a(text.as_bytes());
-    let b = plan::splitmix64(a ^ plan::fnv1a(&text.as_bytes()[text.len() / 2..]));
-    format!("{a:016x}{b:016x}")
-}
-
-fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
 fn run_experiment(
     experiment: &Experiment,
     spec_dir: &Path,
@@ -263,42 +247,8 @@ fn run_experiment(
     }
     let plan = plan::plan(experiment, options.seed);
     let fingerprint = fingerprint(experiment, plan.seed, &options.overrides_text);
-    std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
-    let trials_path = out_dir.join(TRIALS_FILE);
-    let meta_path = out_dir.join(RUN_FILE);
-    if options.fresh {
-        let entries = std::fs::read_dir(out_dir).map_err(io_error(out_dir))?;
-        let owned: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_str().is_some_and(outputs::is_owned))
-            .map(|e| e.path())
-            .collect();
-        for path in owned {
-            match std::fs::remove_file(&path) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                Err(e) => return Err(io_error(&path)(e)),
-            }
-        }
-    }
-    match log::read_meta(&meta_path)? {
-        Some(meta) if meta.fingerprint != fingerprint => {
-            return Err(RunError::ResumeRefused {
-                dir: out_dir.to_path_buf(),
-            })
-        }
-        Some(_) => {}
-        None => {
-            let has_log = std::fs::metadata(&trials_path).is_ok_and(|m| m.len() > 0);
-            if has_log {
-                return Err(RunError::ResumeRefused {
-                    dir: out_dir.to_path_buf(),
-                });
-            }
-        }
-    }
-    log::write_meta(
-        &meta_path,
+    let folder = RunFolder::open(
+        out_dir,
         &RunMeta {
             experiment: experiment.name.clone(),
             fingerprint: fingerprint.clone(),
@@ -306,7 +256,9 @@ fn run_experiment(
             overrides: options.overrides_text.clone(),
             flik_version: env!("CARGO_PKG_VERSION").to_string(),
         },
+        options.fresh,
     )?;
+    let trials_path = folder.trials_path();
 
     let logged = group_logged(&plan, log::load_and_repair(&trials_path)?)?;
     if let EvaluatorSpec::Command { command } = &experiment.evaluator {
@@ -360,7 +312,7 @@ fn run_experiment(
     };
     records.sort_by_key(order);
     stops.sort_by_key(|s| (plan.study_index(&s.study).unwrap_or(usize::MAX), s.repeat));
-    log::write_canonical(&trials_path, &records)?;
+    folder.write_trials(&records)?;
 
     let mut files = vec![RUN_FILE.to_string(), TRIALS_FILE.to_string()];
     files.extend(outputs::write_outputs(

@@ -26,6 +26,7 @@
 //!
 //! Nothing here depends on wall time, so the files are byte-identical across `--jobs`.
 
+use super::folder::SUMMARY_FILE;
 use super::log::{write_atomic, TrialRecord};
 use super::plan::{kind_name, Plan, StudyRole};
 use super::{RunError, StudyStop};
@@ -34,32 +35,7 @@ use crate::spec::{Experiment, FigureKind, Sense, Stat};
 use serde_json::{json, Value};
 use std::path::Path;
 
-pub const SUMMARY_FILE: &str = "summary.json";
 const REFERENCE: f64 = 1.1;
-
-/// Files the run owns in its folder (removed by `--fresh`).
-pub fn owned_files() -> Vec<&'static str> {
-    vec![
-        super::log::TRIALS_FILE,
-        "trials.jsonl.tmp",
-        super::log::RUN_FILE,
-        "run.json.tmp",
-        SUMMARY_FILE,
-        "summary.json.tmp",
-        "learning_curve.csv",
-        "learning_curve.svg",
-        "pareto_front.csv",
-        "pareto_front.svg",
-        "context_generalisation.csv",
-        "context_generalisation.svg",
-        "compare_curve.csv",
-        "compare_curve.svg",
-        "cpg_trace.csv",
-        "cpg_trace.svg",
-        "gait_pattern.csv",
-        "gait_pattern.svg",
-    ]
-}
 
 /// A point's summary of several repeats.
 #[derive(Debug, Clone, PartialEq)]
@@ -241,14 +217,6 @@ fn file_safe(name: &str) -> String {
             }
         })
         .collect()
-}
-
-/// Whether `file` in an output folder is one a run writes (for `--fresh`).
-pub fn is_owned(file: &str) -> bool {
-    owned_files().contains(&file)
-        || ((file.starts_with("context_generalisation-") || file.starts_with("learning_curve-"))
-            && file.ends_with(".svg"))
-        || file == "pareto_front_combined.svg"
 }
 
 struct Figures {
