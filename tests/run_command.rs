@@ -132,3 +132,25 @@ fn the_command_runs_in_the_spec_folder_and_restarts_after_a_crash() {
         Err(TrialFailure::Crashed(_))
     ));
 }
+
+#[test]
+fn a_reply_over_the_limit_fails_its_trial_and_the_run_goes_on() {
+    assert_eq!(flik::eval::command::MAX_REPLY_BYTES, 1 << 20);
+    let dir = tempfile::tempdir().unwrap();
+    let spec = spec_of(command_experiment("python3 huge.py", 4));
+    let spec_path = evaluators_dir().join("huge.flik");
+    let report = run_file_with(&spec, &spec_path, &options(dir.path()), &factories()).unwrap();
+    assert_eq!(report.experiments[0].trials, 4);
+    assert_eq!(report.experiments[0].failed, 1);
+    let records: Vec<serde_json::Value> = read(&dir.path().join("trials.jsonl"))
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let status: Vec<&str> = records
+        .iter()
+        .map(|r| r["status"].as_str().unwrap())
+        .collect();
+    assert_eq!(status, ["ok", "failed", "ok", "ok"]);
+    let error = records[1]["error"].as_str().unwrap();
+    assert!(error.contains("reply too long"), "{error}");
+}

@@ -7,6 +7,10 @@
 //! whole pipeline. A crash, a timeout or a malformed reply fails that trial and drops the
 //! process; the next trial starts a fresh one (a malformed reply would otherwise leave the
 //! two sides out of step). stderr is kept (last lines) and quoted in crash reports.
+//!
+//! A reply line may be at most [`MAX_REPLY_BYTES`] (1 MiB) long. A longer one fails that
+//! trial ("reply too long") without being held in memory: the reader keeps at most the limit,
+//! the process is dropped, and the next trial starts a fresh one.
 
 use super::{Evaluator, TrialFailure, TrialInput, TrialOutput, Values};
 use std::collections::VecDeque;
@@ -18,6 +22,11 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
+
+/// The longest reply line accepted, in bytes (without the newline).
+pub const MAX_REPLY_BYTES: usize = 1 << 20;
+/// Bytes of one stderr line kept (the rest of the line is dropped).
+const MAX_STDERR_LINE: usize = 4096;
 
 /// Lines of stderr kept for error messages.
 const STDERR_KEPT: usize = 20;
@@ -36,7 +45,7 @@ struct Running {
     child: Child,
     /// `None` once closed (asks a well-behaved evaluator to finish).
     stdin: Option<ChildStdin>,
-    lines: Receiver<std::io::Result<String>>,
+    lines: Receiver<std::io::Result<Line>>,
     stderr_tail: Arc<Mutex<VecDeque<String>>>,
     stderr_reader: JoinHandle<()>,
 }
@@ -83,8 +92,11 @@ impl CommandEvaluator {
         };
         let (sender, lines) = mpsc::channel();
         std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines() {
-                let stop = line.is_err();
+            let mut stdout = BufReader::new(stdout);
+            loop {
+                let line = read_line_bounded(&mut stdout, MAX_REPLY_BYTES);
+                let stop = !matches!(line, Ok(Some(Line::Complete(_))));
+                let Some(line) = line.transpose() else { break };
                 if sender.send(line).is_err() || stop {
                     break;
                 }
@@ -93,8 +105,10 @@ impl CommandEvaluator {
         let stderr_tail = Arc::new(Mutex::new(VecDeque::new()));
         let tail = Arc::clone(&stderr_tail);
         let stderr_reader = std::thread::spawn(move || {
-            for line in BufReader::new(stderr).lines() {
-                let Ok(line) = line else { break };
+            let mut stderr = BufReader::new(stderr);
+            while let Ok(Some(Line::Complete(line) | Line::TooLong(line))) =
+                read_line_bounded(&mut stderr, MAX_STDERR_LINE)
+            {
                 if let Ok(mut tail) = tail.lock() {
                     if tail.len() == STDERR_KEPT {
                         tail.pop_front();
@@ -229,7 +243,13 @@ impl Evaluator for CommandEvaluator {
             return Err(TrialFailure::Crashed(how));
         }
         match running.lines.recv_timeout(self.timeout) {
-            Ok(Ok(reply)) => {
+            Ok(Ok(Line::TooLong(_))) => {
+                self.stop();
+                Err(TrialFailure::ReplyTooLong {
+                    limit: MAX_REPLY_BYTES,
+                })
+            }
+            Ok(Ok(Line::Complete(reply))) => {
                 let parsed = parse_reply(&reply);
                 if matches!(parsed, Err(TrialFailure::Malformed(_))) {
                     self.stop();
@@ -252,6 +272,58 @@ impl Evaluator for CommandEvaluator {
             }
         }
     }
+}
+
+/// One line read by [`read_line_bounded`].
+#[derive(Debug, Clone, PartialEq)]
+enum Line {
+    Complete(String),
+    /// Longer than the limit: its first `limit` bytes (lossy UTF-8); the rest was discarded.
+    TooLong(String),
+}
+
+/// Reads one line (without its newline) holding at most `limit` bytes of it in memory; the
+/// rest of a longer line is read and discarded. `None` at the end of the stream.
+fn read_line_bounded(reader: &mut impl BufRead, limit: usize) -> std::io::Result<Option<Line>> {
+    let mut kept = Vec::new();
+    let mut too_long = false;
+    let mut any = false;
+    loop {
+        let buffer = match reader.fill_buf() {
+            Ok(buffer) => buffer,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e),
+        };
+        if buffer.is_empty() {
+            break;
+        }
+        any = true;
+        let (chunk, used, done) = match buffer.iter().position(|b| *b == b'\n') {
+            Some(i) => (&buffer[..i], i + 1, true),
+            None => (buffer, buffer.len(), false),
+        };
+        let room = limit.saturating_sub(kept.len());
+        if chunk.len() > room {
+            too_long = true;
+        }
+        kept.extend_from_slice(&chunk[..chunk.len().min(room)]);
+        reader.consume(used);
+        if done {
+            break;
+        }
+    }
+    if !any {
+        return Ok(None);
+    }
+    if kept.last() == Some(&b'\r') && !too_long {
+        kept.pop();
+    }
+    let text = String::from_utf8_lossy(&kept).into_owned();
+    Ok(Some(if too_long {
+        Line::TooLong(text)
+    } else {
+        Line::Complete(text)
+    }))
 }
 
 /// Reads one reply line. Python's `json.dumps` writes `NaN`/`Infinity`, which JSON lacks;
@@ -355,6 +427,25 @@ fn non_finite_to_null(line: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_lines_are_cut_at_the_limit_and_the_rest_discarded() {
+        let text = format!("{}\nshort\nlast", "x".repeat(100));
+        let mut reader = std::io::BufReader::with_capacity(8, text.as_bytes());
+        let first = read_line_bounded(&mut reader, 10).unwrap();
+        assert_eq!(first, Some(Line::TooLong("x".repeat(10))));
+        let second = read_line_bounded(&mut reader, 10).unwrap();
+        assert_eq!(second, Some(Line::Complete("short".into())));
+        let third = read_line_bounded(&mut reader, 10).unwrap();
+        assert_eq!(third, Some(Line::Complete("last".into())));
+        assert_eq!(read_line_bounded(&mut reader, 10).unwrap(), None);
+        let exact = "y".repeat(10);
+        let mut reader = std::io::BufReader::new(exact.as_bytes());
+        assert_eq!(
+            read_line_bounded(&mut reader, 10).unwrap(),
+            Some(Line::Complete(exact))
+        );
+    }
 
     #[test]
     fn replies() {

@@ -46,6 +46,8 @@ pub enum TrialFailure {
     Timeout { seconds: f64 },
     #[error("the evaluator replied with a malformed line: {0}")]
     Malformed(String),
+    #[error("reply too long: the evaluator's reply line exceeds {limit} bytes")]
+    ReplyTooLong { limit: usize },
     #[error("the evaluator reported an error: {0}")]
     Reported(String),
     #[error("the evaluator did not report metric '{metric}'")]
