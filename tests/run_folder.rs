@@ -91,3 +91,95 @@ fn a_trial_log_without_run_json_is_refused_too() {
         assert_refused(spec, dir.path());
     }
 }
+
+/// A spec of `trials` trials of 40 ms each (tests/evaluators/slow.py) in `dir`.
+fn slow_spec(dir: &Path, trials: usize) -> PathBuf {
+    let evaluator = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/evaluators/slow.py");
+    let text = format!(
+        "experiment slow {{\n  evaluator command \"python3 {}\"\n  param x1 in [0, 4]\n  \
+         minimize y\n  optimizer random {{ iterations = {trials} }}\n}}\n",
+        evaluator.display()
+    );
+    let path = dir.join("slow.flik");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn lines_in(path: &Path) -> usize {
+    std::fs::read_to_string(path).map_or(0, |t| t.matches('\n').count())
+}
+
+#[test]
+fn a_second_run_on_the_same_folder_is_refused_at_once_with_the_holders_pid() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = slow_spec(dir.path(), 60);
+    let out = dir.path().join("out");
+    let args = |out: &Path| {
+        vec![
+            "run".to_string(),
+            spec.display().to_string(),
+            "--out".into(),
+            out.display().to_string(),
+            "--quiet".into(),
+            "--jobs".into(),
+            "1".into(),
+        ]
+    };
+    let mut first = Command::new(env!("CARGO_BIN_EXE_flik"))
+        .args(args(&out))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while lines_in(&out.join("trials.jsonl")) < 2 && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert_eq!(
+        std::fs::read_to_string(out.join("run.lock"))
+            .unwrap()
+            .trim(),
+        first.id().to_string()
+    );
+    let started = std::time::Instant::now();
+    let second = Command::new(env!("CARGO_BIN_EXE_flik"))
+        .args(args(&out))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(4), "{stderr}");
+    assert!(
+        stderr.contains(&out.display().to_string())
+            && stderr.contains(&format!("pid {}", first.id())),
+        "{stderr}"
+    );
+    assert!(started.elapsed().as_secs_f64() < 2.0, "not refused at once");
+    assert!(first.wait().unwrap().success());
+    assert_eq!(lines_in(&out.join("trials.jsonl")), 60);
+    assert!(
+        !out.join("run.lock").exists(),
+        "a finished run leaves no lock"
+    );
+}
+
+#[test]
+fn a_stale_lock_is_taken_over() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = slow_spec(dir.path(), 3);
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    // The pid of a process that has exited.
+    let mut gone = Command::new("true").spawn().unwrap();
+    gone.wait().unwrap();
+    std::fs::write(out.join("run.lock"), format!("{}\n", gone.id())).unwrap();
+    let done = flik(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(done.status.success(), "{done:?}");
+    assert_eq!(lines_in(&out.join("trials.jsonl")), 3);
+    assert!(!out.join("run.lock").exists());
+}

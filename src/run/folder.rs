@@ -6,11 +6,23 @@
 //! `run.json` has another fingerprint, or which holds a trial log and no `run.json`, before
 //! anything in it is touched; with `fresh` it first removes the files a run owns (and only
 //! those, [`is_owned`]); then it writes `run.json`.
+//!
+//! Lock: the folder is held for the whole run by an advisory lock (`flock`) on `run.lock`,
+//! which names the holder's pid. A second run on the same folder is refused at once with
+//! that pid. The lock dies with its process, so a `run.lock` left by a killed run (its pid
+//! gone) is simply taken over; a finished or interrupted run removes it.
 
 use super::log::{self, RunMeta, TrialRecord, RUN_FILE, TRIALS_FILE};
 use super::RunError;
 use crate::spec::Experiment;
+use fs4::fs_std::FileExt;
+use std::fs::{File, OpenOptions};
+use std::io::{Read, Seek, Write};
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
+
+/// The lock file of a run in progress (holds the pid).
+pub const LOCK_FILE: &str = "run.lock";
 
 /// `summary.json`.
 pub const SUMMARY_FILE: &str = "summary.json";
@@ -80,6 +92,7 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 #[derive(Debug)]
 pub struct RunFolder {
     dir: PathBuf,
+    _lock: FolderLock,
 }
 
 impl RunFolder {
@@ -87,6 +100,7 @@ impl RunFolder {
     /// clears the owned files first with `fresh`, and writes `run.json`.
     pub fn open(dir: &Path, meta: &RunMeta, fresh: bool) -> Result<Self, RunError> {
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        let lock = FolderLock::take(dir)?;
         if fresh {
             remove_owned(dir)?;
         }
@@ -106,6 +120,7 @@ impl RunFolder {
         log::write_meta(&dir.join(RUN_FILE), meta)?;
         Ok(RunFolder {
             dir: dir.to_path_buf(),
+            _lock: lock,
         })
     }
 
@@ -140,4 +155,69 @@ fn remove_owned(dir: &Path) -> Result<(), RunError> {
         }
     }
     Ok(())
+}
+
+/// The held lock on a run folder; dropping it removes `run.lock` and releases it.
+#[derive(Debug)]
+struct FolderLock {
+    path: PathBuf,
+    file: File,
+}
+
+impl FolderLock {
+    fn take(dir: &Path) -> Result<Self, RunError> {
+        let path = dir.join(LOCK_FILE);
+        // A holder that finishes removes the file: a lock taken on a file no longer at `path`
+        // protects nothing, so open again (a bounded number of times).
+        for _ in 0..8 {
+            let mut file = OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(io_error(&path))?;
+            if !file.try_lock_exclusive().map_err(io_error(&path))? {
+                let mut holder = String::new();
+                let _ = file.read_to_string(&mut holder);
+                let pid = holder.trim();
+                return Err(RunError::Locked {
+                    dir: dir.to_path_buf(),
+                    pid: if pid.is_empty() {
+                        "unknown".into()
+                    } else {
+                        pid.into()
+                    },
+                });
+            }
+            let same = match (std::fs::metadata(&path), file.metadata()) {
+                (Ok(at_path), Ok(held)) => {
+                    at_path.ino() == held.ino() && at_path.dev() == held.dev()
+                }
+                _ => false,
+            };
+            if !same {
+                continue;
+            }
+            // Taken (possibly over from a process that no longer exists): write our pid.
+            file.set_len(0)
+                .and_then(|()| file.rewind())
+                .and_then(|()| writeln!(file, "{}", std::process::id()))
+                .and_then(|()| file.flush())
+                .map_err(io_error(&path))?;
+            return Ok(FolderLock { path, file });
+        }
+        Err(RunError::Locked {
+            dir: dir.to_path_buf(),
+            pid: "unknown".into(),
+        })
+    }
+}
+
+impl Drop for FolderLock {
+    fn drop(&mut self) {
+        // Removed while still held, so no other run can lock this file after us and miss it.
+        let _ = std::fs::remove_file(&self.path);
+        let _ = FileExt::unlock(&self.file);
+    }
 }

@@ -101,6 +101,8 @@ pub enum RunError {
     },
     #[error("refused: {dir} holds a run of a different spec; use --fresh")]
     ResumeRefused { dir: PathBuf },
+    #[error("refused: {dir} is in use by another flik run (pid {pid}); wait for it or stop it")]
+    Locked { dir: PathBuf, pid: String },
     #[error(transparent)]
     Maze(Box<crate::primitives::experiment::MazeError>),
     #[error("experiment '{experiment}': {what} is not built into the interpreter yet")]
