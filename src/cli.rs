@@ -72,6 +72,9 @@ pub struct RunArgs {
 
 /// Entry point for the binary: parses `std::env::args`.
 pub fn main() -> i32 {
+    if let Err(e) = crate::run::interrupt::install_handler() {
+        eprintln!("flik: cannot catch Ctrl-C ({e}); an interrupted run still resumes");
+    }
     run(std::env::args_os())
 }
 
@@ -188,6 +191,10 @@ pub fn dispatch_run(spec: Spec, path: &Path, opts: &RunArgs) -> i32 {
         Err(crate::run::RunError::NotBuilt { experiment, what }) => {
             eprintln!("flik run: experiment '{experiment}': {what} is not built yet");
             exit::NOT_BUILT
+        }
+        Err(e @ crate::run::RunError::Interrupted { .. }) => {
+            eprintln!("flik run: {e}");
+            crate::run::interrupt::EXIT_CODE
         }
         Err(e) => {
             eprintln!("flik run: {e}");

@@ -69,6 +69,8 @@ pub enum MazeError {
     DataRun(Box<crate::run::RunError>),
     #[error(transparent)]
     Folder(Box<crate::run::RunError>),
+    #[error("interrupted")]
+    Interrupted,
     #[error("{dir}: {message}")]
     DataFolder { dir: PathBuf, message: String },
     #[error("training data: {0}")]
@@ -364,6 +366,14 @@ pub fn run_maze(
     .map_err(|e| MazeError::Folder(Box::new(e)))?;
 
     let mut reused = resolve_data(experiment, spec_dir, out_dir, options)?;
+    let stop_if_asked = || {
+        if crate::run::interrupt::requested() {
+            Err(MazeError::Interrupted)
+        } else {
+            Ok(())
+        }
+    };
+    stop_if_asked()?;
     let main = main_study(&reused)?;
     let training: Vec<TrialRecord> = reused
         .records
@@ -415,6 +425,7 @@ pub fn run_maze(
         None
     };
 
+    stop_if_asked()?;
     say(format!(
         "planning {} steps from {} candidates",
         plan_spec.steps, plan_spec.candidates
@@ -452,6 +463,7 @@ pub fn run_maze(
             &open,
         ),
     )?);
+    stop_if_asked()?;
     let replanned = if options.replan && !open.summary.reached_goal {
         say("open loop missed the goal: replanning after every step".into());
         let closed = execute_replanned(

@@ -250,6 +250,9 @@ fn run_segment(
             }
             continue;
         }
+        if super::interrupt::requested() {
+            return Err(RunError::Interrupted { trials: 0 });
+        }
         let context = context_of(experiment, study, trial);
         let asked_at: &[f64] = if study.contextual { &context } else { &[] };
         let x = match optimizer.ask(asked_at) {
@@ -325,6 +328,9 @@ fn run_policy(
             shared.progress.trial_done(study_index, record, true);
             result.records.push(record.clone());
             continue;
+        }
+        if super::interrupt::requested() {
+            return Err(RunError::Interrupted { trials: 0 });
         }
         let x = match optimizer.recommend(context) {
             Ok(x) => x,

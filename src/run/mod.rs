@@ -10,6 +10,7 @@
 //! | trial log, fingerprint sidecar, repair | [`log`] |
 //! | summary.json and figure CSVs | [`outputs`] |
 //! | progress bars / lines | [`progress`] |
+//! | Ctrl-C | [`interrupt`] |
 //!
 //! Output folder (default `runs/<experiment>/`; with several experiments in one file,
 //! `<out>/<experiment>/`): `run.json` (fingerprint), `trials.jsonl` (see [`log`]),
@@ -22,6 +23,7 @@
 
 pub mod executor;
 pub mod folder;
+pub mod interrupt;
 pub mod log;
 pub mod outputs;
 pub mod plan;
@@ -29,6 +31,7 @@ pub mod progress;
 
 use crate::eval::{BenchmarkEvaluator, CommandEvaluator, Evaluator};
 use crate::opt::{OptError, Optimizer, Problem};
+use crate::primitives::experiment::MazeError;
 use crate::spec::{EvaluatorSpec, Experiment, OptimizerSpec, Spec};
 pub use folder::fingerprint;
 use folder::RunFolder;
@@ -101,6 +104,8 @@ pub enum RunError {
     },
     #[error("refused: {dir} holds a run of a different spec; use --fresh")]
     ResumeRefused { dir: PathBuf },
+    #[error("interrupted after {trials} trials; run the same command to resume")]
+    Interrupted { trials: usize },
     #[error("refused: {dir} is in use by another flik run (pid {pid}); wait for it or stop it")]
     Locked { dir: PathBuf, pid: String },
     #[error(transparent)]
@@ -239,7 +244,11 @@ fn run_experiment(
         return crate::primitives::experiment::run_for_interpreter(
             experiment, spec_dir, out_dir, options,
         )
-        .map_err(|e| RunError::Maze(Box::new(e)));
+        .map_err(|e| match e {
+            MazeError::DataRun(inner) if matches!(*inner, RunError::Interrupted { .. }) => *inner,
+            MazeError::Interrupted => RunError::Interrupted { trials: 0 },
+            e => RunError::Maze(Box::new(e)),
+        });
     }
     if experiment.objectives.is_empty() {
         return Err(RunError::NotBuilt {
@@ -296,6 +305,12 @@ fn run_experiment(
         }
     };
     progress.finish();
+    if interrupt::requested() {
+        // Every unit has stopped; the live log holds each finished trial (module docs of
+        // `interrupt`), which a rerun replays.
+        let trials = log::load_and_repair(&trials_path)?.len();
+        return Err(RunError::Interrupted { trials });
+    }
     let mut records = Vec::new();
     let mut stops = Vec::new();
     let mut new_trials = 0;
