@@ -4,21 +4,27 @@
 //!  .flik text ──parse──▶ AST (spans) ──check──▶ Spec (typed, validated)
 //!             ──plan──▶ Studies (sweep × repeat, each with its seed)
 //!             ──run───▶ Evaluator ⇄ Optimizer loop, every trial appended to trials.jsonl
+//!                       (the maze: a stage of the same run, `run::maze`)
 //!             ──report─▶ summary.json, CSV tables, SVG figures
 //! ```
 //!
 //! | stage / subsystem | module |
 //! |---|---|
-//! | text → spanned AST | [`syntax`] |
-//! | AST → validated [`spec::Spec`] | [`check`] |
+//! | parse: text → spanned AST | [`syntax`] |
+//! | check: AST → validated [`spec::Spec`] | [`check`] |
+//! | plan: studies, repeats, seeds | [`run::plan`] |
+//! | run: the run folder, executor, log, resume, Ctrl-C, the maze stage | [`run`] |
+//! | summary, CSV, SVG | [`report`] (figure data in `run::outputs` for now) |
 //! | diagnostics | [`diag`] |
+//! | the command line | [`cli`] |
 //! | CPG controller | [`cpg`] |
 //! | rapier3d hexapod | [`sim`] |
 //! | Gaussian processes | [`gp`] |
-//! | BO, cBO, ParEGO, random | [`opt`] |
-//! | learned motor primitives, maze planning | [`primitives`] |
-//! | interpreter: plan, run, log, resume | [`run`] |
-//! | summary, CSV, SVG | [`report`] |
+//! | BO, cBO, ParEGO, random; Pareto dominance and hypervolume | [`opt`] |
+//! | evaluators: hexapod, external command, benchmarks | [`eval`] |
+//! | learned motor primitives, maze planning (pure) | [`primitives`] |
+//!
+//! Imports go down the layers only (tests/layers.rs checks it).
 
 pub mod check;
 pub mod cli;

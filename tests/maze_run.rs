@@ -4,7 +4,7 @@
 //! are pinned (rounded); files and trial lines are checked.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use flik::primitives::experiment::{run_maze, MazeOptions};
+use flik::run::maze::{run_maze, MazeOptions};
 use flik::run::{run_file, RunOptions};
 use std::path::Path;
 

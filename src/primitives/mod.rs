@@ -12,7 +12,6 @@
 //! - the accuracy-map helpers ([`target_grid`], [`solve_target`]).
 
 mod data;
-pub mod experiment;
 mod field;
 mod geometry;
 mod learned;

@@ -1,6 +1,6 @@
 //! The interpreter: a checked [`Spec`] → planned studies → trials run through the evaluator
 //! and optimizer → `trials.jsonl`, `run.json`, `summary.json` and figure tables in the
-//! output folder (design.md §1, §6–8).
+//! output folder (stages and contracts: docs/design.md).
 //!
 //! | piece | module |
 //! |---|---|
@@ -11,6 +11,8 @@
 //! | summary.json and figure CSVs | [`outputs`] |
 //! | progress bars / lines | [`progress`] |
 //! | Ctrl-C | [`interrupt`] |
+//! | the thread pool | [`pool`] |
+//! | the maze stage (`data from` + `plan`) | [`maze`] |
 //!
 //! Output folder (default `runs/<experiment>/`; with several experiments in one file,
 //! `<out>/<experiment>/`): `run.json` (fingerprint), `trials.jsonl` (see [`log`]),
@@ -25,19 +27,20 @@ pub mod executor;
 pub mod folder;
 pub mod interrupt;
 pub mod log;
+pub mod maze;
 pub mod outputs;
 pub mod plan;
+pub mod pool;
 pub mod progress;
 
 use crate::eval::{BenchmarkEvaluator, CommandEvaluator, Evaluator};
 use crate::opt::{OptError, Optimizer, Problem};
-use crate::primitives::experiment::MazeError;
 use crate::spec::{EvaluatorSpec, Experiment, OptimizerSpec, Spec};
 pub use folder::fingerprint;
 use folder::RunFolder;
 use log::{LogError, LogSink, RunMeta, TrialRecord, RUN_FILE, TRIALS_FILE};
+use maze::MazeError;
 use plan::{Plan, StudyPlan};
-use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -109,7 +112,7 @@ pub enum RunError {
     #[error("refused: {dir} is in use by another flik run (pid {pid}); wait for it or stop it")]
     Locked { dir: PathBuf, pid: String },
     #[error(transparent)]
-    Maze(Box<crate::primitives::experiment::MazeError>),
+    Maze(Box<MazeError>),
     #[error("experiment '{experiment}': {what} is not built into the interpreter yet")]
     NotBuilt { experiment: String, what: String },
     #[error("study '{study}': cannot set up the evaluator: {message}")]
@@ -241,14 +244,15 @@ fn run_experiment(
     // WIRE: `data from` + `plan { }` (maze planning with learned primitives) belong to the
     // primitives module; such experiments learn nothing themselves.
     if experiment.reuse.is_some() || experiment.plan.is_some() {
-        return crate::primitives::experiment::run_for_interpreter(
-            experiment, spec_dir, out_dir, options,
-        )
-        .map_err(|e| match e {
-            MazeError::DataRun(inner) if matches!(*inner, RunError::Interrupted { .. }) => *inner,
-            MazeError::Interrupted => RunError::Interrupted { trials: 0 },
-            e => RunError::Maze(Box::new(e)),
-        });
+        return maze::run_for_interpreter(experiment, spec_dir, out_dir, options).map_err(
+            |e| match e {
+                MazeError::DataRun(inner) if matches!(*inner, RunError::Interrupted { .. }) => {
+                    *inner
+                }
+                MazeError::Interrupted => RunError::Interrupted { trials: 0 },
+                e => RunError::Maze(Box::new(e)),
+            },
+        );
     }
     if experiment.objectives.is_empty() {
         return Err(RunError::NotBuilt {
@@ -296,14 +300,8 @@ fn run_experiment(
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
         n => n,
     };
-    let results: Vec<Result<executor::UnitResult, RunError>> = if jobs <= 1 {
-        plan.units.iter().map(run_one).collect()
-    } else {
-        match rayon::ThreadPoolBuilder::new().num_threads(jobs).build() {
-            Ok(pool) => pool.install(|| plan.units.par_iter().map(run_one).collect()),
-            Err(_) => plan.units.iter().map(run_one).collect(),
-        }
-    };
+    let results: Vec<Result<executor::UnitResult, RunError>> =
+        pool::Pool::new(jobs).map(&plan.units, || (), |_, unit| run_one(unit));
     progress.finish();
     if interrupt::requested() {
         // Every unit has stopped; the live log holds each finished trial (module docs of

@@ -1,0 +1,204 @@
+//! The maze stage: the accuracy map, cBO policy vs g over a grid of targets (Fig. 11).
+
+use super::*;
+
+pub(super) struct AccuracyMap {
+    pub(super) summary: AccuracySummary,
+    pub(super) figure: Figure,
+    pub(super) records: Vec<TrialRecord>,
+}
+
+/// The observation a logged training record tells the rebuilt cBO optimizer.
+pub(super) fn observation(experiment: &Experiment, record: &TrialRecord) -> Option<Observation> {
+    let x: Option<Vec<f64>> = experiment
+        .params
+        .iter()
+        .map(|p| record.params.get(&p.name).copied())
+        .collect();
+    let context: Option<Vec<f64>> = experiment
+        .context
+        .iter()
+        .flat_map(|c| c.dims.iter())
+        .map(|d| record.context.get(&d.name).copied())
+        .collect();
+    let outcome = match record.status {
+        Status::Ok if record.objectives.len() == experiment.objectives.len() => {
+            Outcome::Values(record.objectives.clone())
+        }
+        Status::Ok => return None,
+        Status::Failed => Outcome::Failed,
+    };
+    Some(Observation {
+        x: x?,
+        context: context?,
+        outcome,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(super) fn accuracy_map(
+    reused: &Reused,
+    main: &run_plan::StudyPlan,
+    training: &[TrialRecord],
+    g: &LearnedPrimitives,
+    steps_of: &StepMapper,
+    plan_spec: &PlanSpec,
+    seed: u64,
+    pool: &Pool,
+) -> Result<AccuracyMap, MazeError> {
+    let curve = &reused.experiment;
+    let context = curve
+        .context
+        .as_ref()
+        .filter(|c| c.dims.len() == 2 && main.contextual)
+        .ok_or_else(|| {
+            MazeError::Unsupported(format!(
+                "the accuracy map needs '{}' to be a cBO study over a 2-D target context",
+                curve.name
+            ))
+        })?;
+    let extent = context
+        .dims
+        .iter()
+        .map(|d| d.hi.abs().min(d.lo.abs()))
+        .fold(f64::INFINITY, f64::min);
+    if !(extent.is_finite() && extent > 0.0) {
+        return Err(MazeError::Unsupported(
+            "the target context box does not contain the origin".into(),
+        ));
+    }
+    let targets = target_grid(extent, plan_spec.grid);
+    let problem = crate::run::executor::problem(curve, main);
+    let seed0 = main.seeds.first().copied().unwrap_or(curve.seed);
+    let mut cbo = crate::opt::build(&main.optimizer, problem, seed0)?;
+    for record in training {
+        if let Some(obs) = observation(curve, record) {
+            cbo.tell(obs);
+        }
+    }
+    let mut jobs: Vec<(String, usize, Point2, Vec<f64>)> = Vec::new();
+    for (i, target) in targets.iter().enumerate() {
+        let theta = cbo.recommend(&[target.x, target.y])?;
+        jobs.push(("accuracy/cbo".into(), i, *target, theta));
+    }
+    for (i, target) in targets.iter().enumerate() {
+        let solution = solve_target(g, *target, run_plan::splitmix64(seed ^ i as u64))?;
+        jobs.push(("accuracy/g".into(), i, *target, solution.theta));
+    }
+    let names: Vec<String> = context.dims.iter().map(|d| d.name.clone()).collect();
+    let results = pool.map(
+        &jobs,
+        || steps_of.flat_evaluator(),
+        |evaluator, (study, i, target, theta)| {
+            let mut record = TrialRecord {
+                study: study.clone(),
+                repeat: 0,
+                trial: *i,
+                params: steps_of.values(theta),
+                context: names.iter().cloned().zip([target.x, target.y]).collect(),
+                metrics: BTreeMap::new(),
+                objectives: Vec::new(),
+                status: Status::Ok,
+                error: None,
+                seconds: 0.0,
+            };
+            let started = Instant::now();
+            let outcome = match evaluator {
+                Ok(ev) => ev
+                    .run(&TrialInput {
+                        trial: *i,
+                        params: record.params.clone(),
+                        context: record.context.clone(),
+                    })
+                    .map_err(|e| e.to_string()),
+                Err(e) => Err(e.to_string()),
+            };
+            record.seconds = (started.elapsed().as_secs_f64() * 1000.0).round() / 1000.0;
+            match outcome {
+                Ok(result) => {
+                    let error = (result.metrics.dx - target.x).hypot(result.metrics.dy - target.y);
+                    record.metrics = result.metrics.to_values();
+                    if error.is_finite() {
+                        record.objectives = vec![error];
+                    } else {
+                        record.status = Status::Failed;
+                        record.error = Some("non-finite error".into());
+                    }
+                }
+                Err(e) => {
+                    record.status = Status::Failed;
+                    record.error = Some(e);
+                }
+            }
+            record
+        },
+    );
+    let n = plan_spec.grid;
+    let error_of = |r: &TrialRecord| r.objectives.first().copied().unwrap_or(f64::NAN);
+    let (cbo_records, g_records) = results.split_at(targets.len());
+    let errors_cbo: Vec<f64> = cbo_records.iter().map(error_of).collect();
+    let errors_g: Vec<f64> = g_records.iter().map(error_of).collect();
+    let grid_of = |errors: &[f64]| -> Vec<Vec<f64>> {
+        errors.chunks(n.max(1)).map(|row| row.to_vec()).collect()
+    };
+    let axis = |lo: f64, hi: f64| -> Vec<f64> {
+        if n == 1 {
+            vec![hi]
+        } else {
+            (0..n)
+                .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+                .collect()
+        }
+    };
+    let figure = Figure::Heatmaps(Heatmaps {
+        title: "Target error in the simulator: cBO policy vs learned primitives".into(),
+        x_label: "target Δx (mm)".into(),
+        y_label: "target Δy (mm)".into(),
+        value_label: "error (mm)".into(),
+        x: axis(0.0, extent),
+        y: axis(-extent, extent),
+        panels: vec![
+            HeatmapPanel {
+                title: "cBO policy".into(),
+                values: grid_of(&errors_cbo),
+            },
+            HeatmapPanel {
+                title: "learned model g".into(),
+                values: grid_of(&errors_g),
+            },
+        ],
+        targets: context
+            .train
+            .iter()
+            .filter_map(|t| match t.as_slice() {
+                [x, y] => Some((*x, *y)),
+                _ => None,
+            })
+            .collect(),
+    });
+    let mean = |v: &[f64]| -> Option<f64> {
+        let finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        (!finite.is_empty()).then(|| finite.iter().sum::<f64>() / finite.len() as f64)
+    };
+    let summary = AccuracySummary {
+        grid: n,
+        extent_mm: extent,
+        median_error_mm_cbo: report::median(&errors_cbo),
+        median_error_mm_g: report::median(&errors_g),
+        mean_error_mm_cbo: mean(&errors_cbo),
+        mean_error_mm_g: mean(&errors_g),
+        g_better_count: errors_cbo
+            .iter()
+            .zip(&errors_g)
+            .filter(|(c, g)| g < c)
+            .count(),
+        targets: targets.len(),
+        failed_cbo: errors_cbo.iter().filter(|e| !e.is_finite()).count(),
+        failed_g: errors_g.iter().filter(|e| !e.is_finite()).count(),
+    };
+    Ok(AccuracyMap {
+        summary,
+        figure,
+        records: results,
+    })
+}

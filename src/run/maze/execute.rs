@@ -1,0 +1,254 @@
+//! The maze stage: executing a plan in the simulator with the walls, open loop and replanned.
+
+use super::*;
+
+/// One executed sequence.
+pub(super) struct Execution {
+    pub(super) summary: ExecutionSummary,
+    /// World-frame trajectory (mm).
+    pub(super) path: Vec<(f64, f64)>,
+    /// Executed pose after each step (the start first).
+    pub(super) step_poses: Vec<Pose2>,
+    pub(super) records: Vec<TrialRecord>,
+}
+
+pub(super) fn goal_distance(maze: &Maze, pose: &Pose2) -> f64 {
+    (pose.x - maze.goal.center.x).hypot(pose.y - maze.goal.center.y)
+}
+
+/// Executes `steps` from the maze's start; poses after each step from the trajectory.
+pub(super) fn simulate_steps(
+    setup: &TrialSetup,
+    maze: &Maze,
+    steps: &[Vec<f64>],
+    steps_of: &StepMapper,
+    seconds: f64,
+) -> Result<(crate::sim::SequenceResult, Vec<Pose2>), MazeError> {
+    let cpgs = steps
+        .iter()
+        .map(|t| steps_of.cpg(t))
+        .collect::<Result<Vec<_>, _>>()?;
+    let result = crate::sim::simulate_sequence(setup, maze.start, &cpgs, seconds)
+        .map_err(|e| MazeError::Sim(e.to_string()))?;
+    let mut poses = vec![maze.start];
+    for k in 1..=steps.len() {
+        let t = k as f64 * seconds;
+        let nearest = result
+            .trajectory
+            .iter()
+            .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
+        let pose = match (k == steps.len(), nearest) {
+            (true, _) | (_, None) => result.end_pose,
+            (false, Some(s)) => Pose2 {
+                x: s.x_mm,
+                y: s.y_mm,
+                heading: s.heading_rad,
+            },
+        };
+        poses.push(pose);
+    }
+    Ok((result, poses))
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(super) fn step_record(
+    study: &str,
+    k: usize,
+    steps_of: &StepMapper,
+    theta: &[f64],
+    predicted: Option<&Pose2>,
+    executed: &Pose2,
+    contacts: usize,
+    seconds: f64,
+) -> TrialRecord {
+    let mut metrics = BTreeMap::new();
+    metrics.insert("x".to_string(), executed.x);
+    metrics.insert("y".to_string(), executed.y);
+    metrics.insert("heading".to_string(), executed.heading.to_degrees());
+    metrics.insert("wall_contacts".to_string(), contacts as f64);
+    if let Some(p) = predicted {
+        metrics.insert("predicted_x".to_string(), p.x);
+        metrics.insert("predicted_y".to_string(), p.y);
+        metrics.insert("predicted_heading".to_string(), p.heading.to_degrees());
+        metrics.insert(
+            "predicted_error".to_string(),
+            (p.x - executed.x).hypot(p.y - executed.y),
+        );
+    }
+    TrialRecord {
+        study: study.into(),
+        repeat: 0,
+        trial: k,
+        params: steps_of.values(theta),
+        context: BTreeMap::new(),
+        metrics,
+        objectives: Vec::new(),
+        status: Status::Ok,
+        error: None,
+        seconds: (seconds * 1000.0).round() / 1000.0,
+    }
+}
+
+pub(super) fn execute_open_loop(
+    setup: &TrialSetup,
+    maze: &Maze,
+    plan: &Plan,
+    steps_of: &StepMapper,
+    seconds: f64,
+) -> Result<Execution, MazeError> {
+    let started = Instant::now();
+    let (result, poses) = simulate_steps(setup, maze, &plan.steps, steps_of, seconds)?;
+    let elapsed = started.elapsed().as_secs_f64() / plan.steps.len().max(1) as f64;
+    let end = result.end_pose;
+    let planned_end = plan.predicted.last().copied().unwrap_or(maze.start);
+    let records = plan
+        .steps
+        .iter()
+        .enumerate()
+        .map(|(k, theta)| {
+            let last = k + 1 == plan.steps.len();
+            step_record(
+                "maze/open_loop",
+                k,
+                steps_of,
+                theta,
+                plan.predicted.get(k + 1),
+                &poses[k + 1],
+                if last { result.wall_contacts } else { 0 },
+                elapsed,
+            )
+        })
+        .collect();
+    Ok(Execution {
+        summary: ExecutionSummary {
+            steps: plan.steps.len(),
+            reached_goal: goal_distance(maze, &end) <= maze.goal.radius,
+            collisions: result.wall_contacts,
+            fell: result.fell,
+            end,
+            end_goal_distance_mm: goal_distance(maze, &end),
+            planned_vs_executed_mm: (planned_end.x - end.x).hypot(planned_end.y - end.y),
+        },
+        path: result.trajectory.iter().map(|s| (s.x_mm, s.y_mm)).collect(),
+        step_poses: poses,
+        records,
+    })
+}
+
+pub(super) struct Replanned {
+    pub(super) execution: Execution,
+    /// The executed θ with each step's prediction from the pose observed before it.
+    pub(super) plan: Plan,
+}
+
+/// Closed loop: plan from the observed pose, execute the first step, repeat (module docs).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn execute_replanned(
+    setup: &TrialSetup,
+    maze: &Maze,
+    plan_spec: &PlanSpec,
+    g: &Trusted<'_, LearnedPrimitives>,
+    steps_of: &StepMapper,
+    seconds: f64,
+    seed: u64,
+    planner: &PlanOptions,
+) -> Result<Replanned, MazeError> {
+    let max_steps = 2 * plan_spec.steps.max(1);
+    let mut executed: Vec<Vec<f64>> = Vec::new();
+    let mut predicted = vec![maze.start];
+    let mut sds = vec![0.0];
+    let mut pose = maze.start;
+    let mut records = Vec::new();
+    let mut last: Option<(crate::sim::SequenceResult, Vec<Pose2>)> = None;
+    let mut contacts_before = 0;
+    while executed.len() < max_steps && goal_distance(maze, &pose) > maze.goal.radius {
+        let here = Maze {
+            start: pose,
+            ..maze.clone()
+        };
+        let step_seed = run_plan::splitmix64(seed ^ (executed.len() as u64 + 1));
+        let mut options = planner.clone();
+        let mut next = plan_with(g, &here, plan_spec, step_seed, &options);
+        // Near a wall the full clearance may already be violated: relax it rather than stop.
+        while matches!(next, Err(PlanError::StartBlocked { .. })) && options.clearance_mm > 0.5 {
+            options.clearance_mm /= 2.0;
+            next = plan_with(g, &here, plan_spec, step_seed, &options);
+        }
+        let Ok(next) = next else { break };
+        let Some(theta) = next.steps.first().cloned() else {
+            break;
+        };
+        let prediction = compose(pose, &g.model.predict(&theta));
+        executed.push(theta.clone());
+        predicted.push(prediction);
+        sds.push(next.predicted_sd_mm.get(1).copied().unwrap_or(0.0));
+        let started = Instant::now();
+        let (result, poses) = simulate_steps(setup, maze, &executed, steps_of, seconds)?;
+        pose = result.end_pose;
+        let k = executed.len() - 1;
+        records.push(step_record(
+            "maze/replanned",
+            k,
+            steps_of,
+            &theta,
+            Some(&prediction),
+            &pose,
+            result.wall_contacts - contacts_before.min(result.wall_contacts),
+            started.elapsed().as_secs_f64(),
+        ));
+        contacts_before = result.wall_contacts;
+        last = Some((result, poses));
+    }
+    let (path, step_poses, collisions, fell, end) = match &last {
+        Some((result, poses)) => (
+            result.trajectory.iter().map(|s| (s.x_mm, s.y_mm)).collect(),
+            poses.clone(),
+            result.wall_contacts,
+            result.fell,
+            result.end_pose,
+        ),
+        None => (
+            vec![(maze.start.x, maze.start.y)],
+            vec![maze.start],
+            0,
+            false,
+            maze.start,
+        ),
+    };
+    let last_prediction = predicted.last().copied().unwrap_or(maze.start);
+    let reached = goal_distance(maze, &end) <= maze.goal.radius;
+    let plan = Plan {
+        steps: executed.clone(),
+        predicted: predicted.clone(),
+        predicted_sd_mm: sds,
+        path: predicted
+            .iter()
+            .map(|p| Point2 { x: p.x, y: p.y })
+            .collect(),
+        predicted_goal_distance_mm: goal_distance(maze, &last_prediction),
+        shooting_goal_distance_mm: goal_distance(maze, &last_prediction),
+        reached_goal: goal_distance(maze, &last_prediction) <= maze.goal.radius,
+        score: 0.0,
+        candidates_tried: 0,
+        candidates_clear: 0,
+        candidates_reached_goal: 0,
+    };
+    Ok(Replanned {
+        execution: Execution {
+            summary: ExecutionSummary {
+                steps: executed.len(),
+                reached_goal: reached,
+                collisions,
+                fell,
+                end,
+                end_goal_distance_mm: goal_distance(maze, &end),
+                planned_vs_executed_mm: (last_prediction.x - end.x)
+                    .hypot(last_prediction.y - end.y),
+            },
+            path,
+            step_poses,
+            records,
+        },
+        plan,
+    })
+}
