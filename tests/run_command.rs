@@ -1,5 +1,6 @@
-//! The external evaluator (design.md §8) against small python3 scripts: a good one and one
-//! that crashes, hangs, prints garbage, returns NaN, reports an error and omits a metric.
+//! The external evaluator (docs/evaluator-protocol.md) against small python3 scripts: a good
+//! one and one that crashes, hangs, prints garbage, returns NaN, reports an error and omits a
+//! metric.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod run_support;

@@ -1,7 +1,6 @@
-//! The external-evaluator examples of design.md §2 (examples/specs/*.flik against the
-//! scripts beside them),
-//! parsed, checked and run at a reduced budget through `--set` with the real optimizers;
-//! the summary's figure data is pinned (rounded) with insta.
+//! The external-evaluator examples (docs/design.md) (examples/specs/*.flik against the scripts
+//! beside them), parsed, checked and run at a reduced budget through `--set` with the real
+//! optimizers; the summary's figure data is pinned (rounded) with insta.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use flik::run::{run_file, RunOptions};

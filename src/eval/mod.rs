@@ -1,8 +1,8 @@
 //! The evaluator contract: parameters (+ context) in, trial metrics out.
 //!
-//! The built-in hexapod simulation, external commands (design.md §8) and benchmark functions
-//! all implement [`Evaluator`]. A failure is a typed [`TrialFailure`], never a panic and never
-//! a NaN metric.
+//! The built-in hexapod simulation, external commands (docs/evaluator-protocol.md) and
+//! benchmark functions all implement [`Evaluator`]. A failure is a typed [`TrialFailure`],
+//! never a panic and never a NaN metric.
 
 pub mod benchmarks;
 pub mod command;
