@@ -157,26 +157,14 @@ pub fn best_so_far_series(
 }
 
 /// The non-dominated points of a 2-objective set, sorted by x ascending. Non-finite points are
-/// dropped; duplicates are kept once.
+/// dropped; duplicates are kept once. Dominance is [`crate::opt::pareto`]'s.
 pub fn pareto_front_2d(points: &[(f64, f64)], senses: (Sense, Sense)) -> Vec<(f64, f64)> {
-    let better_eq = |a: f64, b: f64, s: Sense| match s {
-        Sense::Maximize => a >= b,
-        Sense::Minimize => a <= b,
-    };
-    let finite: Vec<(f64, f64)> = points
-        .iter()
-        .copied()
-        .filter(|(x, y)| x.is_finite() && y.is_finite())
-        .collect();
-    let mut front: Vec<(f64, f64)> = finite
-        .iter()
-        .copied()
-        .filter(|&p| {
-            !finite
-                .iter()
-                .any(|&q| q != p && better_eq(q.0, p.0, senses.0) && better_eq(q.1, p.1, senses.1))
-        })
-        .collect();
+    let vectors: Vec<Vec<f64>> = points.iter().map(|&(x, y)| vec![x, y]).collect();
+    let mut front: Vec<(f64, f64)> =
+        crate::opt::pareto::non_dominated(&vectors, &[senses.0, senses.1])
+            .into_iter()
+            .map(|i| points[i])
+            .collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     front.dedup();
     front

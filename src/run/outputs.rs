@@ -85,20 +85,13 @@ fn to_min(values: &[f64], senses: &[Sense]) -> Vec<f64> {
         .collect()
 }
 
-fn dominates(a: &[f64], b: &[f64]) -> bool {
-    a.iter().zip(b).all(|(x, y)| x <= y) && a.iter().zip(b).any(|(x, y)| x < y)
-}
-
 /// Indices of the non-dominated points (minimisation), sorted by the first objective; ties
-/// between identical points keep the first.
+/// between identical points keep the first. Dominance is [`crate::opt::pareto`]'s.
 pub fn pareto_indices(points: &[Vec<f64>]) -> Vec<usize> {
-    let mut front: Vec<usize> = (0..points.len())
-        .filter(|&i| {
-            !points
-                .iter()
-                .enumerate()
-                .any(|(j, p)| dominates(p, &points[i]) || (j < i && p == &points[i]))
-        })
+    let senses = vec![Sense::Minimize; points.first().map_or(0, Vec::len)];
+    let mut front: Vec<usize> = crate::opt::pareto::non_dominated(points, &senses)
+        .into_iter()
+        .filter(|&i| !points[..i].contains(&points[i]))
         .collect();
     front.sort_by(|&a, &b| {
         points[a]
@@ -140,22 +133,12 @@ pub fn hypervolume(points: &[Vec<f64>], ranges: &[(f64, f64)]) -> Option<f64> {
                 .map(|(v, (lo, hi))| if hi > lo { (v - lo) / (hi - lo) } else { 0.0 })
                 .collect()
         })
-        .filter(|p: &Vec<f64>| p.iter().all(|v| *v < REFERENCE))
         .collect();
-    let mut front: Vec<&Vec<f64>> = pareto_indices(&norm)
-        .into_iter()
-        .map(|i| &norm[i])
-        .collect();
-    front.sort_by(|a, b| a[0].total_cmp(&b[0]));
-    let mut volume = 0.0;
-    let mut previous_y = REFERENCE;
-    for p in front {
-        if p[1] < previous_y {
-            volume += (REFERENCE - p[0]) * (previous_y - p[1]);
-            previous_y = p[1];
-        }
-    }
-    Some(volume)
+    Some(crate::opt::pareto::hypervolume(
+        &norm,
+        &[Sense::Minimize; 2],
+        &[REFERENCE; 2],
+    ))
 }
 
 /// Renders one figure next to its CSV.
