@@ -1,5 +1,6 @@
-//! The external evaluator (design.md §8) against small python3 scripts: a good one and one
-//! that crashes, hangs, prints garbage, returns NaN, reports an error and omits a metric.
+//! The external evaluator (docs/evaluator-protocol.md) against small python3 scripts: a good
+//! one and one that crashes, hangs, prints garbage, returns NaN, reports an error and omits a
+//! metric.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod run_support;
@@ -131,4 +132,26 @@ fn the_command_runs_in_the_spec_folder_and_restarts_after_a_crash() {
         missing.evaluate(&input(0)),
         Err(TrialFailure::Crashed(_))
     ));
+}
+
+#[test]
+fn a_reply_over_the_limit_fails_its_trial_and_the_run_goes_on() {
+    assert_eq!(flik::eval::command::MAX_REPLY_BYTES, 1 << 20);
+    let dir = tempfile::tempdir().unwrap();
+    let spec = spec_of(command_experiment("python3 huge.py", 4));
+    let spec_path = evaluators_dir().join("huge.flik");
+    let report = run_file_with(&spec, &spec_path, &options(dir.path()), &factories()).unwrap();
+    assert_eq!(report.experiments[0].trials, 4);
+    assert_eq!(report.experiments[0].failed, 1);
+    let records: Vec<serde_json::Value> = read(&dir.path().join("trials.jsonl"))
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let status: Vec<&str> = records
+        .iter()
+        .map(|r| r["status"].as_str().unwrap())
+        .collect();
+    assert_eq!(status, ["ok", "failed", "ok", "ok"]);
+    let error = records[1]["error"].as_str().unwrap();
+    assert!(error.contains("reply too long"), "{error}");
 }

@@ -1,8 +1,8 @@
 //! The evaluator contract: parameters (+ context) in, trial metrics out.
 //!
-//! The built-in hexapod simulation, external commands (design.md §8) and benchmark functions
-//! all implement [`Evaluator`]. A failure is a typed [`TrialFailure`], never a panic and never
-//! a NaN metric.
+//! The built-in hexapod simulation, external commands (docs/evaluator-protocol.md) and
+//! benchmark functions all implement [`Evaluator`]. A failure is a typed [`TrialFailure`],
+//! never a panic and never a NaN metric.
 
 pub mod benchmarks;
 pub mod command;
@@ -46,6 +46,8 @@ pub enum TrialFailure {
     Timeout { seconds: f64 },
     #[error("the evaluator replied with a malformed line: {0}")]
     Malformed(String),
+    #[error("reply too long: the evaluator's reply line exceeds {limit} bytes")]
+    ReplyTooLong { limit: usize },
     #[error("the evaluator reported an error: {0}")]
     Reported(String),
     #[error("the evaluator did not report metric '{metric}'")]

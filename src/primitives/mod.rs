@@ -13,7 +13,6 @@
 
 mod calibration;
 mod data;
-pub mod experiment;
 mod field;
 mod geometry;
 mod learned;

@@ -1,14 +1,18 @@
 //! The interpreter: a checked [`Spec`] → planned studies → trials run through the evaluator
 //! and optimizer → `trials.jsonl`, `run.json`, `summary.json` and figure tables in the
-//! output folder (design.md §1, §6–8).
+//! output folder (stages and contracts: docs/design.md).
 //!
 //! | piece | module |
 //! |---|---|
 //! | studies, repeats, seeds | [`plan`] |
 //! | the ask → evaluate → log → tell loop | [`executor`] |
+//! | the run folder: fingerprint, refusal, `--fresh`, owned files | [`folder`] |
 //! | trial log, fingerprint sidecar, repair | [`log`] |
 //! | summary.json and figure CSVs | [`outputs`] |
 //! | progress bars / lines | [`progress`] |
+//! | Ctrl-C | [`interrupt`] |
+//! | the thread pool | [`pool`] |
+//! | the maze stage (`data from` + `plan`) | [`maze`] |
 //!
 //! Output folder (default `runs/<experiment>/`; with several experiments in one file,
 //! `<out>/<experiment>/`): `run.json` (fingerprint), `trials.jsonl` (see [`log`]),
@@ -20,17 +24,23 @@
 //! refused unless `fresh`.
 
 pub mod executor;
+pub mod folder;
+pub mod interrupt;
 pub mod log;
+pub mod maze;
 pub mod outputs;
 pub mod plan;
+pub mod pool;
 pub mod progress;
 
 use crate::eval::{BenchmarkEvaluator, CommandEvaluator, Evaluator};
 use crate::opt::{OptError, Optimizer, Problem};
 use crate::spec::{EvaluatorSpec, Experiment, OptimizerSpec, Spec};
+pub use folder::fingerprint;
+use folder::RunFolder;
 use log::{LogError, LogSink, RunMeta, TrialRecord, RUN_FILE, TRIALS_FILE};
+use maze::MazeError;
 use plan::{Plan, StudyPlan};
-use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -97,8 +107,12 @@ pub enum RunError {
     },
     #[error("refused: {dir} holds a run of a different spec; use --fresh")]
     ResumeRefused { dir: PathBuf },
+    #[error("interrupted after {trials} trials; run the same command to resume")]
+    Interrupted { trials: usize },
+    #[error("refused: {dir} is in use by another flik run (pid {pid}); wait for it or stop it")]
+    Locked { dir: PathBuf, pid: String },
     #[error(transparent)]
-    Maze(Box<crate::primitives::experiment::MazeError>),
+    Maze(Box<MazeError>),
     #[error("experiment '{experiment}': {what} is not built into the interpreter yet")]
     NotBuilt { experiment: String, what: String },
     #[error("study '{study}': cannot set up the evaluator: {message}")]
@@ -219,26 +233,6 @@ pub fn run_file_with(
     Ok(RunReport { experiments })
 }
 
-/// The fingerprint of a resolved experiment: FNV-1a of its JSON, the seed and the overrides.
-pub fn fingerprint(experiment: &Experiment, seed: u64, overrides: &[String]) -> String {
-    let mut text = serde_json::to_string(experiment).unwrap_or_default();
-    text.push_str(&format!("\nseed={seed}"));
-    for o in overrides {
-        text.push_str("\nset ");
-        text.push_str(o);
-    }
-    let a = plan::fnv1a(text.as_bytes());
-    let b = plan::splitmix64(a ^ plan::fnv1a(&text.as_bytes()[text.len() / 2..]));
-    format!("{a:016x}{b:016x}")
-}
-
-fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
 fn run_experiment(
     experiment: &Experiment,
     spec_dir: &Path,
@@ -250,10 +244,15 @@ fn run_experiment(
     // WIRE: `data from` + `plan { }` (maze planning with learned primitives) belong to the
     // primitives module; such experiments learn nothing themselves.
     if experiment.reuse.is_some() || experiment.plan.is_some() {
-        return crate::primitives::experiment::run_for_interpreter(
-            experiment, spec_dir, out_dir, options,
-        )
-        .map_err(|e| RunError::Maze(Box::new(e)));
+        return maze::run_for_interpreter(experiment, spec_dir, out_dir, options).map_err(
+            |e| match e {
+                MazeError::DataRun(inner) if matches!(*inner, RunError::Interrupted { .. }) => {
+                    *inner
+                }
+                MazeError::Interrupted => RunError::Interrupted { trials: 0 },
+                e => RunError::Maze(Box::new(e)),
+            },
+        );
     }
     if experiment.objectives.is_empty() {
         return Err(RunError::NotBuilt {
@@ -263,42 +262,8 @@ fn run_experiment(
     }
     let plan = plan::plan(experiment, options.seed);
     let fingerprint = fingerprint(experiment, plan.seed, &options.overrides_text);
-    std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
-    let trials_path = out_dir.join(TRIALS_FILE);
-    let meta_path = out_dir.join(RUN_FILE);
-    if options.fresh {
-        let entries = std::fs::read_dir(out_dir).map_err(io_error(out_dir))?;
-        let owned: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_str().is_some_and(outputs::is_owned))
-            .map(|e| e.path())
-            .collect();
-        for path in owned {
-            match std::fs::remove_file(&path) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                Err(e) => return Err(io_error(&path)(e)),
-            }
-        }
-    }
-    match log::read_meta(&meta_path)? {
-        Some(meta) if meta.fingerprint != fingerprint => {
-            return Err(RunError::ResumeRefused {
-                dir: out_dir.to_path_buf(),
-            })
-        }
-        Some(_) => {}
-        None => {
-            let has_log = std::fs::metadata(&trials_path).is_ok_and(|m| m.len() > 0);
-            if has_log {
-                return Err(RunError::ResumeRefused {
-                    dir: out_dir.to_path_buf(),
-                });
-            }
-        }
-    }
-    log::write_meta(
-        &meta_path,
+    let folder = RunFolder::open(
+        out_dir,
         &RunMeta {
             experiment: experiment.name.clone(),
             fingerprint: fingerprint.clone(),
@@ -306,7 +271,9 @@ fn run_experiment(
             overrides: options.overrides_text.clone(),
             flik_version: env!("CARGO_PKG_VERSION").to_string(),
         },
+        options.fresh,
     )?;
+    let trials_path = folder.trials_path();
 
     let logged = group_logged(&plan, log::load_and_repair(&trials_path)?)?;
     if let EvaluatorSpec::Command { command } = &experiment.evaluator {
@@ -333,15 +300,15 @@ fn run_experiment(
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
         n => n,
     };
-    let results: Vec<Result<executor::UnitResult, RunError>> = if jobs <= 1 {
-        plan.units.iter().map(run_one).collect()
-    } else {
-        match rayon::ThreadPoolBuilder::new().num_threads(jobs).build() {
-            Ok(pool) => pool.install(|| plan.units.par_iter().map(run_one).collect()),
-            Err(_) => plan.units.iter().map(run_one).collect(),
-        }
-    };
+    let results: Vec<Result<executor::UnitResult, RunError>> =
+        pool::Pool::new(jobs).map(&plan.units, || (), |_, unit| run_one(unit));
     progress.finish();
+    if interrupt::requested() {
+        // Every unit has stopped; the live log holds each finished trial (module docs of
+        // `interrupt`), which a rerun replays.
+        let trials = log::load_and_repair(&trials_path)?.len();
+        return Err(RunError::Interrupted { trials });
+    }
     let mut records = Vec::new();
     let mut stops = Vec::new();
     let mut new_trials = 0;
@@ -360,7 +327,7 @@ fn run_experiment(
     };
     records.sort_by_key(order);
     stops.sort_by_key(|s| (plan.study_index(&s.study).unwrap_or(usize::MAX), s.repeat));
-    log::write_canonical(&trials_path, &records)?;
+    folder.write_trials(&records)?;
 
     let mut files = vec![RUN_FILE.to_string(), TRIALS_FILE.to_string()];
     files.extend(outputs::write_outputs(
