@@ -64,6 +64,42 @@ pub struct GpConfig {
     pub seed: u64,
     /// Warm start (e.g. the previous fit's hyperparameters); clamped into the bounds.
     pub initial: Option<Hyperparameters>,
+    /// A log-normal prior on every lengthscale: the fit maximises the log posterior (MAP)
+    /// instead of the likelihood. `None`: maximum likelihood.
+    pub lengthscale_prior: Option<LogNormalPrior>,
+}
+
+/// A log-normal density on a positive hyperparameter `ℓ`: `ln ℓ ~ N(mu, sigma²)`, with the
+/// density taken in `ℓ` (so its mode is `exp(mu − sigma²)`), as GPyTorch priors are.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogNormalPrior {
+    pub mu: f64,
+    pub sigma: f64,
+}
+
+impl LogNormalPrior {
+    /// The dimension-scaled lengthscale prior of Hvarfner et al. 2024 ("Vanilla Bayesian
+    /// Optimization Performs Great in High Dimensions"; BoTorch's default since 0.12):
+    /// `mu = √2 + ½ ln d`, `sigma = √3`, for inputs in the unit cube. Lengthscales grow with
+    /// `√d`, so the prior complexity of the function stays the same as `d` grows.
+    pub fn dimension_scaled(d: usize) -> Self {
+        LogNormalPrior {
+            mu: std::f64::consts::SQRT_2 + 0.5 * (d.max(1) as f64).ln(),
+            sigma: 3f64.sqrt(),
+        }
+    }
+
+    /// `ln p(ℓ)` up to a constant, and its derivative in `ln ℓ`, at `t = ln ℓ`.
+    fn log_density(&self, t: f64) -> (f64, f64) {
+        let s2 = self.sigma * self.sigma;
+        let z = t - self.mu;
+        (-0.5 * z * z / s2 - t, -z / s2 - 1.0)
+    }
+
+    /// The mode in `ln ℓ`.
+    fn log_mode(&self) -> f64 {
+        self.mu - self.sigma * self.sigma
+    }
 }
 
 impl Default for GpConfig {
@@ -77,6 +113,7 @@ impl Default for GpConfig {
             max_iterations: 50,
             seed: 0,
             initial: None,
+            lengthscale_prior: None,
         }
     }
 }
@@ -418,7 +455,11 @@ impl Gp {
         let first: Vec<f64> = match &config.initial {
             Some(h) => log_theta(h),
             None => {
-                let mut t = vec![(0.5f64 * (d as f64).sqrt().max(1.0) * 0.5).ln(); d];
+                let l0 = match config.lengthscale_prior {
+                    Some(prior) => prior.log_mode(),
+                    None => (0.5f64 * (d as f64).sqrt().max(1.0) * 0.5).ln(),
+                };
+                let mut t = vec![l0.clamp(ll.ln(), lh.ln()); d];
                 t.extend([1.0f64.ln(), 1e-3f64.ln()]);
                 t
             }
@@ -426,8 +467,14 @@ impl Gp {
         let mut starts = vec![first];
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         for _ in 0..config.restarts {
+            // Around the prior's mode when there is a prior, else over typical lengthscales.
+            let (a, b) = match config.lengthscale_prior {
+                Some(prior) => (prior.log_mode() - 1.5, prior.log_mode() + 1.5),
+                None => (0.05f64.ln(), 2.0f64.ln()),
+            };
+            let (a, b) = (a.max(ll.ln()), b.min(lh.ln()));
             let mut t: Vec<f64> = (0..d)
-                .map(|_| rng.random_range(0.05f64.ln().max(ll.ln())..2.0f64.ln().min(lh.ln())))
+                .map(|_| if a < b { rng.random_range(a..b) } else { a })
                 .collect();
             t.push(rng.random_range(0.3f64.ln().max(sl.ln())..3.0f64.ln().min(sh.ln())));
             t.push(rng.random_range(nl.ln()..0.1f64.ln().min(nh.ln())));
@@ -442,7 +489,14 @@ impl Gp {
         let objective = |z: &[f64], g: &mut [f64]| {
             evaluations.set(evaluations.get() + 1);
             let theta = log_bounds.theta(z);
-            let e = training.evaluate(&theta)?;
+            let mut e = training.evaluate(&theta)?;
+            if let Some(prior) = config.lengthscale_prior {
+                for (t, gj) in theta[..d].iter().zip(e.gradient.iter_mut()) {
+                    let (lp, dlp) = prior.log_density(*t);
+                    e.lml += lp;
+                    *gj += dlp;
+                }
+            }
             let jac = log_bounds.jacobian(z);
             for ((gi, ei), ji) in g.iter_mut().zip(&e.gradient).zip(&jac) {
                 *gi = -ei * ji;

@@ -33,6 +33,34 @@ pub enum Score {
     Mean,
 }
 
+/// A differentiable function of the full GP input (parameters ++ fixed coordinates) to
+/// maximise: a [`Score`] on one GP, or a multi-GP acquisition such as log-EHVI.
+pub trait Objective {
+    fn value(&self, z: &[f64]) -> f64;
+    fn values(&self, zs: &[Vec<f64>]) -> Vec<f64>;
+    /// Value and gradient in the full input; both finite (worst value, zero gradient where
+    /// not).
+    fn value_and_gradient(&self, z: &[f64]) -> (f64, Vec<f64>);
+}
+
+/// A [`Score`] on one GP.
+struct GpScore<'a> {
+    gp: &'a Gp,
+    score: &'a Score,
+}
+
+impl Objective for GpScore<'_> {
+    fn value(&self, z: &[f64]) -> f64 {
+        self.score.value(self.gp, z)
+    }
+    fn values(&self, zs: &[Vec<f64>]) -> Vec<f64> {
+        self.score.values(self.gp, zs)
+    }
+    fn value_and_gradient(&self, z: &[f64]) -> (f64, Vec<f64>) {
+        self.score.value_and_gradient(self.gp, z)
+    }
+}
+
 impl Score {
     fn value(&self, gp: &Gp, z: &[f64]) -> f64 {
         let p = gp.predict(z);
@@ -73,7 +101,7 @@ impl Score {
     }
 }
 
-fn finite_or_worst(v: f64) -> f64 {
+pub(crate) fn finite_or_worst(v: f64) -> f64 {
     if v.is_finite() {
         v
     } else if v == f64::INFINITY {
@@ -154,14 +182,24 @@ pub fn maximize(
     config: &MaximizeConfig,
     rng: &mut ChaCha8Rng,
 ) -> Result<(Vec<f64>, f64), OptError> {
+    maximize_objective(&GpScore { gp, score }, space, config, rng)
+}
+
+/// [`maximize`] for any [`Objective`].
+pub fn maximize_objective(
+    objective: &dyn Objective,
+    space: &Space<'_>,
+    config: &MaximizeConfig,
+    rng: &mut ChaCha8Rng,
+) -> Result<(Vec<f64>, f64), OptError> {
     let candidates = candidates(space, config.candidates.max(1), rng)?;
     let full: Vec<Vec<f64>> = candidates.iter().map(|t| space.full(t)).collect();
-    let values = score.values(gp, &full);
+    let values = objective.values(&full);
     let mut order: Vec<usize> = (0..candidates.len()).collect();
     order.sort_by(|&a, &b| values[b].total_cmp(&values[a]).then(a.cmp(&b)));
     let mut best = (candidates[order[0]].clone(), values[order[0]]);
     for &i in order.iter().take(config.local_starts) {
-        let (theta, v) = refine(gp, score, space, &candidates[i], config.max_steps)?;
+        let (theta, v) = refine(objective, space, &candidates[i], config.max_steps)?;
         if v > best.1 {
             best = (theta, v);
         }
@@ -243,8 +281,7 @@ fn candidates(
 
 /// Trust-region ascent from an admissible `start`.
 fn refine(
-    gp: &Gp,
-    score: &Score,
+    objective: &dyn Objective,
     space: &Space<'_>,
     start: &[f64],
     max_steps: usize,
@@ -253,7 +290,7 @@ fn refine(
     let ranges: Vec<f64> = space.bounds.iter().map(|(lo, hi)| hi - lo).collect();
     let use_qp = !space.constraints.is_empty() || !space.fixed.is_empty();
     let mut theta = start.to_vec();
-    let (mut value, mut gradient) = score.value_and_gradient(gp, &space.full(&theta));
+    let (mut value, mut gradient) = objective.value_and_gradient(&space.full(&theta));
     let mut trust = 0.05;
     for _ in 0..max_steps {
         if trust < MIN_TRUST {
@@ -305,7 +342,7 @@ fn refine(
                 continue;
             }
         };
-        let (next_value, next_gradient) = score.value_and_gradient(gp, &space.full(&next));
+        let (next_value, next_gradient) = objective.value_and_gradient(&space.full(&next));
         if next_value > value {
             theta = next;
             value = next_value;
@@ -317,7 +354,7 @@ fn refine(
     }
     // The candidate-scoring value and the gradient-path value agree up to round-off; report
     // the plain prediction so the comparison across starts is consistent.
-    let final_value = score.value(gp, &space.full(&theta));
+    let final_value = objective.value(&space.full(&theta));
     Ok((theta, final_value))
 }
 

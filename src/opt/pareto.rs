@@ -128,6 +128,89 @@ fn prune_dominated(points: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// A box `[lo, hi)` of objective space (minimisation form); `lo` may be `-∞`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+}
+
+/// An exact partition into disjoint boxes of the region below `reference` that no point of
+/// `points` dominates (minimisation form, 2 or 3 objectives), for hypervolume-improvement
+/// integrals: the improvement of `y` is `Σ_cells Π_k (hi_k − max(lo_k, y_k))⁺`.
+///
+/// 2-D: a staircase of `m + 1` cells. 3-D: slabs between consecutive third-objective levels,
+/// each the 2-D staircase of the points at or below the slab (O(m²) cells). Points that do
+/// not strictly dominate the reference are ignored. `None` for other objective counts.
+pub fn non_dominated_cells(points: &[Vec<f64>], reference: &[f64]) -> Option<Vec<Cell>> {
+    let inside: Vec<Vec<f64>> = points
+        .iter()
+        .filter(|p| {
+            p.len() == reference.len()
+                && p.iter().zip(reference).all(|(v, r)| v.is_finite() && v < r)
+        })
+        .cloned()
+        .collect();
+    match reference.len() {
+        2 => Some(staircase(inside, reference, None)),
+        3 => {
+            let mut pts = prune_dominated(inside);
+            pts.sort_by(|a, b| a[2].total_cmp(&b[2]));
+            let mut cells = Vec::new();
+            let mut lower = f64::NEG_INFINITY;
+            for i in 0..=pts.len() {
+                let upper = pts.get(i).map_or(reference[2], |p| p[2]);
+                if upper > lower {
+                    let below: Vec<Vec<f64>> = pts[..i].iter().map(|p| p[..2].to_vec()).collect();
+                    cells.extend(staircase(below, &reference[..2], Some((lower, upper))));
+                }
+                lower = lower.max(upper);
+            }
+            Some(cells)
+        }
+        _ => None,
+    }
+}
+
+/// The 2-D staircase cells of `points` (first two objectives) below `reference`, extended by
+/// the third-objective interval `slab` when given.
+fn staircase(points: Vec<Vec<f64>>, reference: &[f64], slab: Option<(f64, f64)>) -> Vec<Cell> {
+    let mut pts = prune_dominated(points);
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    // Keep the strict staircase: f1 ascending, f2 strictly descending.
+    let mut stairs: Vec<Vec<f64>> = Vec::with_capacity(pts.len());
+    for p in pts {
+        if stairs
+            .last()
+            .is_none_or(|q: &Vec<f64>| p[1] < q[1] && p[0] > q[0])
+        {
+            stairs.push(p);
+        }
+    }
+    let cell = |lo: [f64; 2], hi: [f64; 2]| {
+        let (mut lo, mut hi) = (lo.to_vec(), hi.to_vec());
+        if let Some((a, b)) = slab {
+            lo.push(a);
+            hi.push(b);
+        }
+        Cell { lo, hi }
+    };
+    let mut cells = Vec::with_capacity(stairs.len() + 1);
+    let mut left = f64::NEG_INFINITY;
+    let mut top = reference[1];
+    for p in &stairs {
+        if p[0] > left {
+            cells.push(cell([left, f64::NEG_INFINITY], [p[0], top]));
+        }
+        left = p[0];
+        top = p[1];
+    }
+    if reference[0] > left {
+        cells.push(cell([left, f64::NEG_INFINITY], [reference[0], top]));
+    }
+    cells
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,6 +295,39 @@ mod tests {
                 assert!(
                     (exact - brute).abs() < 1e-12,
                     "{dims}-D: {exact} vs {brute}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn cells_measure_the_improvement_exactly() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for k in [2usize, 3] {
+            let reference = vec![1.0; k];
+            let points: Vec<Vec<f64>> = (0..12)
+                .map(|_| (0..k).map(|_| rng.random::<f64>()).collect())
+                .collect();
+            let cells = non_dominated_cells(&points, &reference).unwrap();
+            let senses = vec![Sense::Minimize; k];
+            let base = hypervolume(&points, &senses, &reference);
+            for _ in 0..20 {
+                let y: Vec<f64> = (0..k).map(|_| rng.random::<f64>() * 1.2 - 0.1).collect();
+                let by_cells: f64 = cells
+                    .iter()
+                    .map(|c| {
+                        (0..k)
+                            .map(|j| (c.hi[j] - c.lo[j].max(y[j])).max(0.0))
+                            .product::<f64>()
+                    })
+                    .sum();
+                let mut with = points.clone();
+                with.push(y.clone());
+                let direct = hypervolume(&with, &senses, &reference) - base;
+                assert!(
+                    (by_cells - direct).abs() < 1e-12,
+                    "k={k}: {by_cells} vs {direct}"
                 );
             }
         }
