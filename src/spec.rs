@@ -64,6 +64,14 @@ pub enum Benchmark {
     Branin,
     Hartmann6,
     Zdt1,
+    Hartmann3,
+    Ackley,
+    Rosenbrock,
+    StyblinskiTang,
+    Zdt2,
+    Zdt3,
+    BraninCurrin,
+    Dtlz2,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -306,6 +314,7 @@ pub enum OptimizerKind {
     Bo,
     Cbo,
     Parego,
+    Ehvi,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

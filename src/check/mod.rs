@@ -907,6 +907,14 @@ impl Cx {
                         ("branin", Benchmark::Branin),
                         ("hartmann6", Benchmark::Hartmann6),
                         ("zdt1", Benchmark::Zdt1),
+                        ("hartmann3", Benchmark::Hartmann3),
+                        ("ackley", Benchmark::Ackley),
+                        ("rosenbrock", Benchmark::Rosenbrock),
+                        ("styblinski_tang", Benchmark::StyblinskiTang),
+                        ("zdt2", Benchmark::Zdt2),
+                        ("zdt3", Benchmark::Zdt3),
+                        ("branin_currin", Benchmark::BraninCurrin),
+                        ("dtlz2", Benchmark::Dtlz2),
                     ],
                 ) {
                     Some(b) => EvalKind::Benchmark(b),
@@ -1141,9 +1149,13 @@ impl Cx {
                 .iter()
                 .map(|(n, u)| (n.to_string(), *u))
                 .collect(),
-            EvalKind::Benchmark(Benchmark::Zdt1) => {
-                vec![("f1".into(), Unit::None), ("f2".into(), Unit::None)]
-            }
+            EvalKind::Benchmark(Benchmark::Dtlz2) => ["f1", "f2", "f3"]
+                .iter()
+                .map(|n| (n.to_string(), Unit::None))
+                .collect(),
+            EvalKind::Benchmark(
+                Benchmark::Zdt1 | Benchmark::Zdt2 | Benchmark::Zdt3 | Benchmark::BraninCurrin,
+            ) => vec![("f1".into(), Unit::None), ("f2".into(), Unit::None)],
             EvalKind::Benchmark(_) => vec![("y".into(), Unit::None)],
             EvalKind::Command => Vec::new(),
         };
@@ -1345,6 +1357,7 @@ impl Cx {
             let name = kind_name(o.kind);
             let bad = match o.kind {
                 OptimizerKind::Parego => (n < 2).then_some("2 or more"),
+                OptimizerKind::Ehvi => (!(2..=3).contains(&n)).then_some("2 or 3"),
                 _ => (n != 1 && (n > 1 || !self.suppress_missing)).then_some("exactly 1"),
             };
             let objective_failed = failed("maximize") || failed("minimize");
@@ -1456,14 +1469,19 @@ impl Cx {
                 "x1 .. x6".to_string(),
                 names == ["x1", "x2", "x3", "x4", "x5", "x6"],
             ),
-            Benchmark::Zdt1 => (
-                "x1 .. xn, n >= 2, in order".to_string(),
-                names.len() >= 2
-                    && names
-                        .iter()
-                        .enumerate()
-                        .all(|(i, n)| *n == format!("x{}", i + 1)),
-            ),
+            Benchmark::Hartmann3 => ("x1, x2, x3".to_string(), names == ["x1", "x2", "x3"]),
+            Benchmark::BraninCurrin => ("x1, x2".to_string(), names == ["x1", "x2"]),
+            _ => {
+                let min = if b == Benchmark::Dtlz2 { 3 } else { 2 };
+                (
+                    format!("x1 .. xn, n >= {min}, in order"),
+                    names.len() >= min
+                        && names
+                            .iter()
+                            .enumerate()
+                            .all(|(i, n)| *n == format!("x{}", i + 1)),
+                )
+            }
         };
         if !ok && names.len() == stmts.len() {
             let span = stmts.first().map_or(e.name.span, |s| s.span);
@@ -2558,7 +2576,8 @@ impl Cx {
         let k = self.choice(kind, "figure", FIGURES)?;
         let needs = match k {
             FigureKind::ParetoFront => {
-                (opt != Some(OptimizerKind::Parego)).then_some("optimizer parego")
+                (!matches!(opt, Some(OptimizerKind::Parego | OptimizerKind::Ehvi)))
+                    .then_some("optimizer parego or ehvi")
             }
             FigureKind::ContextGeneralisation | FigureKind::CompareCurve => {
                 (opt != Some(OptimizerKind::Cbo)).then_some("optimizer cbo")
@@ -2809,6 +2828,7 @@ const KINDS: &[(&str, OptimizerKind)] = &[
     ("bo", OptimizerKind::Bo),
     ("cbo", OptimizerKind::Cbo),
     ("parego", OptimizerKind::Parego),
+    ("ehvi", OptimizerKind::Ehvi),
 ];
 const DESIGNS: &[(&str, InitialDesign)] = &[
     ("sobol", InitialDesign::Sobol),

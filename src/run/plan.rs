@@ -297,6 +297,7 @@ pub fn kind_name(kind: OptimizerKind) -> &'static str {
         OptimizerKind::Bo => "bo",
         OptimizerKind::Cbo => "cbo",
         OptimizerKind::Parego => "parego",
+        OptimizerKind::Ehvi => "ehvi",
     }
 }
 
