@@ -1,12 +1,24 @@
-//! Built-in benchmark evaluators (`evaluator benchmark branin|hartmann6|zdt1`) for checking
-//! optimizers end to end without a robot.
+//! Built-in benchmark evaluators (`evaluator benchmark NAME`) for checking optimizers end to
+//! end without a robot, on the standard test functions of [`functions`].
 //!
-//! The parameters are taken in spec order as x1..xd whatever they are named; the metrics are
-//! `y` (branin, hartmann6; both to be minimised) and `f1`, `f2` (zdt1, both minimised).
+//! The parameters are taken in spec order as x1..xd whatever they are named, in the
+//! function's own coordinates (the spec's ranges give the box). Single-objective benchmarks
+//! report `y`; multi-objective ones `f1`, `f2` (, `f3`); all are to be minimised.
+//!
+//! | name | d | metrics |
+//! |---|---|---|
+//! | branin | 2 | y |
+//! | hartmann3, hartmann6 | 3, 6 | y |
+//! | ackley, rosenbrock, styblinski_tang | ≥ 2 | y |
+//! | zdt1, zdt2, zdt3 | ≥ 2 | f1, f2 |
+//! | branin_currin | 2 | f1, f2 |
+//! | dtlz2 | ≥ 3 | f1, f2, f3 |
+
+pub mod functions;
 
 use super::{Evaluator, TrialFailure, TrialInput, TrialOutput, Values};
-use crate::opt::bench_functions::{branin, hartmann6, zdt1};
 use crate::spec::{Benchmark, Param};
+use functions::*;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BenchmarkSetupError {
@@ -30,26 +42,73 @@ pub fn benchmark_name(benchmark: Benchmark) -> &'static str {
         Benchmark::Branin => "branin",
         Benchmark::Hartmann6 => "hartmann6",
         Benchmark::Zdt1 => "zdt1",
+        Benchmark::Hartmann3 => "hartmann3",
+        Benchmark::Ackley => "ackley",
+        Benchmark::Rosenbrock => "rosenbrock",
+        Benchmark::StyblinskiTang => "styblinski_tang",
+        Benchmark::Zdt2 => "zdt2",
+        Benchmark::Zdt3 => "zdt3",
+        Benchmark::BraninCurrin => "branin_currin",
+        Benchmark::Dtlz2 => "dtlz2",
+    }
+}
+
+/// The parameter counts a benchmark accepts: `(min, max)`, `max = None` for any above.
+pub fn arity(benchmark: Benchmark) -> (usize, Option<usize>) {
+    match benchmark {
+        Benchmark::Branin | Benchmark::BraninCurrin => (2, Some(2)),
+        Benchmark::Hartmann3 => (3, Some(3)),
+        Benchmark::Hartmann6 => (6, Some(6)),
+        Benchmark::Dtlz2 => (3, None),
+        Benchmark::Ackley
+        | Benchmark::Rosenbrock
+        | Benchmark::StyblinskiTang
+        | Benchmark::Zdt1
+        | Benchmark::Zdt2
+        | Benchmark::Zdt3 => (2, None),
+    }
+}
+
+/// The metrics a benchmark reports, all to be minimised.
+pub fn metric_names(benchmark: Benchmark) -> &'static [&'static str] {
+    match benchmark {
+        Benchmark::Zdt1 | Benchmark::Zdt2 | Benchmark::Zdt3 | Benchmark::BraninCurrin => {
+            &["f1", "f2"]
+        }
+        Benchmark::Dtlz2 => &["f1", "f2", "f3"],
+        _ => &["y"],
+    }
+}
+
+/// The benchmark's objective values at `x` (its own coordinates), in [`metric_names`] order.
+pub fn evaluate(benchmark: Benchmark, x: &[f64]) -> Vec<f64> {
+    match benchmark {
+        Benchmark::Branin => vec![branin(x)],
+        Benchmark::Hartmann3 => vec![hartmann3(x)],
+        Benchmark::Hartmann6 => vec![hartmann6(x)],
+        Benchmark::Ackley => vec![ackley(x)],
+        Benchmark::Rosenbrock => vec![rosenbrock(x)],
+        Benchmark::StyblinskiTang => vec![styblinski_tang(x)],
+        Benchmark::Zdt1 => zdt1(x).to_vec(),
+        Benchmark::Zdt2 => zdt2(x).to_vec(),
+        Benchmark::Zdt3 => zdt3(x).to_vec(),
+        Benchmark::BraninCurrin => branin_currin(x).to_vec(),
+        Benchmark::Dtlz2 => dtlz2(x).to_vec(),
     }
 }
 
 impl BenchmarkEvaluator {
     pub fn new(benchmark: Benchmark, params: &[Param]) -> Result<Self, BenchmarkSetupError> {
         let got = params.len();
-        let ok = match benchmark {
-            Benchmark::Branin => got == 2,
-            Benchmark::Hartmann6 => got == 6,
-            Benchmark::Zdt1 => got >= 2,
-        };
-        if !ok {
-            let expected = match benchmark {
-                Benchmark::Branin => "2",
-                Benchmark::Hartmann6 => "6",
-                Benchmark::Zdt1 => "2 or more",
+        let (min, max) = arity(benchmark);
+        if got < min || max.is_some_and(|m| got > m) {
+            let expected = match max {
+                Some(m) if m == min => min.to_string(),
+                _ => format!("{min} or more"),
             };
             return Err(BenchmarkSetupError::Arity {
                 benchmark: benchmark_name(benchmark),
-                expected: expected.to_string(),
+                expected,
                 got,
             });
         }
@@ -78,24 +137,15 @@ impl Evaluator for BenchmarkEvaluator {
                 }
             }
         }
+        let values = evaluate(self.benchmark, &x);
         let mut metrics = Values::new();
-        match self.benchmark {
-            Benchmark::Branin => {
-                metrics.insert("y".into(), branin(&x));
+        for (name, v) in metric_names(self.benchmark).iter().zip(values) {
+            if !v.is_finite() {
+                return Err(TrialFailure::NonFinite {
+                    metric: name.to_string(),
+                });
             }
-            Benchmark::Hartmann6 => {
-                metrics.insert("y".into(), hartmann6(&x));
-            }
-            Benchmark::Zdt1 => {
-                let [f1, f2] = zdt1(&x);
-                metrics.insert("f1".into(), f1);
-                metrics.insert("f2".into(), f2);
-            }
-        }
-        if let Some((name, _)) = metrics.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(TrialFailure::NonFinite {
-                metric: name.clone(),
-            });
+            metrics.insert(name.to_string(), v);
         }
         Ok(TrialOutput { metrics })
     }

@@ -91,10 +91,12 @@ pub trait Optimizer: Send {
     fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError>;
 }
 
-pub mod bench_functions;
+/// The test functions, kept under their old path for library users (they live in `eval`).
+pub use crate::eval::benchmarks::functions as bench_functions;
 mod bo;
 mod cbo;
 pub mod design;
+pub mod ehvi;
 pub mod maximize;
 mod model;
 mod parego;
@@ -104,6 +106,7 @@ mod random;
 
 pub use bo::Bo;
 pub use cbo::Cbo;
+pub use ehvi::Ehvi;
 pub use parego::{augmented_tchebycheff, simplex_lattice, Parego};
 pub use random::RandomSearch;
 
@@ -153,6 +156,7 @@ impl Problem {
 /// - `bo`: [`Bo`]; needs one objective.
 /// - `cbo`: [`Cbo`]; needs one objective (contexts may be empty, then it is BO).
 /// - `parego`: [`Parego`]; needs two or more objectives.
+/// - `ehvi`: [`Ehvi`]; needs two or three objectives.
 pub fn build(
     spec: &OptimizerSpec,
     problem: Problem,
@@ -164,6 +168,7 @@ pub fn build(
         OptimizerKind::Bo => Box::new(Bo::new(spec, problem, seed)?),
         OptimizerKind::Cbo => Box::new(Cbo::new(spec, problem, seed)?),
         OptimizerKind::Parego => Box::new(Parego::new(spec, problem, seed)?),
+        OptimizerKind::Ehvi => Box::new(Ehvi::new(spec, problem, seed)?),
     })
 }
 

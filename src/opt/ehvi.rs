@@ -1,0 +1,500 @@
+//! Expected hypervolume improvement (EHVI) for two or three objectives: one GP per
+//! objective, the exact box decomposition of the region the observed front does not dominate
+//! ([`pareto::non_dominated_cells`]), and the logarithm of the closed-form EHVI of
+//! independent Gaussian predictions (Emmerich et al. 2006; computed in log space as in
+//! Ament et al. 2023, so it stays finite and informative far from the front).
+//!
+//! In minimisation form, the improvement of `y` is `Σ_cells Π_k (hi_k − max(lo_k, y_k))⁺`.
+//! For `Y_k ~ N(μ_k, σ_k²)` independent, each factor's expectation is
+//! `σ_k (h(z_hi) − h(z_lo))` with `z = (bound − μ_k)/σ_k` and `h(z) = φ(z) + zΦ(z)`; its
+//! derivatives are `−(Φ(z_hi) − Φ(z_lo))` in `μ_k` and `φ(z_hi) − φ(z_lo)` in `σ_k`.
+//!
+//! The reference point is inferred as BoTorch's `infer_reference_point` does: the nadir of
+//! the observed front minus (here: plus, in minimisation form) 10% of the front's range per
+//! objective. Hyperparameters follow ParEGO's told-count schedule (`model::is_cold_fit`), per
+//! objective, so resumed runs propose exactly what uninterrupted ones do.
+
+use super::acquisition::{log_h, log_normal_cdf};
+use super::design::initial_design;
+use super::maximize::{finite_or_worst, maximize_objective, Objective, Space};
+use super::model::{cold_anchor, fit_gp, to_max, training_set, Settings, TrainingSet};
+use super::random::best_observed;
+use super::{ask_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem};
+use crate::gp::{Gp, Hyperparameters};
+use crate::spec::{OptimizerSpec, Sense};
+
+/// Local candidates are drawn around at most this many front members.
+const MAX_INCUMBENTS: usize = 8;
+/// Share of each front range added to the front's nadir to make the reference point.
+const REFERENCE_MARGIN: f64 = 0.1;
+const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_8;
+const MIN_VARIANCE: f64 = 1e-30;
+
+#[derive(Debug, Clone)]
+pub struct Ehvi {
+    problem: Problem,
+    settings: Settings,
+    seed: u64,
+    design: Vec<Vec<f64>>,
+    observations: Vec<Observation>,
+    /// Per objective: hyperparameters of the cold fit at a told count (warm starts).
+    anchors: Vec<Option<(usize, Hyperparameters)>>,
+}
+
+impl Ehvi {
+    pub fn new(spec: &OptimizerSpec, problem: Problem, seed: u64) -> Result<Self, OptError> {
+        super::validate(&problem)?;
+        let k = problem.senses.len();
+        if !(2..=3).contains(&k) {
+            return Err(OptError::InvalidProblem(format!(
+                "ehvi needs two or three objectives, the problem has {k}"
+            )));
+        }
+        let settings = Settings::from_spec(spec);
+        let design = initial_design(
+            settings.design,
+            settings.init,
+            &problem.bounds,
+            &problem.constraints,
+            seed,
+        )?;
+        Ok(Ehvi {
+            problem,
+            settings,
+            seed,
+            design,
+            observations: Vec::new(),
+            anchors: vec![None; k],
+        })
+    }
+
+    /// Minimisation form of every observation (None: failed or malformed).
+    fn minimisation_values(&self, told: usize) -> Vec<Option<Vec<f64>>> {
+        let k = self.problem.senses.len();
+        self.observations[..told]
+            .iter()
+            .map(|o| match &o.outcome {
+                Outcome::Values(v) if v.len() == k => v
+                    .iter()
+                    .zip(&self.problem.senses)
+                    .map(|(&x, &s)| to_max(x, s).map(|m| -m))
+                    .collect(),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The training set of objective `j` (maximisation form) from the first `told` told.
+    fn objective_set(&self, told: usize, j: usize) -> TrainingSet {
+        let items = self.observations[..told]
+            .iter()
+            .zip(self.minimisation_values(told))
+            .map(|(o, m)| (o.x.clone(), m.map(|m| -m[j])))
+            .collect();
+        training_set(items, self.problem.on_failure)
+    }
+
+    fn fit_seed(&self, told: usize, j: usize) -> u64 {
+        splitmix64(self.seed ^ splitmix64(told as u64 ^ 0x510E_527F ^ ((j as u64) << 40)))
+    }
+
+    /// The GP of objective `j` after `told` observations: cold (multi-start) at the
+    /// schedule's told counts, otherwise a short fit warm-started from the last cold one.
+    fn fit_objective(&mut self, told: usize, j: usize, set: &TrainingSet) -> Result<Gp, OptError> {
+        let kernel = self.settings.kernel;
+        let bounds = self.problem.bounds.clone();
+        let anchor_told = cold_anchor(told);
+        let cached = self.anchors[j]
+            .as_ref()
+            .is_some_and(|(n, _)| *n == anchor_told);
+        if anchor_told != told && !cached {
+            let anchor_set = self.objective_set(anchor_told, j);
+            self.anchors[j] = if anchor_set.y.len() >= 2 {
+                let gp = fit_gp(
+                    &anchor_set,
+                    &bounds,
+                    kernel,
+                    self.fit_seed(anchor_told, j),
+                    None,
+                )?;
+                Some((anchor_told, gp.hyperparameters().clone()))
+            } else {
+                None
+            };
+        }
+        let initial = self.anchors[j]
+            .as_ref()
+            .filter(|(n, _)| *n == anchor_told && anchor_told != told)
+            .map(|(_, h)| h.clone());
+        let warm = initial.is_some();
+        let seed = self.fit_seed(told, j);
+        match fit_gp(set, &bounds, kernel, seed, initial) {
+            Ok(gp) => {
+                if !warm {
+                    self.anchors[j] = Some((told, gp.hyperparameters().clone()));
+                }
+                Ok(gp)
+            }
+            Err(_) if warm => fit_gp(set, &bounds, kernel, seed, None),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Indices of the told observations on the Pareto front (raw values, problem senses).
+    pub fn pareto_front(&self) -> Vec<usize> {
+        let (indices, values): (Vec<usize>, Vec<Vec<f64>>) = self
+            .minimisation_values(self.observations.len())
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, m)| m.map(|m| (i, m)))
+            .unzip();
+        let senses = vec![Sense::Minimize; self.problem.senses.len()];
+        pareto::non_dominated(&values, &senses)
+            .into_iter()
+            .map(|i| indices[i])
+            .collect()
+    }
+}
+
+/// The reference point (minimisation form) inferred from the front: nadir plus
+/// [`REFERENCE_MARGIN`] of the front's range, or of the observed range (then 1) where the
+/// front is flat in an objective.
+pub fn infer_reference(front: &[Vec<f64>], observed: &[Vec<f64>]) -> Vec<f64> {
+    let k = front.first().map_or(0, Vec::len);
+    (0..k)
+        .map(|j| {
+            let span = |pts: &[Vec<f64>]| {
+                let lo = pts.iter().map(|p| p[j]).fold(f64::INFINITY, f64::min);
+                let hi = pts.iter().map(|p| p[j]).fold(f64::NEG_INFINITY, f64::max);
+                (lo, hi)
+            };
+            let (lo, nadir) = span(front);
+            let mut range = nadir - lo;
+            if range <= 0.0 {
+                let (olo, ohi) = span(observed);
+                range = ohi - olo;
+            }
+            if range.is_nan() || range <= 0.0 {
+                range = nadir.abs().max(1.0);
+            }
+            nadir + REFERENCE_MARGIN * range
+        })
+        .collect()
+}
+
+/// `ln(1 − eˣ)` for `x ≤ 0`.
+fn log1mexp(x: f64) -> f64 {
+    if x >= 0.0 {
+        f64::NEG_INFINITY
+    } else if x > -std::f64::consts::LN_2 {
+        (-x.exp_m1()).ln()
+    } else {
+        (-x.exp()).ln_1p()
+    }
+}
+
+/// `ln(Φ(b) − Φ(a))` for `a < b` (a may be −∞), accurate in both tails.
+fn log_cdf_difference(a: f64, b: f64) -> f64 {
+    if a == f64::NEG_INFINITY {
+        return log_normal_cdf(b);
+    }
+    if a > 0.0 {
+        // Φ(b) − Φ(a) = Φ(−a) − Φ(−b).
+        let (hi, lo) = (log_normal_cdf(-a), log_normal_cdf(-b));
+        hi + log1mexp(lo - hi)
+    } else {
+        let (hi, lo) = (log_normal_cdf(b), log_normal_cdf(a));
+        hi + log1mexp(lo - hi)
+    }
+}
+
+fn log_pdf(z: f64) -> f64 {
+    -0.5 * z * z - LN_SQRT_2PI
+}
+
+/// One factor `ln E[(hi − max(lo, Y))⁺]` for `Y ~ N(mu, sigma²)`, with its derivatives in
+/// `mu` and `sigma` when `with_gradient`.
+fn log_factor(lo: f64, hi: f64, mu: f64, sigma: f64, with_gradient: bool) -> (f64, f64, f64) {
+    let zu = (hi - mu) / sigma;
+    let lu = log_h(zu);
+    let (log_t, zl) = if lo == f64::NEG_INFINITY {
+        (sigma.ln() + lu, f64::NEG_INFINITY)
+    } else {
+        let zl = (lo - mu) / sigma;
+        (sigma.ln() + lu + log1mexp(log_h(zl) - lu), zl)
+    };
+    if !with_gradient || !log_t.is_finite() {
+        return (log_t, 0.0, 0.0);
+    }
+    let d_mu = -(log_cdf_difference(zl, zu) - log_t).exp();
+    let mut d_sigma = (log_pdf(zu) - log_t).exp();
+    if zl.is_finite() {
+        d_sigma -= (log_pdf(zl) - log_t).exp();
+    }
+    (log_t, d_mu, d_sigma)
+}
+
+/// `ln EHVI` for independent Gaussian predictions `(mu, sigma)` per objective (minimisation
+/// form) over `cells`, with the gradient in `(mu, sigma)` (interleaved per objective) when
+/// `with_gradient`. `−∞` when there are no cells.
+pub fn log_ehvi(
+    cells: &[pareto::Cell],
+    mu: &[f64],
+    sigma: &[f64],
+    with_gradient: bool,
+) -> (f64, Vec<f64>) {
+    let k = mu.len();
+    let mut logs = Vec::with_capacity(cells.len());
+    let mut grads: Vec<Vec<f64>> = Vec::new();
+    for c in cells {
+        let mut total = 0.0;
+        let mut g = vec![0.0; 2 * k];
+        for j in 0..k {
+            let (lt, dm, ds) = log_factor(c.lo[j], c.hi[j], mu[j], sigma[j], with_gradient);
+            total += lt;
+            g[2 * j] = dm;
+            g[2 * j + 1] = ds;
+        }
+        if total.is_finite() {
+            logs.push(total);
+            if with_gradient {
+                grads.push(g);
+            }
+        }
+    }
+    let top = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !top.is_finite() {
+        return (f64::NEG_INFINITY, vec![0.0; 2 * k]);
+    }
+    let weights: Vec<f64> = logs.iter().map(|l| (l - top).exp()).collect();
+    let sum: f64 = weights.iter().sum();
+    let value = top + sum.ln();
+    let mut gradient = vec![0.0; 2 * k];
+    if with_gradient {
+        for (w, g) in weights.iter().zip(&grads) {
+            for (out, gi) in gradient.iter_mut().zip(g) {
+                *out += w / sum * gi;
+            }
+        }
+    }
+    (value, gradient)
+}
+
+/// log-EHVI as a function of the parameters, over one GP per objective (maximisation-form
+/// GPs; the minimisation-form mean is the negated GP mean).
+struct LogEhvi<'a> {
+    gps: &'a [Gp],
+    cells: &'a [pareto::Cell],
+}
+
+impl LogEhvi<'_> {
+    fn at(&self, means: &[f64], variances: &[f64]) -> f64 {
+        let mu: Vec<f64> = means.iter().map(|m| -m).collect();
+        let sigma: Vec<f64> = variances
+            .iter()
+            .map(|v| v.max(MIN_VARIANCE).sqrt())
+            .collect();
+        finite_or_worst(log_ehvi(self.cells, &mu, &sigma, false).0)
+    }
+}
+
+impl Objective for LogEhvi<'_> {
+    fn value(&self, z: &[f64]) -> f64 {
+        let (means, variances): (Vec<f64>, Vec<f64>) = self
+            .gps
+            .iter()
+            .map(|g| {
+                let p = g.predict(z);
+                (p.mean, p.variance)
+            })
+            .unzip();
+        self.at(&means, &variances)
+    }
+
+    fn values(&self, zs: &[Vec<f64>]) -> Vec<f64> {
+        let predictions: Vec<Vec<crate::gp::Prediction>> =
+            self.gps.iter().map(|g| g.predict_batch(zs)).collect();
+        (0..zs.len())
+            .map(|i| {
+                let means: Vec<f64> = predictions.iter().map(|p| p[i].mean).collect();
+                let variances: Vec<f64> = predictions.iter().map(|p| p[i].variance).collect();
+                self.at(&means, &variances)
+            })
+            .collect()
+    }
+
+    fn value_and_gradient(&self, z: &[f64]) -> (f64, Vec<f64>) {
+        let predictions: Vec<_> = self
+            .gps
+            .iter()
+            .map(|g| g.predict_with_gradient(z))
+            .collect();
+        let mu: Vec<f64> = predictions.iter().map(|p| -p.mean).collect();
+        let sigma: Vec<f64> = predictions
+            .iter()
+            .map(|p| p.variance.max(MIN_VARIANCE).sqrt())
+            .collect();
+        let (value, g) = log_ehvi(self.cells, &mu, &sigma, true);
+        let mut gradient = vec![0.0; z.len()];
+        for (j, p) in predictions.iter().enumerate() {
+            let clamped = p.variance <= MIN_VARIANCE;
+            for (i, out) in gradient.iter_mut().enumerate() {
+                let d_sigma = if clamped {
+                    0.0
+                } else {
+                    p.d_variance[i] / (2.0 * sigma[j])
+                };
+                *out += g[2 * j] * -p.d_mean[i] + g[2 * j + 1] * d_sigma;
+            }
+        }
+        if value.is_finite() && gradient.iter().all(|v| v.is_finite()) {
+            (value, gradient)
+        } else {
+            (finite_or_worst(value), vec![0.0; z.len()])
+        }
+    }
+}
+
+impl Optimizer for Ehvi {
+    fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
+        self.problem.check_context(context)?;
+        let told = self.observations.len();
+        if told < self.design.len() {
+            return Ok(self.design[told].clone());
+        }
+        let k = self.problem.senses.len();
+        let mut rng = ask_rng(self.seed, told);
+        let sets: Vec<TrainingSet> = (0..k).map(|j| self.objective_set(told, j)).collect();
+        let values: Vec<Vec<f64>> = self
+            .minimisation_values(told)
+            .into_iter()
+            .flatten()
+            .collect();
+        if values.len() < 2 || sets.iter().any(|s| s.y.len() < 2) {
+            let mut pts = super::design::uniform_feasible(
+                1,
+                &self.problem.bounds,
+                &self.problem.constraints,
+                &mut rng,
+            )?;
+            return pts.pop().ok_or(OptError::Infeasible);
+        }
+        let gps = (0..k)
+            .map(|j| self.fit_objective(told, j, &sets[j]))
+            .collect::<Result<Vec<Gp>, OptError>>()?;
+        let senses = vec![Sense::Minimize; k];
+        let successes: Vec<(Vec<f64>, Vec<f64>)> = self.observations[..told]
+            .iter()
+            .zip(self.minimisation_values(told))
+            .filter_map(|(o, m)| m.map(|m| (o.x.clone(), m)))
+            .collect();
+        let front_idx = pareto::non_dominated(&values, &senses);
+        let front: Vec<Vec<f64>> = front_idx.iter().map(|&i| values[i].clone()).collect();
+        let reference = infer_reference(&front, &values);
+        let cells = pareto::non_dominated_cells(&front, &reference)
+            .ok_or_else(|| OptError::InvalidProblem("ehvi needs 2 or 3 objectives".into()))?;
+        // Local candidates around front members spread along the front (every s-th by the
+        // first objective).
+        let mut by_first: Vec<usize> = front_idx.clone();
+        by_first.sort_by(|&a, &b| values[a][0].total_cmp(&values[b][0]).then(a.cmp(&b)));
+        let stride = by_first.len().div_ceil(MAX_INCUMBENTS).max(1);
+        let incumbents: Vec<Vec<f64>> = by_first
+            .iter()
+            .step_by(stride)
+            .map(|&i| successes[i].0.clone())
+            .collect();
+        let failed = sets[0].failed.clone();
+        let space = Space {
+            bounds: &self.problem.bounds,
+            constraints: &self.problem.constraints,
+            fixed: &[],
+            avoid: &failed,
+            incumbents: &incumbents,
+        };
+        let objective = LogEhvi {
+            gps: &gps,
+            cells: &cells,
+        };
+        maximize_objective(&objective, &space, &self.settings.maximize, &mut rng)
+            .map(|(theta, _)| theta)
+    }
+
+    fn tell(&mut self, observation: Observation) {
+        self.observations.push(observation);
+    }
+
+    fn observations(&self) -> &[Observation] {
+        &self.observations
+    }
+
+    /// The told point best in the first objective (the contract's multi-objective rule).
+    fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
+        self.problem.check_context(context)?;
+        match best_observed(&self.observations, self.problem.senses[0], context) {
+            Some(x) => Ok(x),
+            None => self.ask(context),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed form matches a Monte Carlo estimate, and the gradient a finite difference.
+    #[test]
+    fn log_ehvi_matches_monte_carlo_and_finite_differences() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let front = vec![
+            vec![0.2, 0.8, 0.5],
+            vec![0.5, 0.4, 0.3],
+            vec![0.9, 0.1, 0.6],
+        ];
+        let reference = vec![1.0, 1.0, 1.0];
+        let cells = pareto::non_dominated_cells(&front, &reference).unwrap();
+        let mu = [0.45, 0.5, 0.4];
+        let sigma = [0.2, 0.15, 0.25];
+        let (value, gradient) = log_ehvi(&cells, &mu, &sigma, true);
+        let senses = vec![Sense::Minimize; 3];
+        let base = pareto::hypervolume(&front, &senses, &reference);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let draws = 40_000;
+        let mut total = 0.0;
+        for _ in 0..draws {
+            let y: Vec<f64> = (0..3)
+                .map(|j| {
+                    let n: f64 = StandardNormal.sample(&mut rng);
+                    mu[j] + sigma[j] * n
+                })
+                .collect();
+            let mut with = front.clone();
+            with.push(y);
+            total += pareto::hypervolume(&with, &senses, &reference) - base;
+        }
+        let mc = total / draws as f64;
+        assert!(
+            (value.exp() - mc).abs() < 0.03 * mc,
+            "{} vs {mc}",
+            value.exp()
+        );
+        let h = 1e-6;
+        for j in 0..3 {
+            let mut m = mu;
+            m[j] += h;
+            let up = log_ehvi(&cells, &m, &sigma, false).0;
+            m[j] -= 2.0 * h;
+            let down = log_ehvi(&cells, &m, &sigma, false).0;
+            assert!(((up - down) / (2.0 * h) - gradient[2 * j]).abs() < 1e-5);
+            let mut s = sigma;
+            s[j] += h;
+            let up = log_ehvi(&cells, &mu, &s, false).0;
+            s[j] -= 2.0 * h;
+            let down = log_ehvi(&cells, &mu, &s, false).0;
+            assert!(((up - down) / (2.0 * h) - gradient[2 * j + 1]).abs() < 1e-5);
+        }
+        // Far from the front the logarithm stays finite.
+        let (far, _) = log_ehvi(&cells, &[30.0, 30.0, 30.0], &sigma, true);
+        assert!(far.is_finite() && far < -1000.0);
+    }
+}
