@@ -7,7 +7,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use flik::opt::bench_functions::{hartmann6, zdt1};
-use flik::opt::{default_spec, Bo, Observation, Optimizer, Outcome, Parego, Problem};
+use flik::opt::{default_spec, Bo, Ehvi, Observation, Optimizer, Outcome, Parego, Problem};
 use flik::spec::{OptimizerKind, Sense};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -94,6 +94,23 @@ fn parego_step(c: &mut Criterion) {
     });
 }
 
+/// One ehvi step at n = 100 (two GPs, cold fits at this told count) on 6-D ZDT1.
+fn ehvi_step(c: &mut Criterion) {
+    let problem = Problem::new(vec![(0.0, 1.0); 6], vec![Sense::Minimize, Sense::Minimize]);
+    let spec = default_spec(OptimizerKind::Ehvi, 10, 90);
+    let mut fresh = Ehvi::new(&spec, problem, 0).unwrap();
+    for o in history(100, 6, |x| zdt1(x).to_vec()) {
+        fresh.tell(o);
+    }
+    c.bench_function("ehvi_step_n100_d6", |b| {
+        b.iter_batched(
+            || fresh.clone(),
+            |mut p| p.ask(&[]).unwrap(),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
 fn benches(c: &mut Criterion) {
     bo_step(c, 50, 4);
     bo_step_after(c, 51, 4, "warm");
@@ -103,6 +120,7 @@ fn benches(c: &mut Criterion) {
     bo_step_after(c, 501, 6, "conditioned");
     bo_step_after(c, 505, 6, "warm");
     parego_step(c);
+    ehvi_step(c);
 }
 
 criterion_group! {
