@@ -42,7 +42,8 @@ impl Cx {
         let k = self.choice(kind, "figure", FigureKind::KEYWORDS)?;
         let needs = match k {
             FigureKind::ParetoFront => {
-                (opt != Some(OptimizerKind::Parego)).then_some("optimizer parego")
+                (!matches!(opt, Some(OptimizerKind::Parego | OptimizerKind::Ehvi)))
+                    .then_some("optimizer parego or ehvi")
             }
             FigureKind::ContextGeneralisation | FigureKind::CompareCurve => {
                 (opt != Some(OptimizerKind::Cbo)).then_some("optimizer cbo")

@@ -78,10 +78,10 @@ fn metrics(eval_kind: EvalKind) -> Vec<(String, Unit)> {
             .iter()
             .map(|(n, u)| (n.to_string(), *u))
             .collect(),
-        EvalKind::Benchmark(Benchmark::Zdt1) => {
-            vec![("f1".into(), Unit::None), ("f2".into(), Unit::None)]
-        }
-        EvalKind::Benchmark(_) => vec![("y".into(), Unit::None)],
+        EvalKind::Benchmark(b) => crate::eval::benchmarks::metric_names(b)
+            .iter()
+            .map(|n| (n.to_string(), Unit::None))
+            .collect(),
         EvalKind::Command => Vec::new(),
     }
 }

@@ -36,6 +36,7 @@ impl Cx {
         let name = o.kind.keyword();
         let bad = match o.kind {
             OptimizerKind::Parego => (n < 2).then_some("2 or more"),
+            OptimizerKind::Ehvi => (!(2..=3).contains(&n)).then_some("2 or 3"),
             _ => (n != 1 && (n > 1 || !self.suppress_missing)).then_some("exactly 1"),
         };
         let objective_failed = s.failed("maximize") || s.failed("minimize");
@@ -46,7 +47,7 @@ impl Cx {
                     expected,
                     found: n,
                     span: span.miette(),
-                    help: if o.kind == OptimizerKind::Parego {
+                    help: if matches!(o.kind, OptimizerKind::Parego | OptimizerKind::Ehvi) {
                         "add another `maximize`/`minimize` line, or use bo".into()
                     } else {
                         "for several objectives use `optimizer parego { ... }`".into()

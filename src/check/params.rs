@@ -138,19 +138,24 @@ impl Cx {
                 "x1 .. x6".to_string(),
                 names == ["x1", "x2", "x3", "x4", "x5", "x6"],
             ),
-            Benchmark::Zdt1 => (
-                "x1 .. xn, n >= 2, in order".to_string(),
-                names.len() >= 2
-                    && names
-                        .iter()
-                        .enumerate()
-                        .all(|(i, n)| *n == format!("x{}", i + 1)),
-            ),
+            Benchmark::Hartmann3 => ("x1, x2, x3".to_string(), names == ["x1", "x2", "x3"]),
+            Benchmark::BraninCurrin => ("x1, x2".to_string(), names == ["x1", "x2"]),
+            _ => {
+                let min = if b == Benchmark::Dtlz2 { 3 } else { 2 };
+                (
+                    format!("x1 .. xn, n >= {min}, in order"),
+                    names.len() >= min
+                        && names
+                            .iter()
+                            .enumerate()
+                            .all(|(i, n)| *n == format!("x{}", i + 1)),
+                )
+            }
         };
         if !ok && names.len() == stmts.len() {
             let span = stmts.first().map_or(e.name.span, |s| s.span);
             self.err(Error::BenchmarkParams {
-                benchmark: format!("{b:?}").to_lowercase(),
+                benchmark: b.keyword().to_string(),
                 expected,
                 found: if names.is_empty() {
                     "none".into()

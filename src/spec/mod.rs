@@ -72,6 +72,14 @@ pub enum Benchmark {
     Branin,
     Hartmann6,
     Zdt1,
+    Hartmann3,
+    Ackley,
+    Rosenbrock,
+    StyblinskiTang,
+    Zdt2,
+    Zdt3,
+    BraninCurrin,
+    Dtlz2,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -314,6 +322,7 @@ pub enum OptimizerKind {
     Bo,
     Cbo,
     Parego,
+    Ehvi,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -30,11 +30,29 @@ macro_rules! keywords {
     };
 }
 
-keywords!(OptimizerKind { Random => "random", Bo => "bo", Cbo => "cbo", Parego => "parego" });
+keywords!(OptimizerKind {
+    Random => "random",
+    Bo => "bo",
+    Cbo => "cbo",
+    Parego => "parego",
+    Ehvi => "ehvi",
+});
 keywords!(AcquisitionKind { Ei => "ei", Ucb => "ucb", Pi => "pi" });
 keywords!(KernelKind { Matern52 => "matern52", Se => "se" });
 keywords!(InitialDesign { Sobol => "sobol", Lhs => "lhs", Random => "random" });
-keywords!(Benchmark { Branin => "branin", Hartmann6 => "hartmann6", Zdt1 => "zdt1" });
+keywords!(Benchmark {
+    Branin => "branin",
+    Hartmann6 => "hartmann6",
+    Zdt1 => "zdt1",
+    Hartmann3 => "hartmann3",
+    Ackley => "ackley",
+    Rosenbrock => "rosenbrock",
+    StyblinskiTang => "styblinski_tang",
+    Zdt2 => "zdt2",
+    Zdt3 => "zdt3",
+    BraninCurrin => "branin_currin",
+    Dtlz2 => "dtlz2",
+});
 keywords!(FailurePolicy { Skip => "skip", Penalize => "penalize", Abort => "abort" });
 keywords!(Stat { Median => "median", Mean => "mean" });
 keywords!(FigureKind {
