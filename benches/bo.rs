@@ -6,7 +6,7 @@
 //! context reaches n = 500) measure the two kinds of step.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use flik::opt::bench_functions::{hartmann6, zdt1};
+use flik::eval::benchmarks::functions::{hartmann6, zdt1};
 use flik::opt::{default_spec, Bo, Ehvi, Observation, Optimizer, Outcome, Parego, Problem};
 use flik::spec::{OptimizerKind, Sense};
 use rand::{Rng, SeedableRng};

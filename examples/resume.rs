@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example resume`
 
-use flik::opt::bench_functions::{branin, BRANIN_BOUNDS, BRANIN_MIN};
+use flik::eval::benchmarks::functions::{branin, BRANIN_BOUNDS, BRANIN_MIN};
 use flik::opt::{build, default_spec, Observation, Outcome, Problem};
 use flik::spec::{OptimizerKind, Sense};
 

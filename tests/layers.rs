@@ -29,8 +29,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ),
     ("cpg", &["spec"]),
     ("gp", &["spec"]),
-    // The built-in benchmark evaluator calls the optimizers' test functions (issue 12).
-    ("eval", &["spec", "opt"]),
+    ("eval", &["spec"]),
     ("opt", &["spec", "gp"]),
     ("sim", &["spec", "cpg", "eval"]),
     ("primitives", &["spec", "gp", "cpg", "sim", "eval", "opt"]),

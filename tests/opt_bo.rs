@@ -2,7 +2,9 @@
 //! BO on Branin and a 4-D problem, against random search; resume determinism; failure
 //! policies.
 
-use flik::opt::bench_functions::{branin, hartmann4, BRANIN_BOUNDS, BRANIN_MIN, HARTMANN4_MIN};
+use flik::eval::benchmarks::functions::{
+    branin, hartmann4, BRANIN_BOUNDS, BRANIN_MIN, HARTMANN4_MIN,
+};
 use flik::opt::{build, default_spec, run_loop, Observation, Outcome, Problem};
 use flik::spec::{FailurePolicy, OptimizerKind, Sense};
 

@@ -1,7 +1,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 //! Linear constraints: every proposal satisfies them; an empty feasible set is reported.
 
-use flik::opt::bench_functions::{branin, BRANIN_BOUNDS};
+use flik::eval::benchmarks::functions::{branin, BRANIN_BOUNDS};
 use flik::opt::{build, default_spec, Constraint, Observation, OptError, Outcome, Problem};
 use flik::spec::{FailurePolicy, OptimizerKind, Sense};
 

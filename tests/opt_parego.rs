@@ -1,7 +1,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 //! ParEGO on ZDT1 (6 variables, both minimised), hypervolume w.r.t. (11, 11).
 
-use flik::opt::bench_functions::{zdt1, ZDT1_HV_REF11};
+use flik::eval::benchmarks::functions::{zdt1, ZDT1_HV_REF11};
 use flik::opt::{default_spec, pareto, run_loop, Outcome, Parego, Problem};
 use flik::spec::{OptimizerKind, Sense};
 

@@ -1,4 +1,4 @@
-"""Branin-Hoo over flik's external evaluator protocol (design.md §8).
+"""Branin-Hoo over flik's external evaluator protocol (docs/evaluator-protocol.md).
 
 Reads one JSON request per line, {"trial": n, "params": {"x1": .., "x2": ..}, "context": {}},
 and answers {"metrics": {"y": ...}} (minimum 0.397887)."""

@@ -1,4 +1,4 @@
-"""A stand-in for a real robot rig over flik's external evaluator protocol (design.md §8).
+"""A stand-in for a real robot rig over flik's external evaluator protocol (docs/evaluator-protocol.md).
 
 Longer, higher strides are faster but cost more energy; the rig is a little noisy, seeded
 by the trial number so reruns answer the same. Answers {"metrics": {"speed", "energy"}}."""

@@ -91,8 +91,6 @@ pub trait Optimizer: Send {
     fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError>;
 }
 
-/// The test functions, kept under their old path for library users (they live in `eval`).
-pub use crate::eval::benchmarks::functions as bench_functions;
 mod bo;
 mod cbo;
 pub mod design;
