@@ -3,7 +3,10 @@
 //! quarter of its dt, with each checked metric's error over its tolerance (≤ 1 passes).
 //!
 //! `cargo run --release --example convergence [-- --dt 1/480 --substeps 2 --seconds 1 --reduced
-//! --set NAME=VALUE --perturb DFREQ --time N]`
+//! --set NAME=VALUE --perturb DFREQ --average N --time N]`
+//!
+//! `--average N` compares the means over 2N+1 points (freq shifted by multiples of
+//! `NEIGHBOUR_SPACING`) instead of single points: dy and heading are chaotic in the point.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use flik::sim::convergence::{compare, full_cases, reduced_cases, reference_stepping, Robots};
@@ -52,6 +55,7 @@ fn main() {
     let mut perturb = 0.0;
     let mut overrides = std::collections::BTreeMap::new();
     let mut time_trials = None;
+    let mut average = 0;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         match arg.as_str() {
@@ -67,6 +71,8 @@ fn main() {
             }
             // Shifts every case's freq (rad/s): how sensitive the metrics are to the point.
             "--perturb" => perturb = args.next().unwrap().parse().unwrap(),
+            // Compares means over 2N+1 neighbouring freqs (chaos; see the sim module docs).
+            "--average" => average = args.next().unwrap().parse::<usize>().unwrap(),
             // Times N 1-s tripod trials (best walk point) and prints the median.
             "--time" => time_trials = Some(args.next().unwrap().parse::<usize>().unwrap()),
             other => panic!("unknown argument {other}"),
@@ -74,10 +80,11 @@ fn main() {
     }
     let reference = reference_stepping(stepping);
     println!(
-        "dt 1/{:.0} s, {} substeps vs reference 1/{:.0} s; {seconds} s trials",
+        "dt 1/{:.0} s, {} substeps vs reference 1/{:.0} s; {seconds} s trials; means over {} points",
         1.0 / stepping.dt,
         stepping.substeps,
-        1.0 / reference.dt
+        1.0 / reference.dt,
+        2 * average + 1
     );
     println!(
         "| gait | point (freq, phase, amp_l, amp_r) | speed cm/s | dx mm | dy mm | energy J | heading ° | worst err/tol |"
@@ -103,8 +110,8 @@ fn main() {
     let mut worst: Vec<(String, f64, String)> = Vec::new();
     let (mut failed, t0) = (0, std::time::Instant::now());
     for case in &cases {
-        let a = coarse.run(case, seconds).unwrap();
-        let b = fine.run(case, seconds).unwrap();
+        let a = coarse.run_mean(case, seconds, average).unwrap();
+        let b = fine.run_mean(case, seconds, average).unwrap();
         let checks = compare(&a, &b);
         let cell = |name: &str| {
             let c = checks.iter().find(|c| c.name == name).unwrap();

@@ -536,3 +536,28 @@ fn reduced_set_is_converged_at_the_model_step() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// `Robots::run_mean` (the `--average` of examples/convergence) is the plain mean of the
+/// neighbouring points, and of one point with `half` 0.
+#[test]
+fn neighbourhood_mean_is_the_mean_of_shifted_points() {
+    use flik::sim::convergence::{reduced_cases, Robots, NEIGHBOUR_SPACING};
+    let mut robots = Robots::new(RobotModel::default(), Stepping::default());
+    let case = reduced_cases().remove(0);
+    let single = robots.run(&case, 0.5).unwrap();
+    assert_eq!(robots.run_mean(&case, 0.5, 0).unwrap(), single);
+    let mut sum = 0.0;
+    for k in [-1.0, 0.0, 1.0] {
+        let mut shifted = case.clone();
+        shifted.params.freq += k * NEIGHBOUR_SPACING;
+        sum += robots.run(&shifted, 0.5).unwrap().dy;
+    }
+    let mean = robots.run_mean(&case, 0.5, 1).unwrap();
+    assert!(
+        (mean.dy - sum / 3.0).abs() < 1e-12,
+        "{} vs {}",
+        mean.dy,
+        sum / 3.0
+    );
+    assert!(mean.speed > 0.0);
+}

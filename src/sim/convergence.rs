@@ -187,6 +187,51 @@ impl Robots {
     }
 }
 
+/// Freq spacing (rad/s) of the neighbourhoods [`Robots::run_mean`] averages over: 0.01 rad/s
+/// (0.02 % of 53) already moves dy and heading of the symmetric gaits as much as halving dt
+/// does (module `sim` docs), so single points cannot judge them.
+pub const NEIGHBOUR_SPACING: f64 = 0.01;
+
+impl Robots {
+    /// The mean metrics of `case` over `2 half + 1` points with freq shifted by multiples of
+    /// [`NEIGHBOUR_SPACING`] (`half` 0 is [`Robots::run`]).
+    pub fn run_mean(
+        &mut self,
+        case: &Case,
+        seconds: f64,
+        half: usize,
+    ) -> Result<Metrics, SimError> {
+        let mut sum = Metrics::default();
+        let n = 2 * half + 1;
+        for k in 0..n {
+            let mut shifted = case.clone();
+            shifted.params.freq += (k as f64 - half as f64) * NEIGHBOUR_SPACING;
+            let m = self.run(&shifted, seconds)?;
+            sum.dx += m.dx;
+            sum.dy += m.dy;
+            sum.distance += m.distance;
+            sum.speed += m.speed;
+            sum.drift += m.drift;
+            sum.heading += m.heading;
+            sum.energy += m.energy;
+            sum.cot += m.cot;
+            sum.fell += m.fell;
+        }
+        let f = 1.0 / n as f64;
+        Ok(Metrics {
+            dx: sum.dx * f,
+            dy: sum.dy * f,
+            distance: sum.distance * f,
+            speed: sum.speed * f,
+            drift: sum.drift * f,
+            heading: sum.heading * f,
+            energy: sum.energy * f,
+            cot: sum.cot * f,
+            fell: sum.fell * f,
+        })
+    }
+}
+
 /// The stepping a reference runs at: a quarter of `stepping`'s dt, same solver settings.
 pub fn reference_stepping(stepping: Stepping) -> Stepping {
     Stepping {

@@ -40,25 +40,113 @@
 //!
 //! `cargo run --release --example convergence` prints the full table of
 //! [`convergence::full_cases`] (every gait at the box corners, centre and best points) at the
-//! model's step against a quarter of it. Findings so far (1-s trials):
+//! model's step against a quarter of it; `--average N` compares means over 2N+1 neighbouring
+//! points (freq shifted by multiples of 0.01 rad/s) instead of single points. Findings so far
+//! (1-s trials; "err" is error / tolerance, ≤ 1 passes):
 //!
-//! - At dt 1/240 × 2, 54 of 58 cases fail; at 1/480 most still do. The error falls roughly
-//!   linearly with dt and nothing tried changes its order.
+//! - At dt 1/240 × 2, 54 of 58 cases fail; at 1/480 × 2, 34 of 58. The worst cases are the
+//!   60 rad/s corners with phase ±π (walking backwards); freq-1 corners fail on energy.
 //! - The CPG's RK4 grid is not the cause: with a 1-ms CPG step instead of 5 ms every metric
 //!   was bit-identical at 1/240 (the CPG's output is a smooth function of time, evaluated
-//!   exactly at each step whatever dt is).
-//! - Sampling the set-points at the step's end instead of its start (the implicit motor
-//!   targets the end-of-step position) moved the errors but did not shrink them.
-//! - Solver iterations are not the cause: 4 or 10 internal PGS iterations, 4 stabilisation
-//!   iterations, stiffer or less damped contacts, warm-start off: all within the same error.
-//! - Fast strokes are part of it: slowing the rates (retract 3 m/s, extend 2 m/s instead of
-//!   10 / 3) cut four-two's worst error at 1/480 from 5.3× to 1.2× its tolerance (its swing
-//!   at 53 rad/s is 20 ms, and a 10 m/s retract of the 0.6-mm travel takes 6 ms).
-//! - dy and heading of the symmetric gaits are chaotic in the parameters: shifting freq by
-//!   0.01 rad/s (0.02 %) at the 1/1920 reference moves the tripod's dy by 0.34 mm and the
-//!   turning tripod's heading by 0.5°, as much as halving dt does. A pointwise 0.2-mm / 2°
-//!   criterion cannot hold for them at any step until the model is made less sensitive (or
-//!   the criterion compares averages over neighbouring points or longer trials).
+//!   exactly at each step whatever dt is). Sampling the set-points at the step's end instead
+//!   of its start moved the errors but did not shrink them.
+//!
+//! ## Pointwise and averaged metrics: how much is chaos
+//!
+//! dy and heading of the symmetric gaits are chaotic in the parameters. Over nine points
+//! freq ± 0.04 rad/s (0.08 %), the standard deviation at the 1/1920 reference is 0.3–1.8° in
+//! heading, 0.07–0.17 mm in dy and 0.03–0.35 mm in dx (at 1/480: 0.2–3.5°, 0.02–0.33 mm,
+//! 0.1–0.4 mm), against tolerances of 2° and 0.2 mm. A pointwise criterion on dy and heading
+//! is therefore a coin toss for the symmetric gaits at any step. The neighbourhood MEAN is
+//! stable, and against it the errors that remain are systematic (bias ≫ spread), e.g. at
+//! 1/480 vs 1/1920: four-two dx 5.84 vs 4.61 mm (sd 0.30 / 0.18), turning heading −16.9° vs
+//! −19.9° (sd 0.6 / 0.5), turning energy −7 %, wave corner dx −0.69 vs +0.25 mm. So there
+//! are two problems: chaos (judge averages, not points) and a first-order bias (below).
+//!
+//! ## What was tried (reduced set, worst err per gait)
+//!
+//! Pointwise, dt 1/480 × 2 against 1/1920 × 2, one change at a time from the default model:
+//!
+//! | change | tripod | ripple | wave | four-two | free | cases failing of 7 |
+//! |---|---|---|---|---|---|---|
+//! | none (default) | 2.32 | 0.80 | 3.89 | 5.27 | 0.47 | 4 |
+//! | `contact_recycling` off | 2.32 | 0.80 | 3.89 | 5.29 | 0.49 | 4 |
+//! | `FrictionModel::Coulomb` | 2.32 | 0.80 | 3.89 | 5.27 | 0.47 | 4 (one contact point: same) |
+//! | `friction_in_bias_pass` | 1.79 | 0.92 | 3.35 | 4.07 | 0.57 | 4 |
+//! | 0 stabilisation iterations | 2.36 | 1.49 | 6.46 | 6.27 | 1.71 | 6 |
+//! | contact softness 120 Hz / static 240 Hz | 2.13 | 1.16 | 4.35 | 7.23 | 0.85 | 6 |
+//! | 2 PGS iterations + friction in bias pass | 2.05 | 1.22 | 2.92 | 4.68 | 1.16 | 6 |
+//! | 4 substeps | 1.57 | 0.64 | 2.07 | 5.61 | 1.19 | 5 |
+//! | motor `target_pos` at the step's start (see below) | 11.59 | 7.14 | 7.45 | 5.56 | 8.62 | 7 (energy) |
+//! | motor damping passed as kd − kp·dt/2 (midpoint rule) | 2.46 | 0.96 | 5.76 | 5.69 | 0.67 | 4 |
+//! | motor damping passed as kd − kp·dt | 2.59 | 1.81 | 6.72 | 4.81 | 0.57 | 6 |
+//! | both of the last two | 11.77 | 7.66 | 8.17 | 3.45 | 9.16 | 7 (energy) |
+//! | `vertical_kp` 3e5 | 2.59 | 3.20 | 7.74 | 1.97 | 0.89 | 6 |
+//! | `vertical_kd` 3e4 | 2.37 | 3.90 | 8.00 | 6.58 | 0.59 | 5 |
+//! | `vertical_kd` 600 | 3.52 | 9.18 | 10.10 | 3.92 | 9.80 | 7 |
+//! | `vertical_kp` 2e5, `vertical_kd` 2000 | 2.87 | 0.61 | 2.83 | 3.64 | 2.22 | 4 |
+//! | `vertical_max_force` 4000 | 3.12 | 2.45 | 6.18 | 2.20 | 3.53 | 7 |
+//! | `horizontal_kp` 1e4, `horizontal_kd` 1e3 | 1.40 | 0.49 | 3.05 | 1.42 | 0.82 | 4 |
+//! | `horizontal_max_force` 5000 | 2.86 | 6.07 | 2.75 | 1.85 | 1.48 | 7 |
+//! | friction 2 | 4.27 | 6.36 | 3.73 | 2.78 | 4.44 | 6 |
+//! | friction 0.4 | 2.17 | 0.85 | 1.81 | 3.08 | 1.68 | 4 |
+//! | `extend_rate` 10 | 1.35 | 0.86 | 7.42 | 2.63 | 0.67 | 4 |
+//! | rates: extend 2, retract 3 m/s | 2.07 | 1.42 | 5.37 | 1.25 | 1.97 | 7 |
+//! | dt 1/960 × 2 (vs 1/3840) | 2.08 | 0.60 | 0.95 | 2.40 | 0.29 | 2 |
+//! | dt 1/960 × 1 (vs 1/3840) | 2.28 | 0.44 | 1.97 | 1.09 | 0.44 | 3 |
+//!
+//! Pointwise numbers of this size move by ±1 under any change (chaos above), so the same
+//! candidates were re-measured on neighbourhood means (9 points, freq ± 0.04 rad/s):
+//!
+//! | change (mean of 9 points) | tripod | ripple | wave | four-two | free |
+//! |---|---|---|---|---|---|
+//! | none, 1/240 vs 1/960 | 4.00 dy | 7.56 dy | 13.40 dx | 7.05 dx | 1.37 dy |
+//! | none, 1/480 vs 1/1920 | 1.61 dy | 1.03 dy | 4.70 dx | 5.34 dx | 0.63 |
+//! | none, 1/960 vs 1/3840 | 2.01 E | 0.62 | 0.99 | 3.62 speed | 0.53 |
+//! | 4 substeps | 1.40 | 0.39 | 2.17 | 5.84 | 0.76 |
+//! | friction in bias pass | 1.58 | 0.73 | 4.05 | 5.44 | 0.42 |
+//! | damping kd − kp·dt/2 | 1.72 | 1.34 | 6.98 | 5.79 | 0.48 |
+//! | motor `target_pos` at step start | 11.47 | 7.15 | 7.87 | 5.75 | 8.56 |
+//! | friction 0.4 | 1.96 | 0.80 | 2.37 | 3.32 | 1.82 |
+//! | horizontal 1e4 / 1e3 | 1.29 | 0.51 | 3.52 | 2.97 | 0.61 |
+//! | rates 2 / 3 m/s, 1/240 vs 1/960 | 2.89 E | 2.39 E | 2.78 E | 2.72 E | 3.04 E |
+//! | rates 2 / 3 m/s, 1/480 vs 1/1920 | 1.92 E | 1.40 E | 1.74 E | 1.38 E | 1.86 E |
+//! | rates 2 / 3 m/s + horizontal 1e4 / 1e3 | 1.73 E | 1.37 E | 1.53 E | 1.03 E | 1.78 E |
+//! | rates 2 / 3 m/s, 1/960 vs 1/3840 | 1.55 E (turn) | 0.70 E | 2.06 dy (corner) | 0.67 E | 0.89 E |
+//! | rates 2 / 3 m/s + target at step start | 12.30 E | 5.44 E | 5.74 E | 0.45 | 6.55 E |
+//!
+//! (E: energy is the worst metric.) So: with the slow rates every kinematic metric of the
+//! reduced set converges on average at 1/480, and what is left is energy, low by 5–9 % at
+//! 1/480 and 3–8 % at 1/960, i.e. first order. Solver and contact settings do not matter.
+//!
+//! ## The model-level cause: a stiff, saturating motor whose force scales with 1/dt
+//!
+//! rapier's force-based multibody motor (`unit_joint_motor_constraint`,
+//! `MotorModel::combine_coefficients`) is implicit Euler: the impulse it applies over a step is
+//! `dt · [kp (x_t − x_n) + (kd + kp dt)(v_t − v_{n+1})]
+//!  = dt · [kp (x_t + dt v_t − x_{n+1}) + kd (v_t − v_{n+1})]`, clamped to `max_force · dt`.
+//! [`world::World::step`] passes the END-of-step target as `x_t` together with its rate
+//! `v_t`, so the spring aims one step AHEAD (`x_t + dt v_t`); passing the start-of-step
+//! target instead (the consistent implicit Euler) raises energy by 12 % at 1/1920 and 60 % at
+//! 1/480 (tables). Either
+//! way the force the motor law asks for during a stroke is far above its cap: at the 3 m/s
+//! extension rate `kd · v_t` alone is 3e4 N and the lead term `kp · v_t · dt` is 6250 N at
+//! 1/480 (1560 N at 1/1920), against `vertical_max_force` 2000 N. So during every stroke the
+//! vertical motor is a bang-bang force source whose switching (when the lagging leg catches
+//! up with its set-point, when the lead term drops below the cap) is resolved to one step,
+//! and the set-point work (`F⁺ × Δtarget`, F from the same law) inherits it. The lead term
+//! only falls below the cap for dt ≪ 2000 / (1e6 · 3) s ≈ 0.7 ms, which is why the error
+//! shrinks only about linearly down to 1/3840. The same holds less strongly for the 10 m/s
+//! retract (hence the gain from slower rates) and the horizontal motor (kd 2e3 × 10 m/s).
+//!
+//! What would fix it (not done): a motor law a step can resolve, i.e. one that is not
+//! saturated by its own set-point rate: a velocity feed-forward that is dt-independent
+//! (target at the step's midpoint with `kd − kp·dt/2`, tried alone above: not enough while
+//! saturated), kd · rate and kp · rate · dt both well under max_force (softer, or rate-limited
+//! strokes, which changes the robot), and an energy measure that does not depend on the
+//! saturated force (e.g. the mechanical work of the legs on the body, or work from the
+//! clamped force actually applied, which rapier does not report for multibody motors). Each
+//! changes the robot's gaits and every result, so it is a lead's decision, not a tuning.
 //!
 //! A trial starts from a settled robot (legs ramped to full extension over 0.3 s, held 0.3 s:
 //! extending at the rate limit from rest would launch the body) and the CPG warmed up on its
