@@ -119,34 +119,40 @@
 //! reduced set converges on average at 1/480, and what is left is energy, low by 5–9 % at
 //! 1/480 and 3–8 % at 1/960, i.e. first order. Solver and contact settings do not matter.
 //!
-//! ## The model-level cause: a stiff, saturating motor whose force scales with 1/dt
+//! ## The leading suspect: the motor law (not proven)
 //!
 //! rapier's force-based multibody motor (`unit_joint_motor_constraint`,
 //! `MotorModel::combine_coefficients`) is implicit Euler: the impulse it applies over a step is
 //! `dt · [kp (x_t − x_n) + (kd + kp dt)(v_t − v_{n+1})]
 //!  = dt · [kp (x_t + dt v_t − x_{n+1}) + kd (v_t − v_{n+1})]`, clamped to `max_force · dt`.
 //! [`world::World::step`] passes the END-of-step target as `x_t` together with its rate
-//! `v_t`, so the spring aims one step AHEAD (`x_t + dt v_t`); passing the start-of-step
-//! target instead (the consistent implicit Euler) raises energy by 12 % at 1/1920 and 60 % at
-//! 1/480 (tables). Either
-//! way the force the motor law asks for during a stroke is far above its cap: at the 3 m/s
-//! extension rate `kd · v_t` alone is 3e4 N and the lead term `kp · v_t · dt` is 6250 N at
-//! 1/480 (1560 N at 1/1920), against `vertical_max_force` 2000 N. So during every stroke the
-//! vertical motor is a bang-bang force source whose switching (when the lagging leg catches
-//! up with its set-point, when the lead term drops below the cap) is resolved to one step,
-//! and the set-point work (`F⁺ × Δtarget`, F from the same law) inherits it. The lead term
-//! only falls below the cap for dt ≪ 2000 / (1e6 · 3) s ≈ 0.7 ms, which is why the error
-//! shrinks only about linearly down to 1/3840. The same holds less strongly for the 10 m/s
-//! retract (hence the gain from slower rates) and the horizontal motor (kd 2e3 × 10 m/s).
+//! `v_t`, so the spring aims one step AHEAD (`x_t + dt v_t`; `kp · v_t · dt` is 6250 N at
+//! the 3 m/s extension rate and 1/480, against `vertical_max_force` 2000 N). Passing the
+//! start-of-step target instead (the consistent implicit Euler) raises energy by 12 % at
+//! 1/1920 and 60 % at 1/480 (tables), so energy, and the gaits, hinge on that one-step term.
+//! The motors also spend much of each stroke at their force cap: counting the motor-steps with
+//! a positive set-point increment (those that add to the energy) whose motor-law force exceeds
+//! `max_force`, 1-s trials at 1/480 vs 1/1920: tripod best walk 28 % / 22 %, ripple 41 % /
+//! 37 %, wave 41 % / 35 %, four-two 22 % / 21 %, free 43 % / 36 %, turning tripod 26 % / 20 %
+//! (including the lead term changes these by < 2 %). A force-capped motor is a bang-bang
+//! source whose switching instants resolve only to one step, and the set-point work
+//! (`F⁺ × Δtarget`, F from the same law) inherits it; that fits an error that falls about
+//! linearly and is chaotic from point to point, but it is not proven to be the cause.
 //!
-//! What would fix it (not done): a motor law a step can resolve, i.e. one that is not
-//! saturated by its own set-point rate: a velocity feed-forward that is dt-independent
-//! (target at the step's midpoint with `kd − kp·dt/2`, tried alone above: not enough while
-//! saturated), kd · rate and kp · rate · dt both well under max_force (softer, or rate-limited
-//! strokes, which changes the robot), and an energy measure that does not depend on the
-//! saturated force (e.g. the mechanical work of the legs on the body, or work from the
-//! clamped force actually applied, which rapier does not report for multibody motors). Each
-//! changes the robot's gaits and every result, so it is a lead's decision, not a tuning.
+//! Next to try (not done), each a change of the robot that moves every result, so the
+//! lead's call: a motor law that is rarely at its cap at the set-point rates (softer kp with
+//! kd · rate ≪ max_force, or slower strokes: with extend 2 / retract 3 m/s every kinematic
+//! metric of the reduced set converges on average at 1/480, above); set-points fed to rapier
+//! as a consistent pair (start-of-step `x_t` with `v_t`) together with an energy measure
+//! that does not hinge on the capped force (e.g. the legs' mechanical work on the body);
+//! and judging dy and heading on neighbourhood means (`--average`).
+//!
+//! Full table with `--average 2` (means of 5 points), worst err per gait, 58 cases:
+//! dt 1/480 × 2 vs 1/1920: tripod 8.80 (corner dx), ripple 3.61 (corner heading), wave 3.86
+//! (corner dx), four-two 4.98 (best walk dx), free 7.81 (corner dx); 32 of 58 fail (pointwise:
+//! 34). dt 1/960 × 2 vs 1/3840: tripod 7.18 (corner dx), ripple 2.37 (corner speed), wave
+//! 1.94 (corner speed), four-two 3.27 (best walk dx), free 6.16 (corner dx); 23 of 58 fail.
+//! The worst are still the 60 rad/s corners walking backwards (phase ±π).
 //!
 //! A trial starts from a settled robot (legs ramped to full extension over 0.3 s, held 0.3 s:
 //! extending at the rate limit from rest would launch the body) and the CPG warmed up on its
