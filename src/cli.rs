@@ -1,4 +1,5 @@
-//! The command line: `flik check FILE…` and `flik run FILE …` (clap derive). Diagnostics go to
+//! The command line: `flik check FILE…`, `flik run FILE …` (with `--shard`) and
+//! `flik merge OUT DIR…` (clap derive). Diagnostics go to
 //! stderr; the return value is the process exit code (0 ok, 1 spec errors, 2 usage errors).
 
 use crate::diag::{exit, Diagnostics};
@@ -12,6 +13,8 @@ Examples:
   flik check specs/*.flik
   flik run specs/walk_straight.flik --set repeat=3 --set optimizer.iterations=10
   flik run specs/maze.flik --out runs/maze --jobs 2 --seed 7
+  flik run specs/curve.flik --shard 2/3 --out runs/curve-shards/1
+  flik merge runs/curve runs/curve-shards/0 runs/curve-shards/1 runs/curve-shards/2
 
 --set keys: repeat, seed, trial, timeout, on_failure, design, optimizer.init,
   optimizer.iterations, optimizer.acquisition, optimizer.kernel, optimizer.design,
@@ -55,6 +58,27 @@ enum Command {
         /// Ignore existing trials in the output folder and start over.
         #[arg(long)]
         fresh: bool,
+        /// Run only one shard of the units: `i/n` (1-based), `slurm` (the array task) or
+        /// `k8s/N` (an Indexed Job of N completions); merge the folders with `flik merge`.
+        #[arg(long, value_name = "i/n|slurm|k8s/N")]
+        shard: Option<crate::shard::ShardArg>,
+    },
+    /// Merge the folders of a sharded run into the folder an unsharded run writes.
+    Merge {
+        /// The merged run's folder (new, empty, or a previous merge of the same run).
+        out: PathBuf,
+        /// Every shard's folder, in any order.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Workers replaying the shards (default: number of CPUs).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// Discard another run in OUT instead of refusing it.
+        #[arg(long)]
+        fresh: bool,
+        /// No summary line.
+        #[arg(long)]
+        quiet: bool,
     },
 }
 
@@ -68,6 +92,8 @@ pub struct RunArgs {
     pub sets: Vec<String>,
     pub quiet: bool,
     pub fresh: bool,
+    /// The resolved `--shard`.
+    pub shard: Option<crate::shard::Shard>,
 }
 
 /// Entry point for the binary: parses `std::env::args`.
@@ -97,6 +123,13 @@ where
     };
     match cli.command {
         Command::Check { files } => check_files(&files),
+        Command::Merge {
+            out,
+            dirs,
+            jobs,
+            fresh,
+            quiet,
+        } => merge(&out, &dirs, jobs, fresh, quiet),
         Command::Run {
             file,
             out,
@@ -105,7 +138,16 @@ where
             sets,
             quiet,
             fresh,
+            shard,
         } => {
+            let shard = match shard.map(|arg| arg.resolve(|k| std::env::var(k).ok())) {
+                None => None,
+                Some(Ok(shard)) => Some(shard),
+                Some(Err(e)) => {
+                    eprintln!("flik run: {e}");
+                    return exit::USAGE;
+                }
+            };
             let opts = RunArgs {
                 file,
                 out,
@@ -114,6 +156,7 @@ where
                 sets,
                 quiet,
                 fresh,
+                shard,
             };
             match crate::load::load(&opts.file, &opts.sets) {
                 Ok((mut spec, _)) => {
@@ -127,6 +170,35 @@ where
                 }
                 Err(d) => report(&d),
             }
+        }
+    }
+}
+
+/// `flik merge OUT DIR…` (docs/sharding.md).
+fn merge(out: &Path, dirs: &[PathBuf], jobs: usize, fresh: bool, quiet: bool) -> i32 {
+    let options = crate::run::shard::MergeOptions { jobs, fresh };
+    match crate::run::shard::merge(out, dirs, &options) {
+        Ok(e) => {
+            if !quiet {
+                println!(
+                    "{}: {} shards merged: {} trials ({} failed) in {:.1} s -> {}",
+                    e.experiment,
+                    dirs.len(),
+                    e.trials,
+                    e.failed,
+                    e.wall_seconds,
+                    e.out_dir.display()
+                );
+            }
+            exit::OK
+        }
+        Err(e @ crate::run::RunError::Interrupted { .. }) => {
+            eprintln!("flik merge: {e}");
+            crate::run::interrupt::EXIT_CODE
+        }
+        Err(e) => {
+            eprintln!("flik merge: {e}");
+            exit::RUN
         }
     }
 }
@@ -161,11 +233,15 @@ pub fn dispatch_run(spec: Spec, path: &Path, opts: &RunArgs) -> i32 {
         fresh: opts.fresh,
         overrides_text: opts.sets.clone(),
     };
-    match crate::run::run_file(&spec, path, &options) {
+    match crate::run::run_shard(&spec, path, &options, opts.shard) {
         Ok(report) => {
+            let of_shard = opts
+                .shard
+                .map(|s| format!(" (shard {s})"))
+                .unwrap_or_default();
             for e in &report.experiments {
                 let mut line = format!(
-                    "{}: {} trials ({} new, {} failed) in {:.1} s -> {}",
+                    "{}{of_shard}: {} trials ({} new, {} failed) in {:.1} s -> {}",
                     e.experiment,
                     e.trials,
                     e.new_trials,

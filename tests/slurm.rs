@@ -5,9 +5,8 @@
 //! every CSV and SVG byte for byte, and trials.jsonl record for record except each record's
 //! wall-clock `seconds` (docs/sharding.md).
 //!
-//! Skips, with a message, only when
-//! - `flik run --help` has no `--shard` (until the CLI lands), or
-//! - outside CI (`CI` unset or false): not root, or neither Slurm nor apt-get is there.
+//! Skips, with a message, only outside CI (`CI` unset or false), when not root or when
+//! neither Slurm nor apt-get is there.
 //!
 //! Under CI=true a missing root or apt is a failure, not a skip.
 
@@ -61,14 +60,6 @@ fn is_root() -> bool {
 /// `Some(reason)` when this test cannot run here; panics instead under CI for reasons CI
 /// must not have.
 fn cannot_run() -> Option<String> {
-    let help = Command::new(flik())
-        .args(["run", "--help"])
-        .output()
-        .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
-        .unwrap_or_default();
-    if !help.contains("--shard") {
-        return Some("`flik run --help` has no --shard yet".into());
-    }
     let missing = if !is_root() {
         Some("not root: .ci/slurm-up installs packages and starts daemons")
     } else if !on_path("sbatch") && !on_path("apt-get") {

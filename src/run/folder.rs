@@ -7,6 +7,11 @@
 //! anything in it is touched; with `fresh` it first removes the files a run owns (and only
 //! those, [`is_owned`]); then it writes `run.json`.
 //!
+//! A shard's folder (`flik run --shard`, docs/sharding.md) has the same fingerprint as the
+//! unsharded run's, and its `run.json` also names the shard and holds the resolved
+//! experiment ([`FolderMeta`]); opening a folder for another shard, or for the unsharded run
+//! (a merge's OUT included), is refused like another spec's run.
+//!
 //! Lock: the folder is held for the whole run by an advisory lock (`flock`) on `run.lock`,
 //! which names the holder's pid. A second run on the same folder is refused at once with
 //! that pid. The lock dies with its process, so a `run.lock` left by a killed run (its pid
@@ -14,8 +19,10 @@
 
 use super::log::{self, RunMeta, TrialRecord, RUN_FILE, TRIALS_FILE};
 use super::RunError;
+use crate::shard::Shard;
 use crate::spec::Experiment;
 use fs4::fs_std::FileExt;
+use serde::{Deserialize, Serialize};
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, Write};
 use std::os::unix::fs::MetadataExt;
@@ -88,6 +95,60 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
     }
 }
 
+/// `run.json` as a folder holds it: the run's [`RunMeta`], plus, for a shard, which shard it
+/// is and the resolved experiment (so `flik merge` needs no spec file). An unsharded run's
+/// `run.json` has neither field, so it reads as a plain [`RunMeta`] and vice versa.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FolderMeta {
+    #[serde(flatten)]
+    pub run: RunMeta,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolved: Option<Experiment>,
+}
+
+impl FolderMeta {
+    /// The `run.json` of an unsharded run.
+    pub fn unsharded(run: RunMeta) -> Self {
+        FolderMeta {
+            run,
+            shard: None,
+            resolved: None,
+        }
+    }
+
+    /// What the folder holds, for messages: `shard 2/3` or `the unsharded run`.
+    fn describe(&self) -> String {
+        match self.shard {
+            Some(shard) => format!("shard {shard}"),
+            None => "the unsharded run".into(),
+        }
+    }
+}
+
+/// Reads a folder's `run.json` with its shard fields; `None` when there is none.
+pub fn read_folder_meta(dir: &Path) -> Result<Option<FolderMeta>, RunError> {
+    let path = dir.join(RUN_FILE);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => serde_json::from_str(&text).map(Some).map_err(|e| {
+            RunError::Log(log::LogError::Corrupt {
+                path: path.clone(),
+                line: 1,
+                message: e.to_string(),
+            })
+        }),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(io_error(&path)(e)),
+    }
+}
+
+fn write_folder_meta(dir: &Path, meta: &FolderMeta) -> Result<(), RunError> {
+    let mut text = serde_json::to_string_pretty(meta).unwrap_or_default();
+    text.push('\n');
+    Ok(log::write_atomic(&dir.join(RUN_FILE), text.as_bytes())?)
+}
+
 /// An output folder opened for one run of one experiment.
 #[derive(Debug)]
 pub struct RunFolder {
@@ -99,6 +160,12 @@ impl RunFolder {
     /// Opens `dir` for the run described by `meta` (module docs): refuses another spec's run,
     /// clears the owned files first with `fresh`, and writes `run.json`.
     pub fn open(dir: &Path, meta: &RunMeta, fresh: bool) -> Result<Self, RunError> {
+        Self::open_with(dir, &FolderMeta::unsharded(meta.clone()), fresh)
+    }
+
+    /// [`RunFolder::open`] for a shard's or an unsharded run's `run.json`: a folder holding
+    /// another shard of the same run (or the unsharded run, for a shard) is refused too.
+    pub fn open_with(dir: &Path, meta: &FolderMeta, fresh: bool) -> Result<Self, RunError> {
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
         let lock = FolderLock::take(dir)?;
         if fresh {
@@ -107,8 +174,15 @@ impl RunFolder {
         let refused = || RunError::ResumeRefused {
             dir: dir.to_path_buf(),
         };
-        match log::read_meta(&dir.join(RUN_FILE))? {
-            Some(found) if found.fingerprint != meta.fingerprint => return Err(refused()),
+        match read_folder_meta(dir)? {
+            Some(found) if found.run.fingerprint != meta.run.fingerprint => return Err(refused()),
+            Some(found) if found.shard != meta.shard => {
+                return Err(RunError::ShardRefused {
+                    dir: dir.to_path_buf(),
+                    found: found.describe(),
+                    wanted: meta.describe(),
+                })
+            }
             Some(_) => {}
             None => {
                 let has_log = std::fs::metadata(dir.join(TRIALS_FILE)).is_ok_and(|m| m.len() > 0);
@@ -117,7 +191,7 @@ impl RunFolder {
                 }
             }
         }
-        log::write_meta(&dir.join(RUN_FILE), meta)?;
+        write_folder_meta(dir, meta)?;
         Ok(RunFolder {
             dir: dir.to_path_buf(),
             _lock: lock,

@@ -13,6 +13,7 @@
 //! | Ctrl-C | [`interrupt`] |
 //! | the thread pool | [`pool`] |
 //! | the maze stage (`data from` + `plan`) | [`maze`] |
+//! | `--shard` runs and `flik merge` | [`shard`] |
 //!
 //! Output folder (default `runs/<experiment>/`; with several experiments in one file,
 //! `<out>/<experiment>/`): `run.json` (fingerprint), `trials.jsonl` (see [`log`]),
@@ -32,12 +33,13 @@ pub mod outputs;
 pub mod plan;
 pub mod pool;
 pub mod progress;
+pub mod shard;
 
 use crate::eval::{BenchmarkEvaluator, CommandEvaluator, Evaluator};
 use crate::opt::{OptError, Optimizer, Problem};
 use crate::spec::{EvaluatorSpec, Experiment, OptimizerSpec, Spec};
 pub use folder::fingerprint;
-use folder::RunFolder;
+use folder::{FolderMeta, RunFolder};
 use log::{LogError, LogSink, RunMeta, TrialRecord, RUN_FILE, TRIALS_FILE};
 use maze::MazeError;
 use plan::{Plan, StudyPlan};
@@ -109,6 +111,26 @@ pub enum RunError {
     ResumeRefused { dir: PathBuf },
     #[error("interrupted after {trials} trials; run the same command to resume")]
     Interrupted { trials: usize },
+    #[error("refused: {dir} holds {found} of this run, not {wanted}; use --fresh")]
+    ShardRefused {
+        dir: PathBuf,
+        found: String,
+        wanted: String,
+    },
+    #[error(transparent)]
+    Shard(#[from] crate::shard::ShardError),
+    #[error(
+        "--shard: experiment '{experiment}' reuses data or plans a maze (`data from`, `plan`), \
+         which is not split into shards; run it without --shard"
+    )]
+    ShardUnsupported { experiment: String },
+    #[error(transparent)]
+    Merge(#[from] crate::shard::MergeErrors),
+    #[error("{dir}: {reason}")]
+    NotAShard { dir: PathBuf, reason: String },
+    /// A merge's replay reached a trial still to run (the unit is incomplete).
+    #[error("study '{study}' has a trial left to run, and a merge evaluates nothing")]
+    WouldEvaluate { study: String },
     #[error("refused: {dir} is in use by another flik run (pid {pid}); wait for it or stop it")]
     Locked { dir: PathBuf, pid: String },
     #[error(transparent)]
@@ -214,6 +236,40 @@ pub fn run_file_with(
     options: &RunOptions,
     factories: &Factories<'_>,
 ) -> Result<RunReport, RunError> {
+    run_shard_with(spec, spec_path, options, None, factories)
+}
+
+/// [`run_file`] of one shard (`flik run --shard`, docs/sharding.md): only the shard's units
+/// of each experiment, into the same folders, with no summary or figures. `None` runs all.
+pub fn run_shard(
+    spec: &Spec,
+    spec_path: &Path,
+    options: &RunOptions,
+    shard: Option<crate::shard::Shard>,
+) -> Result<RunReport, RunError> {
+    let factories = Factories {
+        optimizer: &build_optimizer,
+        evaluator: &make_evaluator,
+    };
+    run_shard_with(spec, spec_path, options, shard, &factories)
+}
+
+/// [`run_shard`] with substitutable optimizers and evaluators.
+pub fn run_shard_with(
+    spec: &Spec,
+    spec_path: &Path,
+    options: &RunOptions,
+    shard: Option<crate::shard::Shard>,
+    factories: &Factories<'_>,
+) -> Result<RunReport, RunError> {
+    if shard.is_some() {
+        // Refused before any experiment runs, so a spec is sharded whole or not at all.
+        if let Some(e) = spec.experiments.iter().find(|e| shard::is_unshardable(e)) {
+            return Err(RunError::ShardUnsupported {
+                experiment: e.name.clone(),
+            });
+        }
+    }
     let spec_dir = match spec_path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir.to_path_buf(),
         _ => PathBuf::from("."),
@@ -227,7 +283,7 @@ pub fn run_file_with(
             (None, _) => Path::new("runs").join(&experiment.name),
         };
         experiments.push(run_experiment(
-            experiment, &spec_dir, &out_dir, options, factories,
+            experiment, &spec_dir, &out_dir, options, shard, factories,
         )?);
     }
     Ok(RunReport { experiments })
@@ -238,6 +294,7 @@ fn run_experiment(
     spec_dir: &Path,
     out_dir: &Path,
     options: &RunOptions,
+    shard: Option<crate::shard::Shard>,
     factories: &Factories<'_>,
 ) -> Result<ExperimentReport, RunError> {
     let started = Instant::now();
@@ -261,15 +318,21 @@ fn run_experiment(
         });
     }
     let plan = plan::plan(experiment, options.seed);
+    let units: Vec<plan::Unit> = match shard {
+        Some(shard) => shard
+            .units(plan.units.len())?
+            .into_iter()
+            .filter_map(|k| plan.units.get(k).cloned())
+            .collect(),
+        None => plan.units.clone(),
+    };
     let fingerprint = fingerprint(experiment, plan.seed, &options.overrides_text);
-    let folder = RunFolder::open(
+    let folder = RunFolder::open_with(
         out_dir,
-        &RunMeta {
-            experiment: experiment.name.clone(),
-            fingerprint: fingerprint.clone(),
-            seed: plan.seed,
-            overrides: options.overrides_text.clone(),
-            flik_version: env!("CARGO_PKG_VERSION").to_string(),
+        &FolderMeta {
+            run: run_meta(experiment, &fingerprint, plan.seed, &options.overrides_text),
+            shard,
+            resolved: shard.map(|_| experiment.clone()),
         },
         options.fresh,
     )?;
@@ -295,13 +358,7 @@ fn run_experiment(
         sink: &sink,
         progress: &progress,
     };
-    let run_one = |unit: &plan::Unit| executor::run_unit(&shared, unit, &logged);
-    let jobs = match options.jobs {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        n => n,
-    };
-    let results: Vec<Result<executor::UnitResult, RunError>> =
-        pool::Pool::new(jobs).map(&plan.units, || (), |_, unit| run_one(unit));
+    let results = run_units(&shared, &units, &logged, options.jobs);
     progress.finish();
     if interrupt::requested() {
         // Every unit has stopped; the live log holds each finished trial (module docs of
@@ -309,52 +366,119 @@ fn run_experiment(
         let trials = log::load_and_repair(&trials_path)?.len();
         return Err(RunError::Interrupted { trials });
     }
-    let mut records = Vec::new();
-    let mut stops = Vec::new();
-    let mut new_trials = 0;
-    for result in results {
-        let result = result?;
-        records.extend(result.records);
-        stops.extend(result.stops);
-        new_trials += result.new_trials;
-    }
-    let order = |r: &TrialRecord| {
-        (
-            plan.study_index(&r.study).unwrap_or(usize::MAX),
-            r.repeat,
-            r.trial,
-        )
-    };
-    records.sort_by_key(order);
-    stops.sort_by_key(|s| (plan.study_index(&s.study).unwrap_or(usize::MAX), s.repeat));
-    folder.write_trials(&records)?;
-
-    let mut files = vec![RUN_FILE.to_string(), TRIALS_FILE.to_string()];
-    files.extend(outputs::write_outputs(
-        out_dir,
+    let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let finished = Finished {
         experiment,
-        &plan,
-        &records,
-        &fingerprint,
-        &options.overrides_text,
-        &stops,
-    )?);
-    let mut failed_by_study = BTreeMap::new();
-    for record in records.iter().filter(|r| !r.is_ok()) {
-        *failed_by_study.entry(record.study.clone()).or_insert(0) += 1;
-    }
-    Ok(ExperimentReport {
+        plan: &plan,
+        fingerprint: &fingerprint,
+        overrides: &options.overrides_text,
+        started,
+    };
+    // A shard's summary and figures would be read as the run's: only `flik merge` writes them.
+    finished.write(&folder, results, shard.is_none())
+}
+
+/// `run.json`'s run fields.
+fn run_meta(
+    experiment: &Experiment,
+    fingerprint: &str,
+    seed: u64,
+    overrides: &[String],
+) -> RunMeta {
+    RunMeta {
         experiment: experiment.name.clone(),
-        out_dir: out_dir.to_path_buf(),
-        fingerprint,
-        trials: records.len(),
-        new_trials,
-        failed: failed_by_study.values().sum(),
-        failed_by_study,
-        stops,
-        files,
-        wall_seconds: started.elapsed().as_secs_f64(),
-    })
+        fingerprint: fingerprint.to_string(),
+        seed,
+        overrides: overrides.to_vec(),
+        flik_version: env!("CARGO_PKG_VERSION").to_string(),
+    }
+}
+
+/// Runs (or replays) `units` on the one pool of `jobs` workers (0: one per CPU); results in
+/// the order of `units`.
+fn run_units(
+    shared: &executor::Shared<'_>,
+    units: &[plan::Unit],
+    logged: &BTreeMap<(usize, usize), Vec<TrialRecord>>,
+    jobs: usize,
+) -> Vec<Result<executor::UnitResult, RunError>> {
+    let jobs = match jobs {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n,
+    };
+    pool::Pool::new(jobs).map(
+        units,
+        || (),
+        |_, unit| executor::run_unit(shared, unit, logged),
+    )
+}
+
+/// The end of a run whose units have all finished: the canonical log, and (unless a shard)
+/// summary.json and the figures.
+struct Finished<'a> {
+    experiment: &'a Experiment,
+    plan: &'a Plan,
+    fingerprint: &'a str,
+    overrides: &'a [String],
+    started: Instant,
+}
+
+impl Finished<'_> {
+    fn write(
+        &self,
+        folder: &RunFolder,
+        results: Vec<executor::UnitResult>,
+        with_outputs: bool,
+    ) -> Result<ExperimentReport, RunError> {
+        let plan = self.plan;
+        let mut records = Vec::new();
+        let mut stops = Vec::new();
+        let mut new_trials = 0;
+        for result in results {
+            records.extend(result.records);
+            stops.extend(result.stops);
+            new_trials += result.new_trials;
+        }
+        let order = |r: &TrialRecord| {
+            (
+                plan.study_index(&r.study).unwrap_or(usize::MAX),
+                r.repeat,
+                r.trial,
+            )
+        };
+        records.sort_by_key(order);
+        stops.sort_by_key(|s| (plan.study_index(&s.study).unwrap_or(usize::MAX), s.repeat));
+        folder.write_trials(&records)?;
+
+        let mut files = vec![RUN_FILE.to_string(), TRIALS_FILE.to_string()];
+        if with_outputs {
+            files.extend(outputs::write_outputs(
+                folder.dir(),
+                self.experiment,
+                plan,
+                &records,
+                self.fingerprint,
+                self.overrides,
+                &stops,
+            )?);
+        }
+        let mut failed_by_study = BTreeMap::new();
+        for record in records.iter().filter(|r| !r.is_ok()) {
+            *failed_by_study.entry(record.study.clone()).or_insert(0) += 1;
+        }
+        Ok(ExperimentReport {
+            experiment: self.experiment.name.clone(),
+            out_dir: folder.dir().to_path_buf(),
+            fingerprint: self.fingerprint.to_string(),
+            trials: records.len(),
+            new_trials,
+            failed: failed_by_study.values().sum(),
+            failed_by_study,
+            stops,
+            files,
+            wall_seconds: self.started.elapsed().as_secs_f64(),
+        })
+    }
 }
 
 /// The logged records by (study index, repeat); a record of a study this plan lacks means
