@@ -2,8 +2,9 @@
 //! contextual run (cBO with policy and continued riders, a BO compare study and the random
 //! baseline: 12 units) sharded 2 and 3 ways and merged is byte for byte the unsharded run's
 //! folder (trials.jsonl except each record's `seconds`); a missing or a doubled shard is
-//! named; a shard killed mid-log is refused by merge as incomplete, then resumes with the
-//! same command and merges; another shard's folder and maze experiments are refused.
+//! named; a shard whose log was cut (a torn line) and one killed with SIGKILL part-way are
+//! refused by merge as incomplete, then resume with the same command and merge; another
+//! shard's folder and maze experiments are refused.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::BTreeSet;
@@ -97,6 +98,10 @@ impl Fixture {
     }
 
     fn merge(&self, out: &Path, dirs: &[PathBuf]) -> Output {
+        Fixture::merge_dirs(out, dirs)
+    }
+
+    fn merge_dirs(out: &Path, dirs: &[PathBuf]) -> Output {
         let mut args = vec![os("merge"), out.as_os_str()];
         args.extend(dirs.iter().map(|d| d.as_os_str()));
         flik(&args)
@@ -134,7 +139,7 @@ fn assert_same_run(merged: &Path, reference: &Path) {
     }
     let csv = names.iter().filter(|n| n.ends_with(".csv")).count();
     let svg = names.iter().filter(|n| n.ends_with(".svg")).count();
-    assert!(csv >= 2 && svg >= 2, "{names:?}");
+    assert!(csv >= 1 && svg >= 1, "{names:?}");
     for name in &names {
         if name == "trials.jsonl" {
             let got = without_seconds(&merged.join(name));
@@ -301,4 +306,76 @@ fn shard_arguments_and_unshardable_experiments_are_refused() {
     ok(f.run(&f.path("whole"), None), "an unsharded run");
     let not_shard = f.merge(&f.path("m"), &[f.path("whole")]);
     assert!(stderr(&not_shard).contains("is not a shard"));
+}
+
+/// A shard's run through an evaluator that takes 40 ms a trial, slow enough to kill.
+fn slow_spec(dir: &Path) -> PathBuf {
+    let slow = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/evaluators/slow.py");
+    let spec = dir.join("slow.flik");
+    let text = format!(
+        "experiment slow {{\n  evaluator command \"python3 {}\"\n  param x1 in [0, 4]\n  \
+         maximize speed\n  optimizer bo {{ init = 3, iterations = 5 }}\n  repeat 4\n  \
+         seed 3\n  figure learning_curve\n}}\n",
+        slow.display()
+    );
+    std::fs::write(&spec, text).unwrap();
+    spec
+}
+
+fn lines_in(path: &Path) -> usize {
+    std::fs::read_to_string(path).map_or(0, |t| t.matches('\n').count())
+}
+
+#[test]
+fn a_shard_killed_with_sigkill_resumes_and_merges() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = slow_spec(dir.path());
+    let run = |out: &Path, shard: Option<&str>| {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_flik"));
+        command
+            .arg("run")
+            .arg(&spec)
+            .arg("--out")
+            .arg(out)
+            .args(["--quiet", "--jobs", "1"]);
+        if let Some(shard) = shard {
+            command.args(["--shard", shard]);
+        }
+        command
+    };
+    let reference = dir.path().join("reference");
+    ok(run(&reference, None).output().unwrap(), "the unsharded run");
+    let shards: Vec<PathBuf> = (0..2).map(|i| dir.path().join(format!("s/{i}"))).collect();
+    ok(run(&shards[1], Some("2/2")).output().unwrap(), "shard 2/2");
+
+    // Shard 1/2 (4 units of 8 trials) is killed part-way, then run again.
+    let log = shards[0].join("trials.jsonl");
+    let mut child = run(&shards[0], Some("1/2"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while lines_in(&log) < 12 && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let logged = lines_in(&log);
+    assert!((12..32).contains(&logged), "killed at {logged} of 32");
+    let refused = Fixture::merge_dirs(&dir.path().join("merged"), &shards);
+    assert!(
+        stderr(&refused).contains("is incomplete"),
+        "{}",
+        stderr(&refused)
+    );
+
+    ok(
+        run(&shards[0], Some("1/2")).output().unwrap(),
+        "the resumed shard",
+    );
+    assert_eq!(lines_in(&log), 32);
+    let merged = dir.path().join("merged");
+    ok(Fixture::merge_dirs(&merged, &shards), "merge");
+    assert_same_run(&merged, &reference);
 }
