@@ -127,6 +127,7 @@ fn learned_primitives_plan_through_the_maze() {
         steps: 6,
         candidates: 10_000,
         grid: 5,
+        ..PlanSpec::DEFAULT
     };
     let started = std::time::Instant::now();
     let plan = plan(&model, &maze, &spec, 7).unwrap();
@@ -171,6 +172,7 @@ fn plan_timing_with_250_trials() {
         steps: 6,
         candidates: 10_000,
         grid: 5,
+        ..PlanSpec::DEFAULT
     };
     let mut times: Vec<f64> = (0..5)
         .map(|seed| {

@@ -58,6 +58,7 @@ fn maze_spec(steps: usize, candidates: usize) -> PlanSpec {
         steps,
         candidates,
         grid: 5,
+        ..PlanSpec::DEFAULT
     }
 }
 

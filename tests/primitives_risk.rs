@@ -46,6 +46,7 @@ fn spec(steps: usize, candidates: usize) -> PlanSpec {
         steps,
         candidates,
         grid: 3,
+        ..PlanSpec::DEFAULT
     }
 }
 

@@ -75,13 +75,16 @@ impl Cx {
             "steps" => (1, 100),
             "candidates" => (1, 10_000_000),
             "grid" => (2, 1000),
+            "refine" => (0, 1000),
+            "risk" => (0, 0),
             _ => {
                 self.err(Error::UnknownName {
                     what: "plan option",
                     name: key.name.clone(),
                     span: key.span.miette(),
-                    help: did_you_mean(&key.name, ["steps", "candidates", "grid"])
-                        .or_else(|| Some("plan options: steps, candidates, grid".into())),
+                    help: did_you_mean(&key.name, MazePlan::OPTIONS).or_else(|| {
+                        Some(format!("plan options: {}", MazePlan::OPTIONS.join(", ")))
+                    }),
                 });
                 return;
             }
@@ -90,12 +93,34 @@ impl Cx {
         let Some(q) = self.quantity_value(value, &what) else {
             return;
         };
+        if key.name == "risk" {
+            if let Some(v) = self.probability_open(q, &what) {
+                spec.risk = v;
+            }
+            return;
+        }
         if let Some(v) = self.integer(q, &what, lo, hi) {
             match key.name.as_str() {
                 "steps" => spec.steps = v as usize,
                 "candidates" => spec.candidates = v as usize,
+                "refine" => spec.refine = v as usize,
                 _ => spec.grid = v as usize,
             }
         }
+    }
+
+    /// A probability strictly inside (0, 1) (the plan's risk level).
+    fn probability_open(&mut self, q: &ast::Quantity, what: &str) -> Option<f64> {
+        let (v, _) = self.quantity(q, what, Dim::None, Unit::None)?;
+        if !(v > 0.0 && v < 1.0) {
+            self.err(Error::OutOfRange {
+                what: what.to_string(),
+                value: fmt_num(v),
+                range: "(0, 1)".into(),
+                span: q.span.miette(),
+            });
+            return None;
+        }
+        Some(v)
     }
 }

@@ -71,7 +71,9 @@ pub struct Calibration {
     pub dy: OutputCalibration,
     pub heading: OutputCalibration,
     pub position: PositionCalibration,
-    /// `(z_dx, z_dy, z_heading)` per scored step, in input order (for the figure).
+    /// `(z_dx, z_dy, z_heading)` per scored step, in input order (for the figure; not
+    /// serialised: `summary.json` keeps the fractions, the figure's CSV the points).
+    #[serde(skip)]
     pub z: Vec<[f64; 3]>,
 }
 

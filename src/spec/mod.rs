@@ -399,6 +399,12 @@ pub struct MazePlan {
     pub candidates: usize,
     /// Targets grid for the accuracy map: displacements (mm) per axis.
     pub grid: usize,
+    /// Acceptable probability that the open-loop plan touches a wall (the risk-aware
+    /// planner's chance constraint), in (0, 1).
+    pub risk: f64,
+    /// Extra simulator executions of the chosen plan added to g's data before replanning
+    /// (`plan { refine = k }`; 0: none).
+    pub refine: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

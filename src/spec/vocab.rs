@@ -89,12 +89,18 @@ impl OptimizerSpec {
 }
 
 impl MazePlan {
-    /// `plan { }` with nothing set: 4 steps, 10,000 candidates, a 9 × 9 accuracy grid.
+    /// `plan { }` with nothing set: 4 steps, 10,000 candidates, a 9 × 9 accuracy grid, a 5 %
+    /// risk of touching a wall, no refinement.
     pub const DEFAULT: MazePlan = MazePlan {
         steps: 4,
         candidates: 10_000,
         grid: 9,
+        risk: 0.05,
+        refine: 0,
     };
+
+    /// The `plan { ... }` option keywords.
+    pub const OPTIONS: [&'static str; 5] = ["steps", "candidates", "grid", "risk", "refine"];
 }
 
 /// Run settings when a spec does not give them.

@@ -6,6 +6,23 @@ pub(super) struct AccuracyMap {
     pub(super) summary: AccuracySummary,
     pub(super) figure: Figure,
     pub(super) records: Vec<TrialRecord>,
+    /// g's prediction of every accuracy-map execution (cBO's θ and g's own), with what the
+    /// simulator did: held-out steps for the calibration.
+    pub(super) predictions: Vec<StepPrediction>,
+    pub(super) outcomes: Vec<StepOutcome>,
+}
+
+/// The executed step of a flat-ground trial record (`dx`, `dy` mm, `heading` deg from a
+/// standing start at heading 0); `None` for a failed trial.
+pub(super) fn executed_step(record: &TrialRecord) -> Option<StepOutcome> {
+    let names = MetricNames::default();
+    let get = |k: &str| record.metrics.get(k).copied().filter(|v| v.is_finite());
+    (record.is_ok()).then_some(())?;
+    Some(StepOutcome {
+        dx: get(&names.dx)?,
+        dy: get(&names.dy)?,
+        dheading: get(&names.heading_deg)?.to_radians(),
+    })
 }
 
 /// The observation a logged training record tells the rebuilt cBO optimizer.
@@ -41,6 +58,7 @@ pub(super) fn accuracy_map(
     main: &run_plan::StudyPlan,
     training: &[TrialRecord],
     g: &LearnedPrimitives,
+    data: &PrimitiveData,
     steps_of: &StepMapper,
     plan_spec: &PlanSpec,
     seed: u64,
@@ -180,6 +198,17 @@ pub(super) fn accuracy_map(
         let finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
         (!finite.is_empty()).then(|| finite.iter().sum::<f64>() / finite.len() as f64)
     };
+    let reachable = reachable_targets(data, &targets);
+    let median_over = |errors: &[f64]| -> Option<f64> {
+        report::median(&reachable.iter().map(|&i| errors[i]).collect::<Vec<_>>())
+    };
+    let (predictions, outcomes): (Vec<StepPrediction>, Vec<StepOutcome>) = jobs
+        .iter()
+        .zip(&results)
+        .filter_map(|((_, _, _, theta), record)| {
+            executed_step(record).map(|o| (g.predict(theta), o))
+        })
+        .unzip();
     let summary = AccuracySummary {
         grid: n,
         extent_mm: extent,
@@ -195,10 +224,15 @@ pub(super) fn accuracy_map(
         targets: targets.len(),
         failed_cbo: errors_cbo.iter().filter(|e| !e.is_finite()).count(),
         failed_g: errors_g.iter().filter(|e| !e.is_finite()).count(),
+        reachable_targets: reachable.len(),
+        median_error_mm_cbo_reachable: median_over(&errors_cbo),
+        median_error_mm_g_reachable: median_over(&errors_g),
     };
     Ok(AccuracyMap {
         summary,
         figure,
         records: results,
+        predictions,
+        outcomes,
     })
 }

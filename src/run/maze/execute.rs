@@ -141,17 +141,18 @@ pub(super) struct Replanned {
     pub(super) plan: Plan,
 }
 
-/// Closed loop: plan from the observed pose, execute the first step, repeat (module docs).
+/// Closed loop: plan from the observed pose (risk-aware), execute the first step, repeat
+/// (module docs).
 #[allow(clippy::too_many_arguments)]
-pub(super) fn execute_replanned(
+pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
     setup: &TrialSetup,
     maze: &Maze,
     plan_spec: &PlanSpec,
-    g: &Trusted<'_, LearnedPrimitives>,
+    g: &M,
     steps_of: &StepMapper,
     seconds: f64,
     seed: u64,
-    planner: &PlanOptions,
+    planner: &RiskOptions,
 ) -> Result<Replanned, MazeError> {
     let max_steps = 2 * plan_spec.steps.max(1);
     let mut executed: Vec<Vec<f64>> = Vec::new();
@@ -168,17 +169,18 @@ pub(super) fn execute_replanned(
         };
         let step_seed = run_plan::splitmix64(seed ^ (executed.len() as u64 + 1));
         let mut options = planner.clone();
-        let mut next = plan_with(g, &here, plan_spec, step_seed, &options);
+        let mut next = plan_risk_aware(g, &here, plan_spec, step_seed, &options);
         // Near a wall the full clearance may already be violated: relax it rather than stop.
         while matches!(next, Err(PlanError::StartBlocked { .. })) && options.clearance_mm > 0.5 {
             options.clearance_mm /= 2.0;
-            next = plan_with(g, &here, plan_spec, step_seed, &options);
+            next = plan_risk_aware(g, &here, plan_spec, step_seed, &options);
         }
         let Ok(next) = next else { break };
+        let next = next.plan;
         let Some(theta) = next.steps.first().cloned() else {
             break;
         };
-        let prediction = compose(pose, &g.model.predict(&theta));
+        let prediction = compose(pose, &g.predict(&theta));
         executed.push(theta.clone());
         predicted.push(prediction);
         sds.push(next.predicted_sd_mm.get(1).copied().unwrap_or(0.0));
@@ -251,4 +253,42 @@ pub(super) fn execute_replanned(
         },
         plan,
     })
+}
+
+/// The trial lines of one `plan { refine }` execution (study `maze/refine`, repeat = round).
+pub(super) fn refine_records(
+    round: usize,
+    steps: &[Vec<f64>],
+    steps_of: &StepMapper,
+    poses: &[Pose2],
+    result: &crate::sim::SequenceResult,
+) -> Vec<TrialRecord> {
+    steps
+        .iter()
+        .enumerate()
+        .map(|(k, theta)| {
+            let last = k + 1 == steps.len();
+            let mut record = step_record(
+                "maze/refine",
+                k,
+                steps_of,
+                theta,
+                None,
+                &poses[k + 1],
+                if last { result.wall_contacts } else { 0 },
+                0.0,
+            );
+            record.repeat = round;
+            record
+        })
+        .collect()
+}
+
+pub(super) fn refine_error(error: RefineError<MazeError>) -> MazeError {
+    match error {
+        RefineError::Fit(e) => MazeError::Fit(e),
+        RefineError::Plan(e) => MazeError::Plan(e),
+        RefineError::Execute(e) => e,
+        e @ RefineError::Poses { .. } => MazeError::Sim(e.to_string()),
+    }
 }

@@ -84,3 +84,44 @@ pub(super) fn plan_csv(names: &[String], plan: &Plan, open: &Execution) -> Strin
     }
     out
 }
+
+/// The calibration figure's file stem (`maze_calibration.{svg,csv}`).
+pub(super) const CALIBRATION_FIGURE: &str = "maze_calibration";
+
+/// One source of held-out steps as figure points: (predicted position sd, observed position
+/// error), both mm; steps without a usable prediction or outcome are left out.
+pub(super) fn calibration_points_of(
+    label: &str,
+    predictions: &[StepPrediction],
+    observed: &[StepOutcome],
+) -> PointSet {
+    let points = predictions
+        .iter()
+        .zip(observed)
+        .filter(|(p, o)| p.is_valid() && o.dx.is_finite() && o.dy.is_finite())
+        .map(|(p, o)| {
+            (
+                (p.var_dx + p.var_dy).sqrt(),
+                (o.dx - p.dx).hypot(o.dy - p.dy),
+            )
+        })
+        .collect();
+    PointSet {
+        label: label.into(),
+        points,
+        front: Vec::new(),
+    }
+}
+
+/// Observed vs predicted error of g: a calibrated model's points scatter round
+/// `error ≈ 1.18 · sd` (the median of a 2-D Gaussian's radius), an over-confident one's lie
+/// above it.
+pub(super) fn calibration_figure(sets: Vec<PointSet>) -> Figure {
+    Figure::ParetoFronts(ParetoFronts {
+        title: "Calibration of g: observed end-point error vs predicted sd (held-out steps)".into(),
+        x_label: "predicted position sd (mm)".into(),
+        y_label: "observed position error (mm)".into(),
+        senses: (crate::spec::Sense::Minimize, crate::spec::Sense::Minimize),
+        sets,
+    })
+}

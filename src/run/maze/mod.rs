@@ -19,20 +19,27 @@
 //! `solve_target(g, target)` are executed on flat ground for one trial length; the error is
 //! `|(dx, dy) − target|` (mm).
 //!
-//! Maze: `plan_with(g, maze, plan)` from the maze's start, with two guards against planning
-//! with what `g` does not know (trained on 250 cBO trials clustered round five targets, it
-//! reverts to its mean elsewhere): candidate steps are drawn round the training θ (5% of each
-//! range jitter, [`PlanOptions::proposals`]) and steps whose predictive sd exceeds 10 mm /
-//! 15° are rejected ([`Trusted`]). Then the sequence runs in the
-//! simulator with the walls (open loop). If that misses the goal, a closed-loop run replans
-//! from the observed pose after each executed step (receding horizon, `plan.steps` ahead, at
-//! most `2 · plan.steps` steps in all); both are reported, and `reached_by` says which one
-//! reached the goal.
+//! Calibration (`maze.calibration`): g's predicted 1-sd / 2-sd regions against what happened
+//! on steps it was not fitted on: its training trials by k-fold cross-validation, every
+//! accuracy-map execution, and the open-loop plan's steps as executed in a chain.
+//!
+//! Maze: the risk-aware planner (`plan_risk_aware`, [`RiskOptions`]) from the maze's start:
+//! each of `plan.candidates` random sequences is scored by the probability, sampling g's
+//! posterior through the chained steps, that it ends inside the goal and touches no wall,
+//! under the chance constraint P(wall) ≤ `plan.risk`; among equally likely ones the shorter
+//! wins. Candidate steps are drawn round the training θ (5 % of each range jitter): g,
+//! trained on 250 cBO trials clustered round five targets, knows little elsewhere. With
+//! `plan.refine = k`, the chosen plan is executed k times first (study `maze/refine`), its
+//! steps added to g's data, g refitted and the plan remade. Then the sequence runs in the
+//! simulator with the walls (open loop). If that misses the goal or touches a wall, a
+//! closed-loop run replans (risk-aware) from the observed pose after each executed step
+//! (receding horizon, `plan.steps` ahead, at most `2 · plan.steps` steps in all); both are
+//! reported, and `reached_by` says which one reached the goal.
 //!
 //! Outputs: `trials.jsonl` (every simulator execution, the interpreter's record format;
-//! studies `accuracy/cbo`, `accuracy/g`, `maze/open_loop`, `maze/replanned`), `run.json`,
-//! `summary.json`, `accuracy_map.{svg,csv}`, `maze_path.{svg,csv}` (and
-//! `maze_path_replanned.{svg,csv}`), `maze_plan.csv`.
+//! studies `accuracy/cbo`, `accuracy/g`, `maze/refine`, `maze/open_loop`, `maze/replanned`),
+//! `run.json`, `summary.json`, `accuracy_map.{svg,csv}`, `maze_path.{svg,csv}` (and
+//! `maze_path_replanned.{svg,csv}`), `maze_plan.csv`, `maze_calibration.{svg,csv}`.
 
 mod accuracy;
 mod data;
@@ -40,17 +47,19 @@ mod execute;
 mod figures;
 mod steps;
 mod summary;
-mod trusted;
 
 use crate::eval::{TrialInput, Values};
 use crate::gp::GpConfig;
 use crate::opt::{Observation, Outcome};
 use crate::primitives::{
-    compose, plan_with, solve_target, target_grid, DataError, LearnedPrimitives, MetricNames, Plan,
-    PlanError, PlanOptions, PrimitiveData, PrimitiveFitError, PrimitiveModel, PrimitiveTrial,
-    StepPrediction,
+    calibration, compose, cross_validated_with, outcomes, plan_refined, plan_risk_aware,
+    reachable_targets, relative_step, solve_target, target_grid, Calibration, DataError,
+    LearnedPrimitives, MetricNames, Plan, PlanError, PrimitiveData, PrimitiveFitError,
+    PrimitiveModel, PrimitiveTrial, RefineError, RiskOptions, StepOutcome, StepPrediction,
 };
-use crate::report::{self, Figure, HeatmapPanel, Heatmaps, MazeFigure, PlannedPoint};
+use crate::report::{
+    self, Figure, HeatmapPanel, Heatmaps, MazeFigure, ParetoFronts, PlannedPoint, PointSet,
+};
 use crate::run::folder::RunFolder;
 use crate::run::log::{self, RunMeta, Status, TrialRecord, RUN_FILE, TRIALS_FILE};
 use crate::run::plan::{self as run_plan, StudyRole};
@@ -70,7 +79,6 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use steps::*;
 pub use summary::*;
-pub use trusted::Trusted;
 
 /// Why the maze experiment could not run.
 #[derive(Debug, thiserror::Error)]
@@ -124,12 +132,10 @@ pub struct MazeOptions {
     pub overrides_text: Vec<String>,
     /// Where the data experiment's run lives; default `runs/<name>/`.
     pub data_dir: Option<PathBuf>,
-    pub planner: PlanOptions,
-    /// Steps whose predicted position sd (mm, `sqrt(var_dx + var_dy)`) or heading sd (rad)
-    /// exceed these are not planned with: far from the training data `g` reverts to its mean
-    /// and its prediction says nothing (see [`Trusted`]).
-    pub max_step_sd_mm: f64,
-    pub max_step_heading_sd: f64,
+    /// The risk-aware planner's settings; its `risk` is replaced by the spec's `plan { risk }`.
+    pub planner: RiskOptions,
+    /// Folds of the cross-validated calibration of g on its training trials.
+    pub calibration_folds: usize,
     /// Draw the planner's candidate steps around the training θ (jittered), not uniformly.
     pub propose_from_data: bool,
     /// Closed-loop replanning when the open-loop execution misses the goal.
@@ -146,13 +152,8 @@ impl Default for MazeOptions {
             fresh: false,
             overrides_text: Vec::new(),
             data_dir: None,
-            planner: PlanOptions {
-                uncertainty_weight: 0.3,
-                proposal_jitter: 0.05,
-                ..PlanOptions::default()
-            },
-            max_step_sd_mm: 10.0,
-            max_step_heading_sd: 15f64.to_radians(),
+            planner: RiskOptions::default(),
+            calibration_folds: 5,
             propose_from_data: true,
             replan: true,
             gp: GpConfig::default(),
@@ -280,20 +281,52 @@ pub fn run_maze(
     let mut records = Vec::new();
     let mut files = vec![RUN_FILE.to_string(), TRIALS_FILE.to_string()];
 
+    say(format!(
+        "calibrating g: {}-fold cross-validation on its training trials",
+        options.calibration_folds
+    ));
+    let folds = options.calibration_folds;
+    let cv = cross_validated_with(&data, folds, |d| LearnedPrimitives::fit(d, &options.gp))?;
+    let trained = outcomes(&data);
+    let held_out = calibration(
+        &format!("curve trials, {folds}-fold cross-validation"),
+        &cv,
+        &trained,
+    );
+    let mut map_calibration = None;
+    let mut calibration_points = vec![calibration_points_of(
+        "held-out curve trials",
+        &cv,
+        &trained,
+    )];
+
     let accuracy = if plan_spec.grid > 0 {
         say(format!(
             "accuracy map: {0}x{0} targets, cBO policy vs g",
             plan_spec.grid
         ));
         let map = accuracy_map(
-            &reused, &main, &training, &g, &steps_of, &plan_spec, seed, &pool,
+            &reused, &main, &training, &g, &data, &steps_of, &plan_spec, seed, &pool,
         )?;
         records.extend(map.records);
         files.extend(write_figure(out_dir, "accuracy_map", &map.figure)?);
         say(format!(
-            "median target error: cBO {} mm, g {} mm",
+            "median target error: cBO {} mm, g {} mm; over the {} reachable targets: cBO {} mm, g {} mm",
             fmt_mm(map.summary.median_error_mm_cbo),
-            fmt_mm(map.summary.median_error_mm_g)
+            fmt_mm(map.summary.median_error_mm_g),
+            map.summary.reachable_targets,
+            fmt_mm(map.summary.median_error_mm_cbo_reachable),
+            fmt_mm(map.summary.median_error_mm_g_reachable),
+        ));
+        map_calibration = Some(calibration(
+            "accuracy-map executions (cBO and g parameters), flat ground",
+            &map.predictions,
+            &map.outcomes,
+        ));
+        calibration_points.push(calibration_points_of(
+            "accuracy-map executions",
+            &map.predictions,
+            &map.outcomes,
         ));
         Some(map.summary)
     } else {
@@ -302,50 +335,93 @@ pub fn run_maze(
 
     stop_if_asked()?;
     say(format!(
-        "planning {} steps from {} candidates",
-        plan_spec.steps, plan_spec.candidates
+        "planning {} steps from {} candidates, risk {}",
+        plan_spec.steps, plan_spec.candidates, plan_spec.risk
     ));
     let maze_setup = trial_setup(robot, maze.walls.clone())?;
     let seconds = reused.experiment.trial_seconds;
-    let trusted = Trusted {
-        model: &g,
-        max_sd_mm: options.max_step_sd_mm,
-        max_heading_sd: options.max_step_heading_sd,
-    };
     let mut planner = options.planner.clone();
+    planner.risk = plan_spec.risk;
     if options.propose_from_data && planner.proposals.is_none() {
         planner.proposals = Some(data.theta.clone());
     }
-    let plan = plan_with(&trusted, &maze, &plan_spec, seed, &planner)?;
-    let open = execute_open_loop(&maze_setup, &maze, &plan, &steps_of, seconds)?;
+    let (refined_model, risk_plan, refine_rounds) = if plan_spec.refine > 0 {
+        say(format!(
+            "refining: {} executions of the chosen plan added to g's data",
+            plan_spec.refine
+        ));
+        let mut round = 0;
+        let refined = plan_refined(
+            &data,
+            &options.gp,
+            &maze,
+            &plan_spec,
+            seed,
+            &planner,
+            plan_spec.refine,
+            |steps: &[Vec<f64>]| {
+                let (result, poses) =
+                    simulate_steps(&maze_setup, &maze, steps, &steps_of, seconds)?;
+                records.extend(refine_records(round, steps, &steps_of, &poses, &result));
+                round += 1;
+                Ok::<_, MazeError>(poses)
+            },
+        )
+        .map_err(refine_error)?;
+        let rounds = refined
+            .rounds
+            .iter()
+            .map(|r| r.success_probability)
+            .collect();
+        (Some(refined.model), refined.plan, rounds)
+    } else {
+        let plan = plan_risk_aware(&g, &maze, &plan_spec, seed, &planner)?;
+        (None, plan, Vec::new())
+    };
+    let model = refined_model.as_ref().unwrap_or(&g);
+    let plan = &risk_plan.plan;
+    let open = execute_open_loop(&maze_setup, &maze, plan, &steps_of, seconds)?;
+    let open_loop_success = open.summary.reached_goal && open.summary.collisions == 0;
     say(format!(
-        "open loop: {} steps, end ({:.1}, {:.1}) mm, {:.1} mm from the goal, {} wall contacts, planned vs executed {:.1} mm",
+        "open loop: {} steps, predicted P(success) {:.2}, end ({:.1}, {:.1}) mm, {:.1} mm from the goal, {} wall contacts, planned vs executed {:.1} mm",
         plan.steps.len(),
+        risk_plan.success_probability,
         open.summary.end.x,
         open.summary.end.y,
         open.summary.end_goal_distance_mm,
         open.summary.collisions,
         open.summary.planned_vs_executed_mm
     ));
+    let chained: Vec<StepOutcome> = open
+        .step_poses
+        .windows(2)
+        .map(|w| relative_step(w[0], w[1]))
+        .collect();
+    let chained_predictions = model.predict_batch(&plan.steps);
+    let open_loop_steps = calibration(
+        "open-loop maze steps, executed in a chain",
+        &chained_predictions,
+        &chained,
+    );
+    calibration_points.push(calibration_points_of(
+        "open-loop maze steps",
+        &chained_predictions,
+        &chained,
+    ));
     records.extend(open.records.iter().cloned());
     files.extend(write_figure(
         out_dir,
         "maze_path",
-        &maze_figure(
-            "Maze: planned and executed (open loop)",
-            &maze,
-            &plan,
-            &open,
-        ),
+        &maze_figure("Maze: planned and executed (open loop)", &maze, plan, &open),
     )?);
     stop_if_asked()?;
-    let replanned = if options.replan && !open.summary.reached_goal {
-        say("open loop missed the goal: replanning after every step".into());
+    let replanned = if options.replan && !open_loop_success {
+        say("open loop missed the goal or touched a wall: replanning after every step".into());
         let closed = execute_replanned(
             &maze_setup,
             &maze,
             &plan_spec,
-            &trusted,
+            model,
             &steps_of,
             seconds,
             seed,
@@ -374,14 +450,22 @@ pub fn run_maze(
     } else {
         None
     };
-    let plan_table = plan_csv(&data.param_names, &plan, &open);
+    let plan_table = plan_csv(&data.param_names, plan, &open);
     let plan_path = out_dir.join("maze_plan.csv");
     std::fs::write(&plan_path, plan_table).map_err(io_error(&plan_path))?;
     files.push("maze_plan.csv".into());
+    files.extend(write_figure(
+        out_dir,
+        CALIBRATION_FIGURE,
+        &calibration_figure(calibration_points),
+    )?);
 
+    // Open loop counts when it reached the goal without touching a wall; else the replanned
+    // run when it reached it; else open loop when it reached it touching a wall.
     let (reached_goal, reached_by, collisions) = match &replanned {
-        _ if open.summary.reached_goal => (true, "open_loop", open.summary.collisions),
+        _ if open_loop_success => (true, "open_loop", open.summary.collisions),
         Some(r) if r.summary.reached_goal => (true, "replanned", r.summary.collisions),
+        _ if open.summary.reached_goal => (true, "open_loop", open.summary.collisions),
         Some(r) => (false, "none", r.summary.collisions),
         None => (false, "none", open.summary.collisions),
     };
@@ -404,6 +488,19 @@ pub fn run_maze(
             candidates_tried: plan.candidates_tried,
             candidates_clear: plan.candidates_clear,
             candidates_reached_goal: plan.candidates_reached_goal,
+            risk: risk_plan.risk,
+            meets_risk: risk_plan.meets_risk,
+            predicted_success_probability: risk_plan.success_probability,
+            predicted_clear_probability: risk_plan.clear_probability,
+            predicted_goal_probability: risk_plan.goal_probability,
+            open_loop_success,
+            refine: plan_spec.refine,
+            refine_predicted_success: refine_rounds,
+            calibration: MazeCalibration {
+                held_out_curve: held_out,
+                accuracy_map: map_calibration,
+                open_loop_steps,
+            },
             open_loop: open.summary.clone(),
             replanned: replanned.as_ref().map(|r| r.summary.clone()),
         },
@@ -463,7 +560,6 @@ fn trial_setup(
 mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used)]
     use super::*;
-    use crate::primitives::{StepPrediction, SyntheticPrimitives};
 
     fn record(study: &str, repeat: usize, trial: usize) -> TrialRecord {
         TrialRecord {
@@ -478,39 +574,6 @@ mod tests {
             error: None,
             seconds: 0.0,
         }
-    }
-
-    #[test]
-    fn trusted_rejects_uncertain_steps_only() {
-        let model = SyntheticPrimitives::new();
-        let sure = Trusted {
-            model: &model,
-            max_sd_mm: f64::INFINITY,
-            max_heading_sd: f64::INFINITY,
-        };
-        let theta: Vec<f64> = model
-            .bounds()
-            .iter()
-            .map(|(lo, hi)| (lo + hi) / 2.0)
-            .collect();
-        assert_eq!(sure.predict(&theta), model.predict(&theta));
-        let step = StepPrediction {
-            dx: 1.0,
-            var_dx: 9.0,
-            var_dy: 16.0,
-            ..StepPrediction::default()
-        };
-        let strict = Trusted {
-            model: &model,
-            max_sd_mm: 4.9,
-            max_heading_sd: 1.0,
-        };
-        assert!(!strict.screen(step).is_valid());
-        let loose = Trusted {
-            max_sd_mm: 5.0,
-            ..strict
-        };
-        assert!(loose.screen(step).is_valid());
     }
 
     #[test]

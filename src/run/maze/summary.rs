@@ -36,6 +36,12 @@ pub struct AccuracySummary {
     pub targets: usize,
     pub failed_cbo: usize,
     pub failed_g: usize,
+    /// Like for like (paper Fig. 11): the grid targets inside the convex hull of the
+    /// displacements seen in g's training data (those one primitive is known to reach), and
+    /// both policies' median errors over them.
+    pub reachable_targets: usize,
+    pub median_error_mm_cbo_reachable: Option<f64>,
+    pub median_error_mm_g_reachable: Option<f64>,
 }
 
 /// One executed maze run (open loop or replanned).
@@ -69,8 +75,39 @@ pub struct MazeSummary {
     pub candidates_tried: usize,
     pub candidates_clear: usize,
     pub candidates_reached_goal: usize,
+    /// The risk level the plan was made for (`plan { risk = ... }`) and whether the chosen
+    /// plan meets it (predicted P(touches a wall) ≤ risk).
+    pub risk: f64,
+    pub meets_risk: bool,
+    /// The open-loop plan's predicted probabilities (g's posterior sampled through the chained
+    /// steps, on fresh particles): ends in the goal and touches no wall; touches no wall;
+    /// ends in the goal, walls ignored.
+    pub predicted_success_probability: f64,
+    pub predicted_clear_probability: f64,
+    pub predicted_goal_probability: f64,
+    /// The executed outcome the success probability predicts: the open-loop run ended in
+    /// the goal with no wall contact.
+    pub open_loop_success: bool,
+    /// `plan { refine = k }`: the extra executions spent, and the predicted success
+    /// probability of the plan of each round (round 0 before refining).
+    pub refine: usize,
+    pub refine_predicted_success: Vec<f64>,
+    pub calibration: MazeCalibration,
     pub open_loop: ExecutionSummary,
     pub replanned: Option<ExecutionSummary>,
+}
+
+/// `maze.calibration`: how often what happened falls inside g's predicted 1-sd / 2-sd
+/// regions, on steps g was not fitted on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MazeCalibration {
+    /// The training trials, each predicted by g fitted without its fold.
+    pub held_out_curve: Calibration,
+    /// Every accuracy-map execution (the cBO policy's θ and g's), predicted by g.
+    pub accuracy_map: Option<Calibration>,
+    /// The open-loop plan's steps as executed in a chain (each from the pose the previous
+    /// one reached, a walking start).
+    pub open_loop_steps: Calibration,
 }
 
 /// `summary.json` of a maze experiment.
