@@ -83,6 +83,8 @@ fn maze_runs_end_to_end_on_a_tiny_curve_run() {
         "maze_path.svg",
         "maze_path.csv",
         "maze_plan.csv",
+        "maze_calibration.svg",
+        "maze_calibration.csv",
     ] {
         assert!(out.join(file).is_file(), "{file}");
         assert!(outcome.summary.files.iter().any(|f| f == file), "{file}");
@@ -130,6 +132,14 @@ fn maze_runs_end_to_end_on_a_tiny_curve_run() {
         maze_summary["reached_goal"].as_bool().unwrap(),
         reached_by != "none"
     );
+    // The plan's predicted success probability sits next to the outcome it predicts.
+    let p = maze_summary["predicted_success_probability"]
+        .as_f64()
+        .unwrap();
+    assert!((0.0..=1.0).contains(&p));
+    assert!(maze_summary["open_loop_success"].is_boolean());
+    let held_out = &maze_summary["calibration"]["held_out_curve"];
+    assert_eq!(held_out["samples"].as_u64(), Some(data.trials_used as u64));
     insta::assert_json_snapshot!(
         "maze_tiny_run",
         serde_json::json!({"maze": round(maze_summary), "accuracy": round(&summary["accuracy"])})
@@ -166,4 +176,30 @@ fn a_maze_without_its_data_run_is_an_error_not_a_silent_rerun_when_the_folder_is
     .to_string();
     assert!(error.contains("holds a run of 'walk'"), "{error}");
     assert!(data_dir.join("run.json").is_file());
+}
+
+#[test]
+fn plan_risk_is_checked_inside_zero_one_and_defaults_to_five_percent() {
+    let specs = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs");
+    let text = std::fs::read_to_string(specs.join("maze.flik")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(specs.join("curve.flik"), dir.path().join("curve.flik")).unwrap();
+    let load = |plan: &str| {
+        let path = dir.path().join("maze.flik");
+        let edited = text.replace("plan  { steps = 6, candidates = 10000, grid = 9 }", plan);
+        assert_ne!(edited, text);
+        std::fs::write(&path, edited).unwrap();
+        flik::load::load(&path, &[])
+    };
+    let (spec, _) = load("plan { steps = 6 }").unwrap();
+    let plan = spec.experiments[0].plan.clone().unwrap();
+    assert_eq!((plan.risk, plan.refine), (0.05, 0));
+    let (spec, _) = load("plan { risk = 0.2, refine = 5 }").unwrap();
+    let plan = spec.experiments[0].plan.clone().unwrap();
+    assert_eq!((plan.risk, plan.refine), (0.2, 5));
+    for bad in ["0", "1", "-0.1", "1.5"] {
+        let error = load(&format!("plan {{ risk = {bad} }}")).unwrap_err();
+        let message = format!("{error:?}");
+        assert!(message.contains("(0, 1)"), "{bad}: {message}");
+    }
 }
