@@ -64,6 +64,8 @@ pub fn owned_files() -> Vec<&'static str> {
         "maze_path_replanned.csv",
         "maze_path_replanned.svg",
         "maze_plan.csv",
+        "maze_calibration.csv",
+        "maze_calibration.svg",
     ]
 }
 
