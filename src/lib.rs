@@ -14,6 +14,7 @@
 //! | parse: text → spanned AST | [`syntax`] |
 //! | check: AST → validated [`spec::Spec`] | [`check`] |
 //! | the validated IR, the keyword vocabulary and defaults | [`spec`] |
+//! | the trial record and `trials.jsonl` reading and writing | [`trials`] |
 //! | plan: studies, repeats, seeds | [`run::plan`] |
 //! | run: the run folder, executor, log, resume, Ctrl-C, the maze stage | [`run`] |
 //! | summary, CSV, SVG | [`report`] (figure data in `run::outputs` for now) |
@@ -44,3 +45,4 @@ pub mod shard;
 pub mod sim;
 pub mod spec;
 pub mod syntax;
+pub mod trials;
