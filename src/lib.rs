@@ -1,23 +1,28 @@
 //! flik: a declarative experiment language for learning legged locomotion.
 //!
 //! ```text
-//!  .flik text ──parse──▶ AST (spans) ──check──▶ Spec (typed, validated)
-//!             ──plan──▶ Studies (sweep × repeat, each with its seed)
-//!             ──run───▶ Evaluator ⇄ Optimizer loop, every trial appended to trials.jsonl
-//!                       (the maze: a stage of the same run, `run::maze`)
-//!             ──report─▶ summary.json, CSV tables, SVG figures
+//!  FILE ──load──▶ bytes ──parse──▶ AST (spans) ──check──▶ Spec (typed, validated)
+//!       ──plan──▶ Studies (sweep × repeat, each with its seed)
+//!       ──run───▶ Evaluator ⇄ Optimizer loop, every trial a record appended to trials.jsonl
+//!                 (the maze: a stage of the same run, `run::maze`)
+//!       ──summarize──▶ Summary (best values, fronts) and every figure's data
+//!       ──report─▶ summary.json, CSV tables, SVG figures
 //! ```
 //!
-//! | stage / subsystem | module |
+//! | stage | module |
 //! |---|---|
 //! | load: every file the front end reads (specs, `data from`) | [`load`] |
 //! | parse: text → spanned AST | [`syntax`] |
 //! | check: AST → validated [`spec::Spec`] | [`check`] |
+//! | plan: studies, repeats, seeds | [`run::plan`] |
+//! | run: the run folder, executor, pool, progress, resume, Ctrl-C, the maze stage | [`run`] |
+//! | summarize: records → typed Summary and figure data | [`summarize`] |
+//! | report: draws and writes (SVG, CSV, JSON); figure statistics | [`report`] |
+//!
+//! | subsystem | module |
+//! |---|---|
 //! | the validated IR, the keyword vocabulary and defaults | [`spec`] |
 //! | the trial record and `trials.jsonl` reading and writing | [`trials`] |
-//! | plan: studies, repeats, seeds | [`run::plan`] |
-//! | run: the run folder, executor, log, resume, Ctrl-C, the maze stage | [`run`] |
-//! | summary, CSV, SVG | [`report`] (figure data in `run::outputs` for now) |
 //! | diagnostics | [`diag`] |
 //! | the command line | [`cli`] |
 //! | CPG controller | [`cpg`] |
@@ -44,5 +49,6 @@ pub mod run;
 pub mod shard;
 pub mod sim;
 pub mod spec;
+pub mod summarize;
 pub mod syntax;
 pub mod trials;

@@ -7,7 +7,9 @@
 use std::path::Path;
 
 /// What each top-level module may name. The stages run
-/// syntax → check → plan/run → summarize → report; subsystems sit below the stages.
+/// load → syntax → check → plan/run → summarize → report; subsystems (`trials`, the model
+/// layers) sit below the stages that use them, and `report` names neither `run` nor
+/// `summarize`.
 const ALLOWED: &[(&str, &[&str])] = &[
     ("diag", &[]),
     ("spec", &["diag"]),
@@ -29,15 +31,19 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ),
     ("cpg", &["spec"]),
     ("gp", &["spec"]),
-    // The built-in benchmark evaluator calls the optimizers' test functions (issue 12).
-    ("eval", &["spec", "opt"]),
-    ("opt", &["spec", "gp"]),
+    ("eval", &["spec"]),
+    // `opt::bench_functions` re-exports the test functions, which live in `eval` (issue 12).
+    ("opt", &["spec", "gp", "eval"]),
     ("sim", &["spec", "cpg", "eval"]),
     ("primitives", &["spec", "gp", "cpg", "sim", "eval", "opt"]),
     ("trials", &["spec"]),
     ("shard", &[]),
     ("report", &["spec", "opt"]),
-    ("summarize", &["spec", "opt", "trials", "report"]),
+    // The controller figures recompute a representative gait's CPG output (cpg, sim, eval).
+    (
+        "summarize",
+        &["spec", "opt", "cpg", "sim", "eval", "trials", "report"],
+    ),
     (
         "run",
         &[

@@ -10,7 +10,7 @@ use flik::report::{
     CpgTrace, CurveSeries, Figure, GaitPattern, GaitPatterns, HeatmapPanel, Heatmaps,
     LearningCurves, MazeFigure, ParetoFronts, PlannedPoint, PointSet, ReportError,
 };
-use flik::spec::Sense;
+use flik::spec::{Sense, Stat};
 
 // ---------- sample figures (plausible shapes, deterministic) ----------
 
@@ -334,11 +334,12 @@ fn percentile_interpolates_linearly_between_ranks() {
 fn band_p65_spans_17_5th_to_82_5th_percentile() {
     // 0..=10: rank h = p/100 * 10, so the percentiles are p/10.
     let v: Vec<f64> = (0..=10).map(f64::from).collect();
-    let b = band(&v, 0.65).unwrap();
+    let b = band(&v, Stat::Median, 0.65).unwrap();
     assert!((b.lo - 1.75).abs() < 1e-12, "{b:?}");
     assert!((b.hi - 8.25).abs() < 1e-12, "{b:?}");
-    assert_eq!(b.center, 5.0);
-    assert_eq!(band(&[f64::NAN], 0.65), None);
+    assert_eq!((b.stat, b.n), (5.0, 11));
+    assert_eq!(band(&[f64::NAN], Stat::Median, 0.65), None);
+    assert_eq!(band(&v, Stat::Mean, 0.65).map(|b| b.stat), Some(5.0));
 }
 
 #[test]

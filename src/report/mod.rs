@@ -1,6 +1,6 @@
 //! The report layer: figure data types, statistics over trials, SVG figures, CSV tables and
-//! the JSON summary writer. It knows nothing about trial logs: the interpreter (`run`) turns
-//! logs into the plain data types of [`figure`], and this module draws and writes them.
+//! the JSON writer. It knows nothing about trial logs: [`crate::summarize`] turns records
+//! into the plain data types of [`figure`], and this module draws and writes them.
 //!
 //! - [`stats`]: best-so-far, percentiles, central bands, aggregation over repeats, Pareto
 //!   fronts in 2-D, rounding.
@@ -27,7 +27,7 @@ pub use figure::{
 };
 pub use stats::{
     aggregate_curves, band, best_so_far, best_so_far_series, median, pareto_front_2d, percentile,
-    round_sig, AggregateCurve, Band,
+    quantile, round_sig, AggregateCurve, Band,
 };
 pub use svg::{render_svg, render_svg_string};
 

@@ -1,4 +1,5 @@
-//! Statistics for figures: best-so-far curves, percentiles, central bands, aggregation of
+//! Statistics for figures, once for the crate: best-so-far curves, quantiles and percentiles,
+//! central bands (median or mean), aggregation of
 //! repeats into one curve, 2-D Pareto fronts, and rounding for snapshots.
 //!
 //! Conventions, once for the whole module:
@@ -10,7 +11,7 @@
 //!   `50·(1−c)`-th to the `50·(1+c)`-th percentile, so p65 is the 17.5th..82.5th percentiles:
 //!   the middle 65 % of the repeats.
 
-use crate::spec::Sense;
+use crate::spec::{Sense, Stat};
 use serde::{Deserialize, Serialize};
 
 use super::figure::CurveSeries;
@@ -42,22 +43,23 @@ fn sorted_finite(values: &[f64]) -> Vec<f64> {
     v
 }
 
-fn percentile_of_sorted(sorted: &[f64], p: f64) -> Option<f64> {
-    let n = sorted.len();
-    if n == 0 || !p.is_finite() {
-        return None;
+/// The `q`-quantile (`q` in 0..=1, clamped) of sorted values, linearly interpolated between
+/// closest ranks; NaN when there are none. The one quantile of the crate.
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
     }
-    let h = (p.clamp(0.0, 100.0) / 100.0) * (n - 1) as f64;
-    let lo = h.floor() as usize;
-    let hi = (lo + 1).min(n - 1);
-    let frac = h - lo as f64;
-    Some(sorted[lo] + frac * (sorted[hi] - sorted[lo]))
+    let pos = q.clamp(0.0, 1.0) * (sorted.len() - 1) as f64;
+    let lo = pos.floor() as usize;
+    let hi = pos.ceil() as usize;
+    sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
 }
 
 /// The `p`-th percentile (`p` in 0..=100, clamped) of the finite values, linearly
 /// interpolated between closest ranks. `None` when no value is finite or `p` is NaN.
 pub fn percentile(values: &[f64], p: f64) -> Option<f64> {
-    percentile_of_sorted(&sorted_finite(values), p)
+    let sorted = sorted_finite(values);
+    (!sorted.is_empty() && !p.is_nan()).then(|| quantile(&sorted, p / 100.0))
 }
 
 /// The median of the finite values (the 50th percentile), `None` when there are none.
@@ -65,27 +67,35 @@ pub fn median(values: &[f64]) -> Option<f64> {
     percentile(values, 50.0)
 }
 
-/// A centre value with a lower and upper edge.
+/// A summary of several repeats at one point: the statistic and the central band.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Band {
+    /// The median or the mean.
+    pub stat: f64,
     pub lo: f64,
-    pub center: f64,
     pub hi: f64,
+    /// How many finite values it summarises.
+    pub n: usize,
 }
 
-/// Median and the band of central coverage `coverage` (0..=1, clamped) of the finite values:
-/// `lo` = percentile `50·(1−coverage)`, `hi` = percentile `50·(1+coverage)`.
-pub fn band(values: &[f64], coverage: f64) -> Option<Band> {
+/// The statistic and the band of central coverage `coverage` (0..=1, clamped) of the finite
+/// values: `lo` = quantile `(1−coverage)/2`, `hi` = quantile `1 − (1−coverage)/2`. `None`
+/// when no value is finite or `coverage` is NaN.
+pub fn band(values: &[f64], stat: Stat, coverage: f64) -> Option<Band> {
     let sorted = sorted_finite(values);
-    let c = if coverage.is_finite() {
-        coverage.clamp(0.0, 1.0)
-    } else {
+    if sorted.is_empty() || coverage.is_nan() {
         return None;
+    }
+    let tail = (1.0 - coverage.clamp(0.0, 1.0)) / 2.0;
+    let center = match stat {
+        Stat::Median => quantile(&sorted, 0.5),
+        Stat::Mean => sorted.iter().sum::<f64>() / sorted.len() as f64,
     };
     Some(Band {
-        lo: percentile_of_sorted(&sorted, 50.0 * (1.0 - c))?,
-        center: percentile_of_sorted(&sorted, 50.0)?,
-        hi: percentile_of_sorted(&sorted, 50.0 * (1.0 + c))?,
+        stat: center,
+        lo: quantile(&sorted, tail),
+        hi: quantile(&sorted, 1.0 - tail),
+        n: sorted.len(),
     })
 }
 
@@ -132,9 +142,9 @@ pub fn aggregate_curves(runs: &[Vec<Option<f64>>], coverage: f64) -> AggregateCu
             .filter_map(|r| r.get(i).copied().flatten())
             .filter(|v| v.is_finite())
             .collect();
-        if let Some(b) = band(&column, coverage) {
+        if let Some(b) = band(&column, Stat::Median, coverage) {
             out.x.push((i + 1) as f64);
-            out.center.push(b.center);
+            out.center.push(b.stat);
             out.lo.push(b.lo);
             out.hi.push(b.hi);
             out.count.push(column.len());
