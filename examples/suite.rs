@@ -127,7 +127,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .and_then(|s| s.to_str())
             .unwrap_or_default()
             .to_string();
-        let (spec, _) = flik::check::load(path, &[]).map_err(|d| format!("{d:?}"))?;
+        let (spec, _) = flik::load::load(path, &[]).map_err(|d| format!("{d:?}"))?;
         let out = root.join("target/suite").join(&problem);
         let options = RunOptions {
             out: Some(out.clone()),
