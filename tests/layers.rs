@@ -7,7 +7,9 @@
 use std::path::Path;
 
 /// What each top-level module may name. The stages run
-/// syntax → check → plan/run → summarize → report; subsystems sit below the stages.
+/// load → syntax → check → plan/run → summarize → report; subsystems (`trials`, the model
+/// layers) sit below the stages that use them, and `report` names neither `run` nor
+/// `summarize`.
 const ALLOWED: &[(&str, &[&str])] = &[
     ("diag", &[]),
     ("spec", &["diag"]),
@@ -36,7 +38,11 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("trials", &["spec"]),
     ("shard", &[]),
     ("report", &["spec", "opt"]),
-    ("summarize", &["spec", "opt", "trials", "report"]),
+    // The controller figures recompute a representative gait's CPG output (cpg, sim, eval).
+    (
+        "summarize",
+        &["spec", "opt", "cpg", "sim", "eval", "trials", "report"],
+    ),
     (
         "run",
         &[
