@@ -459,24 +459,7 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
     let rounds = options.refine_rounds;
     for round in 0..rounds {
         let fraction = 0.1 - 0.09 * round as f64 / rounds.max(1) as f64;
-        let only = (round % 2 == 1).then(|| refine_rng.random_range(0..best_thetas.len()));
-        let trial: Vec<Vec<f64>> = best_thetas
-            .iter()
-            .enumerate()
-            .map(|(k, theta)| {
-                if only.is_some_and(|j| j != k) {
-                    return theta.clone();
-                }
-                theta
-                    .iter()
-                    .zip(&bounds)
-                    .map(|(&v, &(lo, hi))| {
-                        let z: f64 = refine_rng.sample(StandardNormal);
-                        (v + z * fraction * (hi - lo)).clamp(lo, hi)
-                    })
-                    .collect()
-            })
-            .collect();
+        let trial = perturb(&best_thetas, &bounds, round, fraction, &mut refine_rng);
         if let Some(s) = evaluator.evaluate(&trial) {
             if s.score < best_scored.score {
                 best_thetas = trial;
@@ -496,4 +479,35 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
         clear,
         reached,
     ))
+}
+
+/// One local-refinement proposal: Gaussian perturbations of `fraction` of each parameter's
+/// range; even rounds perturb every step, odd rounds one step drawn at random (in many
+/// dimensions a joint perturbation rarely improves). Shared by both planners so that they
+/// draw from `rng` in the same order.
+pub(crate) fn perturb(
+    thetas: &[Vec<f64>],
+    bounds: &[(f64, f64)],
+    round: usize,
+    fraction: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<Vec<f64>> {
+    let only = (round % 2 == 1).then(|| rng.random_range(0..thetas.len()));
+    thetas
+        .iter()
+        .enumerate()
+        .map(|(k, theta)| {
+            if only.is_some_and(|j| j != k) {
+                return theta.clone();
+            }
+            theta
+                .iter()
+                .zip(bounds)
+                .map(|(&v, &(lo, hi))| {
+                    let z: f64 = rng.sample(StandardNormal);
+                    (v + z * fraction * (hi - lo)).clamp(lo, hi)
+                })
+                .collect()
+        })
+        .collect()
 }

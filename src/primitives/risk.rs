@@ -372,24 +372,8 @@ pub fn plan_risk_aware<M: PrimitiveModel + ?Sized>(
     let rounds = options.refine_rounds;
     for round in 0..rounds {
         let fraction = 0.1 - 0.09 * round as f64 / rounds.max(1) as f64;
-        let only = (round % 2 == 1).then(|| refine_rng.random_range(0..best_thetas.len()));
-        let trial: Vec<Vec<f64>> = best_thetas
-            .iter()
-            .enumerate()
-            .map(|(k, theta)| {
-                if only.is_some_and(|j| j != k) {
-                    return theta.clone();
-                }
-                theta
-                    .iter()
-                    .zip(&bounds)
-                    .map(|(&v, &(lo, hi))| {
-                        let g: f64 = refine_rng.sample(StandardNormal);
-                        (v + g * fraction * (hi - lo)).clamp(lo, hi)
-                    })
-                    .collect()
-            })
-            .collect();
+        let trial =
+            super::planner::perturb(&best_thetas, &bounds, round, fraction, &mut refine_rng);
         if let Some(v) = scorer.best_prefix(&trial, &z) {
             if v.better(&best_value) {
                 best_thetas = trial;
