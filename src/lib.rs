@@ -28,7 +28,7 @@
 //! | CPG controller | [`cpg`] |
 //! | rapier3d hexapod | [`sim`] |
 //! | Gaussian processes | [`gp`] |
-//! | BO, cBO, ParEGO, random; Pareto dominance and hypervolume | [`opt`] |
+//! | BO, cBO, ParEGO, EHVI, random; Pareto dominance and hypervolume | [`opt`] |
 //! | evaluators: hexapod, external command, benchmarks | [`eval`] |
 //! | learned motor primitives, maze planning (pure) | [`primitives`] |
 //! | shard slicing and merge checks | [`shard`] |
