@@ -161,8 +161,9 @@ fn energy_grows_with_amplitude() {
 
 #[test]
 fn speed_energy_and_turning_converge_when_dt_halves() {
-    let coarse = Hexapod::new(&with_dt(240.0)).unwrap();
-    let fine = Hexapod::new(&with_dt(480.0)).unwrap();
+    // The model's step against half of it.
+    let coarse = Hexapod::new(&with_dt(480.0)).unwrap();
+    let fine = Hexapod::new(&with_dt(960.0)).unwrap();
     let straight = tripod(4.0, 1.0, 1.0);
     let (a, b) = (
         coarse.simulate(&straight, 1.0).unwrap().metrics,
@@ -174,7 +175,7 @@ fn speed_energy_and_turning_converge_when_dt_halves() {
         fine.simulate(&turn, 5.0).unwrap().metrics,
     );
     eprintln!(
-        "dt 1/240 vs 1/480: speed {:.4} / {:.4} ({:.2}%), energy {:.1} / {:.1} ({:.2}%), \
+        "dt 1/480 vs 1/960: speed {:.4} / {:.4} ({:.2}%), energy {:.1} / {:.1} ({:.2}%), \
          turn heading (5 s) {:.2} / {:.2} ({:.2}%)",
         a.speed,
         b.speed,

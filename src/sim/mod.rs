@@ -13,30 +13,49 @@
 //!
 //! # The model and why
 //!
-//! ×100 scale, 7 bodies: the chassis is a free multibody root, each leg one body on one
-//! multibody joint (22 DOFs in all) driven by rapier's implicit force-based motors
-//! (`set_motor`, set-points rate-limited 3 m/s extending / 10 m/s retracting). Besides the
-//! vertical and horizontal prismatic DOFs, the front and back legs have a passive lateral
-//! spring (2e4 N/m, 2e3 N·s/m, implicit in rapier's mass matrix, so it costs no constraint).
-//! It is what makes turning physical: a yawing body needs its stance feet to move sideways
-//! by `x_hip × Δyaw`; without the spring the only way is foot slip, which rapier resolves
-//! differently at each dt. Measured (4 Hz tripod, amp_l 0.5 / amp_r 1, 5-s heading at dt
-//! 1/240, 1/480, 1/960; 2 substeps): 60.6°, 56.1°, 61.7° without the spring (8% and 10%
-//! apart; an earlier version of this model without it, 31.7°, 43.8°, 40.4°); 95.1°, 94.6°,
-//! 97.8° with it (0.6% and 3.4%). It costs about a quarter more per step.
+//! ×100 scale, 7 rigid bodies: the chassis and one body per leg, each leg on one rapier
+//! impulse joint (a generic joint with the three rotations locked) whose free translations
+//! are driven by rapier's implicit force-based joint motors (`set_motor`, set-points
+//! rate-limited 3 m/s extending / 10 m/s retracting). Besides the vertical and horizontal
+//! DOFs, the front and back legs have a passive lateral spring (2e4 N/m, 2e3 N·s/m, a motor
+//! with a fixed zero set-point). It is what makes turning physical: a yawing body needs its
+//! stance feet to move sideways by `x_hip × Δyaw`; without the spring the only way is foot
+//! slip, which rapier resolves differently at each dt.
 //!
-//! Stepping: dt 1/240 s, 2 solver substeps ([`Stepping::default`]). Cost is dominated by
-//! rapier's multibody mass matrix and per-constraint LU solves (≈ 65% of a step), which scale
-//! with DOFs and constraints, not substeps; so joints have no limit constraints (set-points
-//! never leave [0, travel]) and the lateral spring is passive.
+//! Impulse joints, not a multibody (issue 11, unreleased). The legs were links of one
+//! reduced-coordinate multibody (22 DOFs) until the convergence study below: that model spent
+//! about two thirds of each step in rapier's multibody solver (the 22 × 22 mass matrix and
+//! one LU solve per constraint), 18.7 ms per 1-s trial at dt 1/240 × 2. With impulse joints
+//! the joints are solved with the contacts by the same PGS/TGS solver: 3.8 ms per 1-s trial at
+//! 1/240 × 2 and 6.3 ms at 1/480 × 2 (minimum of 41 trials, same machine and sitting), with
+//! the same convergence behaviour at equal dt (the tables below) and every property of
+//! tests/sim_robot.rs kept (walks on its feet, turns, climbs 15°, no NaN, bit-identical).
+//! rapier also writes an impulse joint's motor impulses back (`JointMotor::impulse`), which a
+//! multibody does not.
+//!
+//! Stepping: dt 1/480 s, 2 solver substeps ([`Stepping::default`]), chosen once for every
+//! experiment: at 1/240 the errors against a quarter step were about twice those at 1/480
+//! (full table below), and 1/480 × 2 is the finest step within the 10-ms budget of a 1-s
+//! trial (1/960 × 1 costs 9.0 ms, 1/720 × 1 6.9 ms, with more failing cases than 1/480 × 2 at
+//! 1/720 × 1 and only 6 fewer at 1/960 × 1). Joints have no limit constraints: set-points
+//! never leave [0, travel] and the stiff motors hold the legs there.
 //!
 //! Collision groups: robot colliders only meet terrain colliders. The feet hang 1 cm (sim)
 //! outside the chassis walls, inside rapier's 2 cm prediction distance, so every foot had a
 //! speculative contact with the chassis each step, and foot–foot pairs were tested too;
-//! filtering them cuts about 8 % of a trial's CPU time (results change in the chaotic way
-//! described below, not systematically).
+//! filtering them cut about 8 % of a trial's CPU time with the multibody (results change in
+//! the chaotic way described below, not systematically).
 //!
 //! # Step-size convergence (issue 11; not yet achieved)
+//!
+//! Current model (impulse joints, dt 1/480 × 2, `--average 2`: means of 5 neighbouring
+//! points), full table against 1/1920 × 2, worst err/tol per gait: tripod 5.56 (60-rad/s corner
+//! speed), ripple 3.47 (corner heading), wave 4.26 (corner speed), four-two 3.75 (best wave
+//! point, speed), free 9.99 (corner speed); 35 of 58 cases fail. At 1/240 × 2 (against 1/960)
+//! 53 of 58 fail. The tables that follow were measured on the earlier multibody model; its
+//! impulse-joint successor behaves alike at equal dt (the reduced set at 1/480 × 2: 5 of 7
+//! failing, worst 3.33 against the multibody's 4 of 7, worst 5.34), so they still say what
+//! was ruled out.
 //!
 //! `cargo run --release --example convergence` prints the full table of
 //! [`convergence::full_cases`] (every gait at the box corners, centre and best points) at the

@@ -1,11 +1,11 @@
 //! The hexapod model: every physical constant in one [`RobotModel`] (with its reason), the
-//! named overrides a spec may apply, and the construction of the rapier multibody.
+//! named overrides a spec may apply, and the construction of the rapier bodies and joints.
 //!
 //! Geometry is at the paper's ×100 scale (metres in the simulation = 10 mm on the real robot).
-//! Frame: x forward, y left, z up; the chassis is a free-floating multibody root and each leg
-//! is ONE body on ONE multibody joint with three free translations (vertical, horizontal and a
-//! lateral spring), so the robot is 7 bodies (design.md §3: 7 bodies beat 13 on cost at equal
-//! accuracy).
+//! Frame: x forward, y left, z up; the chassis is a free rigid body and each leg is ONE body on
+//! ONE impulse joint to it with free translations (vertical, horizontal and, front and back, a
+//! lateral spring), so the robot is 7 bodies (7 bodies beat 13 on cost at equal accuracy; why
+//! impulse joints and not a multibody: the `sim` module docs).
 
 use rapier3d::prelude::*;
 use std::collections::BTreeMap;
@@ -169,14 +169,23 @@ impl RobotModel {
         Ok(model)
     }
 
-    /// Whether legs get the lateral spring DOF (a zero stiffness locks it instead: 6 fewer
-    /// multibody DOFs, about 40% less solver work).
+    /// Whether legs get the lateral spring DOF (a zero stiffness locks it instead).
     ///
     /// Only the front and back legs get it: when the body yaws about its centre a stance foot
-    /// must move sideways by `x_hip × Δyaw`, which is zero for the middle legs (x = 0). That
-    /// keeps the multibody at 22 DOFs instead of 24.
+    /// must move sideways by `x_hip × Δyaw`, which is zero for the middle legs (x = 0).
     pub fn has_lateral_dof(&self, leg: usize) -> bool {
         self.lateral_stiffness > 0.0 && self.hip(leg)[0] != 0.0
+    }
+
+    /// Joint origin of leg `i` in the chassis frame: half a stride forward of the hip, so the
+    /// stride is centred on it, at the belly plane.
+    pub fn anchor(&self, leg: usize) -> Vector {
+        let [hx, hy] = self.hip(leg);
+        Vector::new(
+            (hx + 0.5 * self.horizontal_travel) as f32,
+            hy as f32,
+            (-0.5 * self.body_height) as f32,
+        )
     }
 
     /// Total mass (kg, sim scale).
@@ -199,8 +208,7 @@ impl RobotModel {
 
 /// Collision groups: the robot's colliders only ever meet the terrain's (ground and walls),
 /// so the chassis–foot and foot–foot pairs, which never touch (the feet hang outside the side
-/// walls), are never tested nor given speculative contacts, each of which would cost the
-/// multibody an LU solve per step.
+/// walls), are never tested nor given speculative contacts (each a constraint to solve).
 pub const ROBOT_GROUPS: InteractionGroups =
     InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
 pub const TERRAIN_GROUPS: InteractionGroups =
@@ -213,7 +221,7 @@ pub struct RobotHandles {
     pub chassis_collider: ColliderHandle,
     pub legs: [RigidBodyHandle; 6],
     pub feet: [ColliderHandle; 6],
-    pub joints: [MultibodyJointHandle; 6],
+    pub joints: [ImpulseJointHandle; 6],
 }
 
 /// Joint coordinate axes: the joint frame's x is the stride direction (foot moves −x when the
@@ -222,39 +230,6 @@ pub const HORIZONTAL_AXIS: JointAxis = JointAxis::LinX;
 pub const LATERAL_AXIS: JointAxis = JointAxis::LinY;
 pub const VERTICAL_AXIS: JointAxis = JointAxis::LinZ;
 
-/// Makes the lateral DOF a passive spring-damper. rapier integrates multibody joint springs
-/// and DOF damping implicitly inside the mass matrix, so unlike a motor it adds no constraint
-/// to solve (each multibody constraint costs an LU solve over all 24 DOFs).
-fn set_lateral_spring(
-    model: &RobotModel,
-    multibody_joints: &mut MultibodyJointSet,
-    handle: MultibodyJointHandle,
-) -> Result<(), SimError> {
-    let (multibody, link_id) = multibody_joints
-        .get_mut(handle)
-        .ok_or(SimError::Build("leg joint missing"))?;
-    // The link's DOFs start at its offset in the generalized velocity vector; rapier does not
-    // expose that offset, so it is read off the slice `joint_velocity` returns.
-    let link = multibody
-        .link(link_id)
-        .ok_or(SimError::Build("leg link missing"))?;
-    let start = multibody.joint_velocity(link).as_ptr() as usize;
-    let base = multibody.generalized_velocity().as_ptr() as usize;
-    let offset = (start - base) / std::mem::size_of::<f32>();
-    let lateral_dof = offset + 1;
-    let link = multibody
-        .link_mut(link_id)
-        .ok_or(SimError::Build("leg link missing"))?;
-    link.joint
-        .set_spring(LATERAL_AXIS as usize, model.lateral_stiffness as f32, 0.0);
-    let damping = multibody.damping_mut();
-    if lateral_dof >= damping.len() {
-        return Err(SimError::Build("lateral DOF index"));
-    }
-    damping[lateral_dof] = model.lateral_damping as f32;
-    Ok(())
-}
-
 /// Inserts the robot with its chassis above `(x, y)` (sim m), facing `yaw`, feet on the
 /// ground, all legs at zero extension.
 pub fn build_robot(
@@ -262,7 +237,7 @@ pub fn build_robot(
     (x, y, yaw): (f64, f64, f64),
     bodies: &mut RigidBodySet,
     colliders: &mut ColliderSet,
-    multibody_joints: &mut MultibodyJointSet,
+    impulse_joints: &mut ImpulseJointSet,
 ) -> Result<RobotHandles, SimError> {
     let f = |v: f64| v as f32;
     let half_h = 0.5 * model.body_height;
@@ -293,9 +268,8 @@ pub fn build_robot(
     let mut feet = Vec::with_capacity(6);
     let mut joints = Vec::with_capacity(6);
     for leg in 0..6 {
-        let [hx, hy] = model.hip(leg);
         // The joint origin sits half a stride forward of the hip so the stride is centred on it.
-        let anchor = Vector::new(f(hx + 0.5 * model.horizontal_travel), f(hy), f(-half_h));
+        let anchor = model.anchor(leg);
         let leg_body = bodies.insert(
             RigidBodyBuilder::dynamic()
                 .pose(Pose::from_parts(
@@ -322,13 +296,12 @@ pub fn build_robot(
         if !model.has_lateral_dof(leg) {
             locked |= JointAxesMask::LIN_Y;
         }
-        // No joint limits: rapier emits a constraint per limited axis every step, active or
-        // not (each an LU solve over the multibody's 24 DOFs), and the set-points never leave
-        // [0, travel]; the stiff motors hold the legs there (no self-collision with the chassis).
-        let joint = GenericJointBuilder::new(locked)
+        // No joint limits: the set-points never leave [0, travel] and the stiff motors hold
+        // the legs there (no self-collision with the chassis).
+        let mut joint = GenericJointBuilder::new(locked)
             .local_anchor1(anchor)
             .local_anchor2(Vector::ZERO);
-        let joint = joint
+        joint = joint
             .motor_model(HORIZONTAL_AXIS, MotorModel::ForceBased)
             .motor_model(VERTICAL_AXIS, MotorModel::ForceBased)
             .motor_position(
@@ -344,14 +317,20 @@ pub fn build_robot(
                 f(model.vertical_kp),
                 f(model.vertical_kd),
             )
-            .motor_max_force(VERTICAL_AXIS, f(model.vertical_max_force))
-            .build();
-        let handle = multibody_joints
-            .insert(chassis, leg_body, joint, true)
-            .ok_or(SimError::Build("multibody joint rejected"))?;
+            .motor_max_force(VERTICAL_AXIS, f(model.vertical_max_force));
         if model.has_lateral_dof(leg) {
-            set_lateral_spring(model, multibody_joints, handle)?;
+            // The lateral spring: a motor held at zero, without a force cap.
+            joint = joint
+                .motor_model(LATERAL_AXIS, MotorModel::ForceBased)
+                .motor_position(
+                    LATERAL_AXIS,
+                    0.0,
+                    f(model.lateral_stiffness),
+                    f(model.lateral_damping),
+                );
         }
+        let joint = joint.build();
+        let handle = impulse_joints.insert(chassis, leg_body, joint, true);
         legs.push(leg_body);
         feet.push(foot);
         joints.push(handle);

@@ -1,9 +1,8 @@
 //! The rapier world of one robot on one terrain: building, settling, cloning, stepping with
 //! motor set-points, and reading the robot's state (pose, contacts, motor work).
 //!
-//! Motors are rapier's implicit multibody joint motors (`set_motor`, force-based). Motor force
-//! is not reported by rapier for multibody joints, so the work a motor does is reconstructed
-//! from the motor law it runs: `F = clamp(kp (target − x) + kd (v_target − v), ±max)`, times
+//! Motors are rapier's implicit impulse-joint motors (`set_motor`, force-based). The work a
+//! motor does is reconstructed from the motor law it runs: `F = clamp(kp (target − x) + kd (v_target − v), ±max)`, times
 //! the positive increment of the commanded set-point (design §3: this "set-point work" is the
 //! energy measure that converges as dt shrinks; F × measured Δx did not).
 
@@ -41,11 +40,11 @@ pub struct Stepping {
 }
 
 impl Default for Stepping {
-    /// dt 1/240 s with 2 substeps: within 5% of the 1/480 reference on speed and energy
-    /// (tests/sim_robot.rs checks it) at about half the cost of 4 substeps.
+    /// dt 1/480 s with 2 substeps, the robot model's step for every experiment (why, and its
+    /// convergence: the `sim` module docs).
     fn default() -> Self {
         Stepping {
-            dt: 1.0 / 240.0,
+            dt: 1.0 / 480.0,
             substeps: 2,
         }
     }
@@ -143,14 +142,8 @@ impl World {
         }
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
-        let mut multibody_joints = MultibodyJointSet::new();
-        let robot = build_robot(
-            model,
-            start,
-            &mut bodies,
-            &mut colliders,
-            &mut multibody_joints,
-        )?;
+        let mut impulse_joints = ImpulseJointSet::new();
+        let robot = build_robot(model, start, &mut bodies, &mut colliders, &mut impulse_joints)?;
         let terrain_handles = build_terrain(terrain, model.friction, &mut colliders);
         let params = IntegrationParameters {
             dt: stepping.dt as f32,
@@ -169,8 +162,8 @@ impl World {
             narrow_phase: NarrowPhase::new(),
             bodies,
             colliders,
-            impulse_joints: ImpulseJointSet::new(),
-            multibody_joints,
+            impulse_joints,
+            multibody_joints: MultibodyJointSet::new(),
             soft_bodies: SoftBodySet::new(),
             ccd_solver: CCDSolver::new(),
             robot,
@@ -208,13 +201,6 @@ impl World {
         // (increment, target, target velocity) per leg and motor, for the work after the step.
         let mut moves = [[(0.0, 0.0, 0.0); 2]; 6];
         for (leg, command) in commands.iter().enumerate() {
-            let (multibody, link_id) = self
-                .multibody_joints
-                .get_mut(self.robot.joints[leg])
-                .ok_or(SimError::Build("leg joint missing"))?;
-            let link = multibody
-                .link_mut(link_id)
-                .ok_or(SimError::Build("leg link missing"))?;
             let axes = [
                 (
                     VERTICAL_AXIS,
@@ -231,6 +217,11 @@ impl World {
                     m.horizontal_kd,
                 ),
             ];
+            let data = &mut self
+                .impulse_joints
+                .get_mut(self.robot.joints[leg], false)
+                .ok_or(SimError::Build("leg joint missing"))?
+                .data;
             for (k, (axis, fraction, travel, kp, kd)) in axes.into_iter().enumerate() {
                 let fraction = if fraction.is_finite() {
                     fraction.clamp(0.0, 1.0)
@@ -247,7 +238,7 @@ impl World {
                 let target_vel = (target - previous) / dt;
                 moves[leg][k] = (target - previous, target, target_vel);
                 self.targets[leg][k] = target;
-                link.joint.data.set_motor(
+                data.set_motor(
                     axis,
                     -target as f32,
                     -target_vel as f32,
@@ -323,29 +314,18 @@ impl World {
         let m = &self.model;
         let mut work = 0.0;
         for (leg, leg_moves) in moves.iter().enumerate() {
-            let (multibody, link_id) = self
-                .multibody_joints
-                .get(self.robot.joints[leg])
-                .ok_or(SimError::Build("leg joint missing"))?;
-            let link = multibody
-                .link(link_id)
-                .ok_or(SimError::Build("leg link missing"))?;
-            let coords = link.joint().coords();
-            let velocity = multibody.joint_velocity(link);
-            // Free DOFs are in axis order: x (horizontal), y (lateral, when free), z (vertical);
-            // extension is the negative coordinate.
-            let vertical_dof = if m.has_lateral_dof(leg) { 2 } else { 1 };
+            let [vertical, horizontal] = self.leg_extension(leg)?;
             let state = [
                 (
-                    -(coords[2] as f64),
-                    -(velocity[vertical_dof] as f64),
+                    vertical.0,
+                    vertical.1,
                     m.vertical_kp,
                     m.vertical_kd,
                     m.vertical_max_force,
                 ),
                 (
-                    -(coords[0] as f64),
-                    -(velocity[0] as f64),
+                    horizontal.0,
+                    horizontal.1,
                     m.horizontal_kp,
                     m.horizontal_kd,
                     m.horizontal_max_force,
@@ -362,6 +342,29 @@ impl World {
             }
         }
         Ok(work)
+    }
+
+    /// Extension (m) and extension rate (m/s) of leg `leg`'s vertical and horizontal DOFs.
+    fn leg_extension(&self, leg: usize) -> Result<[(f64, f64); 2], SimError> {
+        let chassis = self
+            .bodies
+            .get(self.robot.chassis)
+            .ok_or(SimError::Build("chassis missing"))?;
+        let leg_body = self
+            .bodies
+            .get(self.robot.legs[leg])
+            .ok_or(SimError::Build("leg missing"))?;
+        // The joint coordinate is the leg body's origin relative to the anchor, chassis frame;
+        // extension is the negative coordinate (the foot moves −z and −x as the motors extend).
+        let inverse = chassis.rotation().inverse();
+        let offset = leg_body.translation() - chassis.translation();
+        let local = inverse * offset - self.model.anchor(leg);
+        let local_vel =
+            inverse * (leg_body.linvel() - chassis.linvel() - chassis.angvel().cross(offset));
+        Ok([
+            (-(local.z as f64), -(local_vel.z as f64)),
+            (-(local.x as f64), -(local_vel.x as f64)),
+        ])
     }
 
     /// The chassis pose; an error when it is not finite.
