@@ -18,25 +18,26 @@ fn one_trial(c: &mut Criterion) {
     let p = params();
     let mut group = c.benchmark_group("sim");
     group.sample_size(20);
-    group.bench_function("trial_1s_dt240x2", |b| {
+    // The model's step (dt 1/480 x 2).
+    group.bench_function("trial_1s_dt480x2", |b| {
         b.iter(|| hex.simulate(&p, 1.0).unwrap().metrics.speed)
     });
-    // The fast gait the optimizer finds (53 rad/s, amplitude 1), at the default step and at
-    // half of it (the convergence study's candidate).
+    // The fast gait the optimizer finds (53 rad/s, amplitude 1), at the model's step and at
+    // the coarser 1/240 x 2 of the earlier model.
     let fast = CpgParams::symmetric(53.0, -1.3, 1.0, builtin_gait("tripod").unwrap());
-    group.bench_function("trial_1s_fast_tripod_dt240x2", |b| {
+    group.bench_function("trial_1s_fast_tripod_dt480x2", |b| {
         b.iter(|| hex.simulate(&fast, 1.0).unwrap().metrics.speed)
     });
-    let half = Hexapod::new(&TrialSetup {
+    let coarse = Hexapod::new(&TrialSetup {
         stepping: Stepping {
-            dt: 1.0 / 480.0,
+            dt: 1.0 / 240.0,
             substeps: 2,
         },
         ..TrialSetup::flat()
     })
     .unwrap();
-    group.bench_function("trial_1s_fast_tripod_dt480x2", |b| {
-        b.iter(|| half.simulate(&fast, 1.0).unwrap().metrics.speed)
+    group.bench_function("trial_1s_fast_tripod_dt240x2", |b| {
+        b.iter(|| coarse.simulate(&fast, 1.0).unwrap().metrics.speed)
     });
     group.bench_function("build_and_settle", |b| {
         b.iter(|| Hexapod::new(&TrialSetup::flat()).unwrap())

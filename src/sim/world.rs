@@ -143,7 +143,13 @@ impl World {
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         let mut impulse_joints = ImpulseJointSet::new();
-        let robot = build_robot(model, start, &mut bodies, &mut colliders, &mut impulse_joints)?;
+        let robot = build_robot(
+            model,
+            start,
+            &mut bodies,
+            &mut colliders,
+            &mut impulse_joints,
+        )?;
         let terrain_handles = build_terrain(terrain, model.friction, &mut colliders);
         let params = IntegrationParameters {
             dt: stepping.dt as f32,
