@@ -70,7 +70,9 @@ fn case(gait: &str, label: &str, p: (f64, f64, f64, f64), slope_deg: f64) -> Cas
 /// Every case: per gait, the corners of the `freq × amp_l × amp_r` box ([1, 60] rad/s ×
 /// [0.2, 1]²) at each end of the phase range (−π and π are the same controller, so the
 /// corners alternate them), its centre, and the best parameters the experiments found
-/// (walk_straight's fast gaits at 53–60 rad/s, curve's turning tripod, incline's climb).
+/// (walk_straight's fast gaits at 53–60 rad/s, curve's turning tripod, incline's climb), on the
+/// earlier model and, as "found", the medians over repeats of the best points of the re-run on
+/// this model (walk_straight per gait, curve, incline at 12°).
 pub fn full_cases() -> Vec<Case> {
     let mut out = Vec::new();
     for gait in GAITS {
@@ -85,7 +87,24 @@ pub fn full_cases() -> Vec<Case> {
         out.push(case(gait, "centre", (30.5, 0.0, 0.6, 0.6), 0.0));
         out.push(case(gait, "best walk", (53.0, -1.3, 1.0, 1.0), 0.0));
         out.push(case(gait, "best wave", (60.0, -1.0, 1.0, 1.0), 0.0));
+        let found = match gait {
+            "tripod" => Some((60.0, -1.47, 1.0, 1.0)),
+            "ripple" => Some((40.9, -0.70, 1.0, 1.0)),
+            "wave" => Some((51.2, -0.36, 1.0, 1.0)),
+            "four_two" => Some((45.7, -0.39, 1.0, 1.0)),
+            _ => None,
+        };
+        if let Some(point) = found {
+            out.push(case(gait, "found walk", point, 0.0));
+        }
     }
+    out.push(case(
+        "tripod",
+        "found curve",
+        (36.9, -0.17, 0.58, 0.68),
+        0.0,
+    ));
+    out.push(case("tripod", "found 12°", (58.5, -1.26, 1.0, 1.0), 12.0));
     out.push(case("tripod", "best turn", (45.0, -0.5, 1.0, 0.6), 0.0));
     out.push(case("tripod", "slow", (20.0, -1.5, 0.5, 0.5), 0.0));
     out.push(case("tripod", "incline 15°", (60.0, -1.0, 1.0, 1.0), 15.0));

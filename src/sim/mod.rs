@@ -51,11 +51,23 @@
 //! Current model (impulse joints, dt 1/480 × 2, `--average 2`: means of 5 neighbouring
 //! points), full table against 1/1920 × 2, worst err/tol per gait: tripod 5.56 (60-rad/s corner
 //! speed), ripple 3.47 (corner heading), wave 4.26 (corner speed), four-two 3.75 (best wave
-//! point, speed), free 9.99 (corner speed); 35 of 58 cases fail. At 1/240 × 2 (against 1/960)
-//! 53 of 58 fail. The tables that follow were measured on the earlier multibody model; its
-//! impulse-joint successor behaves alike at equal dt (the reduced set at 1/480 × 2: 5 of 7
-//! failing, worst 3.33 against the multibody's 4 of 7, worst 5.34), so they still say what
-//! was ruled out.
+//! point, speed), free 9.99 (corner speed); 40 of 64 cases fail (35 of the 58 that predate
+//! the "found" points of the re-run on this model). At 1/240 × 2 (against 1/960) 59 of 64
+//! fail. The "found" points, where the optimizer went on this model, are within 5 % in speed
+//! on flat ground (tripod 3.3 %, ripple 2.4 %, wave 1.1 %, four-two 4.2 %, curve's turning
+//! tripod 2.0 %) but miss on dy by up to 0.3 mm and the 12° climb by 11 %.
+//!
+//! Tried on the impulse-joint model, not kept (reduced set, 1/480 × 2, means of 5):
+//! - acceleration-limited set-points (a trapezoidal tracker at 200, 500 or 2000 m/s², so a
+//!   stroke never asks the motor for an instant velocity jump): worse, 6 or 7 of 7 failing;
+//! - energy as the motor-law force times the joint's measured displacement: no better on the
+//!   full table (34 of 58 failing, against 35);
+//! - energy from rapier's written-back motor impulses: not a force (the write-back is one
+//!   substep's PGS increment), off by 30–60 %.
+//!
+//! The tables that follow were measured on the earlier multibody model; its impulse-joint
+//! successor behaves alike at equal dt (the reduced set at 1/480 × 2: 5 of 7 failing, worst
+//! 3.33, against the multibody's 4 of 7, worst 5.34), so they still say what was ruled out.
 //!
 //! `cargo run --release --example convergence` prints the full table of
 //! [`convergence::full_cases`] (every gait at the box corners, centre and best points) at the
@@ -166,7 +178,8 @@
 //! that does not hinge on the capped force (e.g. the legs' mechanical work on the body);
 //! and judging dy and heading on neighbourhood means (`--average`).
 //!
-//! Full table with `--average 2` (means of 5 points), worst err per gait, 58 cases:
+//! Multibody model, full table with `--average 2` (means of 5 points), worst err per gait, 58
+//! cases:
 //! dt 1/480 × 2 vs 1/1920: tripod 8.80 (corner dx), ripple 3.61 (corner heading), wave 3.86
 //! (corner dx), four-two 4.98 (best walk dx), free 7.81 (corner dx); 32 of 58 fail (pointwise:
 //! 34). dt 1/960 × 2 vs 1/3840: tripod 7.18 (corner dx), ripple 2.37 (corner speed), wave
