@@ -54,6 +54,15 @@ impl Optimizer for Cbo {
         self.inner.observations.push(observation);
     }
 
+    fn batch_limit(&self) -> usize {
+        self.inner.batch_limit()
+    }
+
+    /// Design points, then the Kriging believer (`opt::batch`).
+    fn ask_batch(&mut self, contexts: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError> {
+        self.inner.ask_batch(contexts)
+    }
+
     fn observations(&self) -> &[Observation] {
         &self.inner.observations
     }

@@ -16,11 +16,12 @@
 //! objective, so resumed runs propose exactly what uninterrupted ones do.
 
 use super::acquisition::{log_h, log_normal_cdf};
+use super::batch::Believer;
 use super::design::initial_design;
 use super::maximize::{finite_or_worst, maximize_objective, Objective, Space};
 use super::model::{cold_anchor, fit_gp, to_max, training_set, Settings, TrainingSet};
 use super::random::best_observed;
-use super::{ask_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem};
+use super::{batch_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem};
 use crate::gp::{Gp, Hyperparameters};
 use crate::spec::{OptimizerSpec, Sense};
 
@@ -355,39 +356,19 @@ impl Objective for LogEhvi<'_> {
     }
 }
 
-impl Optimizer for Ehvi {
-    fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
-        self.problem.check_context(context)?;
-        let told = self.observations.len();
-        if told < self.design.len() {
-            return Ok(self.design[told].clone());
-        }
+impl Ehvi {
+    /// The log-EHVI maximiser given each objective's model and the successes so far
+    /// (parameters, minimisation-form values), real or believed.
+    fn propose(
+        &self,
+        gps: &[Gp],
+        successes: &[(Vec<f64>, Vec<f64>)],
+        avoid: &[Vec<f64>],
+        rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> Result<Vec<f64>, OptError> {
         let k = self.problem.senses.len();
-        let mut rng = ask_rng(self.seed, told);
-        let sets: Vec<TrainingSet> = (0..k).map(|j| self.objective_set(told, j)).collect();
-        let values: Vec<Vec<f64>> = self
-            .minimisation_values(told)
-            .into_iter()
-            .flatten()
-            .collect();
-        if values.len() < 2 || sets.iter().any(|s| s.y.len() < 2) {
-            let mut pts = super::design::uniform_feasible(
-                1,
-                &self.problem.bounds,
-                &self.problem.constraints,
-                &mut rng,
-            )?;
-            return pts.pop().ok_or(OptError::Infeasible);
-        }
-        let gps = (0..k)
-            .map(|j| self.fit_objective(told, j, &sets[j]))
-            .collect::<Result<Vec<Gp>, OptError>>()?;
+        let values: Vec<Vec<f64>> = successes.iter().map(|(_, m)| m.clone()).collect();
         let senses = vec![Sense::Minimize; k];
-        let successes: Vec<(Vec<f64>, Vec<f64>)> = self.observations[..told]
-            .iter()
-            .zip(self.minimisation_values(told))
-            .filter_map(|(o, m)| m.map(|m| (o.x.clone(), m)))
-            .collect();
         let front_idx = pareto::non_dominated(&values, &senses);
         let front: Vec<Vec<f64>> = front_idx.iter().map(|&i| values[i].clone()).collect();
         let reference = infer_reference(&front, &values);
@@ -403,20 +384,86 @@ impl Optimizer for Ehvi {
             .step_by(stride)
             .map(|&i| successes[i].0.clone())
             .collect();
-        let failed = sets[0].failed.clone();
         let space = Space {
             bounds: &self.problem.bounds,
             constraints: &self.problem.constraints,
             fixed: &[],
-            avoid: &failed,
+            avoid,
             incumbents: &incumbents,
         };
-        let objective = LogEhvi {
-            gps: &gps,
-            cells: &cells,
-        };
-        maximize_objective(&objective, &space, &self.settings.maximize, &mut rng)
-            .map(|(theta, _)| theta)
+        let objective = LogEhvi { gps, cells: &cells };
+        maximize_objective(&objective, &space, &self.settings.maximize, rng).map(|(theta, _)| theta)
+    }
+}
+
+impl Optimizer for Ehvi {
+    fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
+        let mut batch = self.ask_batch(std::slice::from_ref(&context.to_vec()))?;
+        batch.pop().ok_or(OptError::Infeasible)
+    }
+
+    /// The design's remaining points while it lasts, then any number.
+    fn batch_limit(&self) -> usize {
+        let told = self.observations.len();
+        if told < self.design.len() {
+            self.design.len() - told
+        } else {
+            usize::MAX
+        }
+    }
+
+    /// Design points, then log-EHVI maximisations under the Kriging believer
+    /// (`opt::batch`): each pick's believed values join the front the next one improves.
+    fn ask_batch(&mut self, contexts: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError> {
+        for context in contexts {
+            self.problem.check_context(context)?;
+        }
+        let told = self.observations.len();
+        let q = contexts.len().min(self.batch_limit());
+        if told < self.design.len() {
+            return Ok(self.design[told..told + q].to_vec());
+        }
+        let k = self.problem.senses.len();
+        let sets: Vec<TrainingSet> = (0..k).map(|j| self.objective_set(told, j)).collect();
+        let mut successes: Vec<(Vec<f64>, Vec<f64>)> = self.observations[..told]
+            .iter()
+            .zip(self.minimisation_values(told))
+            .filter_map(|(o, m)| m.map(|m| (o.x.clone(), m)))
+            .collect();
+        if successes.len() < 2 || sets.iter().any(|s| s.y.len() < 2) {
+            return (0..q)
+                .map(|i| {
+                    let mut rng = batch_rng(self.seed, told, i);
+                    let mut pts = super::design::uniform_feasible(
+                        1,
+                        &self.problem.bounds,
+                        &self.problem.constraints,
+                        &mut rng,
+                    )?;
+                    pts.pop().ok_or(OptError::Infeasible)
+                })
+                .collect();
+        }
+        let mut believers = Vec::with_capacity(k);
+        for (j, set) in sets.iter().enumerate() {
+            let gp = self.fit_objective(told, j, set)?;
+            believers.push(Believer::new(gp, set, self.problem.bounds.clone()));
+        }
+        let mut avoid = sets[0].failed.clone();
+        let mut batch = Vec::with_capacity(q);
+        for i in 0..q {
+            let mut rng = batch_rng(self.seed, told, i);
+            let gps: Vec<Gp> = believers.iter().map(|b| b.gp().clone()).collect();
+            let x = self.propose(&gps, &successes, &avoid, &mut rng)?;
+            if i + 1 < q {
+                // Maximisation-form GPs: the believed minimisation value is −μ.
+                let believed = believers.iter_mut().map(|b| -b.believe(&x)).collect();
+                successes.push((x.clone(), believed));
+            }
+            avoid.push(x.clone());
+            batch.push(x);
+        }
+        Ok(batch)
     }
 
     fn tell(&mut self, observation: Observation) {

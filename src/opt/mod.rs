@@ -10,6 +10,14 @@
 //!   resumed run that re-tells its log proposes exactly what an uninterrupted run would.
 //! - [`Optimizer::tell`] reports the outcome: raw objective values in spec order (the
 //!   optimizer applies the senses), or a failure, handled by the [`FailurePolicy`].
+//! - [`Optimizer::ask_batch`] proposes up to [`Optimizer::batch_limit`] distinct points to
+//!   evaluate together (`optimizer … { batch = q }`), one per given context; the caller
+//!   tells their outcomes in order before the next ask. The i-th point is a pure function of
+//!   (seed, everything told, the contexts, i), and the first is what `ask` would propose, so a
+//!   batch of one is a plain ask and a run killed mid-batch re-asks the same batch. The
+//!   limit is a function of the told count alone (model-based optimizers end a batch where
+//!   their initial design ends), so a resumed run finds the same batch boundaries without
+//!   asking. Optimizers that do not override them propose one point at a time.
 //!
 //! Implementation notes:
 //! - [`build`] turns an [`OptimizerSpec`] into [`RandomSearch`], [`Bo`], [`Cbo`] or
@@ -23,8 +31,13 @@
 //!   there. Stopping on `Abort` is the interpreter's business.
 //! - GP hyperparameters: a cold multi-start fit at told counts 0, 5, 10, … (sparser beyond
 //!   50), warm-started single-start fits in between, so a resumed run refits identically.
+//! - Batches ([`batch`]): the Kriging believer. After each pick the model is conditioned
+//!   on its own posterior mean there (each objective's, for EHVI; the scalarisation's, for
+//!   ParEGO), with the hyperparameters of the fit at the batch's told count, and the
+//!   acquisition is maximised again. Random search draws what q sequential asks would.
 
 pub mod acquisition;
+pub mod batch;
 
 use crate::spec::{FailurePolicy, Sense};
 
@@ -89,6 +102,22 @@ pub trait Optimizer: Send {
     /// contexts never trained): the model's best predicted point, or the best observed one
     /// for model-free optimizers. For several objectives: the best of the first.
     fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError>;
+
+    /// The most points the next [`Optimizer::ask_batch`] proposes (at least 1); a function of
+    /// the told count alone. Default 1: the optimizer proposes one point at a time.
+    fn batch_limit(&self) -> usize {
+        1
+    }
+
+    /// `min(contexts.len(), batch_limit())` distinct points to evaluate together, the i-th at
+    /// `contexts[i]` (empty slices for a non-contextual problem); nothing is told. The first
+    /// is what [`Optimizer::ask`] proposes at `contexts[0]`. Default: that one point.
+    fn ask_batch(&mut self, contexts: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError> {
+        match contexts.first() {
+            Some(context) => Ok(vec![self.ask(context)?]),
+            None => Ok(Vec::new()),
+        }
+    }
 }
 
 mod bo;
@@ -123,6 +152,19 @@ pub(crate) fn splitmix64(x: u64) -> u64 {
 /// The RNG of the ask made after `told` observations: a pure function of (seed, told).
 pub(crate) fn ask_rng(seed: u64, told: usize) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed ^ splitmix64(told as u64 ^ 0xA5A5_5A5A_0F0F_F0F0))
+}
+
+/// The RNG of the `index`-th point of the batch asked after `told` observations; index 0 is
+/// [`ask_rng`]'s, so a batch of one draws what a plain ask does.
+pub(crate) fn batch_rng(seed: u64, told: usize, index: usize) -> ChaCha8Rng {
+    if index == 0 {
+        ask_rng(seed, told)
+    } else {
+        ask_rng(
+            seed ^ splitmix64(index as u64 ^ 0xBA7C_4B0B_5EED_0001),
+            told,
+        )
+    }
 }
 
 impl Problem {
@@ -206,6 +248,39 @@ pub fn default_spec(kind: OptimizerKind, init: usize, iterations: usize) -> Opti
         iterations,
         ..OptimizerSpec::defaults(kind)
     }
+}
+
+/// [`run_loop`] in batches of `q` ([`Optimizer::ask_batch`]): each batch is evaluated, then
+/// told in order. Returns everything told.
+pub fn run_batch_loop(
+    optimizer: &mut dyn Optimizer,
+    trials: usize,
+    q: usize,
+    mut objective: impl FnMut(&[f64]) -> Option<Vec<f64>>,
+) -> Result<Vec<Observation>, OptError> {
+    let mut done = 0;
+    while done < trials {
+        let size = q.max(1).min(optimizer.batch_limit()).min(trials - done);
+        let points = optimizer.ask_batch(&vec![Vec::new(); size])?;
+        if points.is_empty() {
+            return Err(OptError::InvalidProblem(
+                "ask_batch proposed nothing".into(),
+            ));
+        }
+        for x in points {
+            let outcome = match objective(&x) {
+                Some(v) if v.iter().all(|f| f.is_finite()) => Outcome::Values(v),
+                _ => Outcome::Failed,
+            };
+            optimizer.tell(Observation {
+                x,
+                context: Vec::new(),
+                outcome,
+            });
+            done += 1;
+        }
+    }
+    Ok(optimizer.observations().to_vec())
 }
 
 /// Runs the ask/tell loop `trials` times on a context-free single- or multi-objective

@@ -3,10 +3,11 @@
 //! ask/recommend logic (BO is the context-free case of cBO).
 
 use super::acquisition::Acquisition;
+use super::batch::Believer;
 use super::design::{initial_design, uniform_feasible};
 use super::maximize::{maximize, MaximizeConfig, Score, Space};
 use super::random::best_observed;
-use super::{ask_rng, splitmix64, Observation, OptError, Outcome, Problem};
+use super::{ask_rng, batch_rng, splitmix64, Observation, OptError, Outcome, Problem};
 use crate::gp::{Gp, GpConfig, Hyperparameters};
 use crate::spec::{FailurePolicy, InitialDesign, KernelKind, OptimizerSpec, Sense};
 
@@ -390,22 +391,70 @@ impl SingleObjective {
     }
 
     pub fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
-        self.problem.check_context(context)?;
+        let mut batch = self.ask_batch(std::slice::from_ref(&context.to_vec()))?;
+        batch.pop().ok_or(OptError::Infeasible)
+    }
+
+    /// The design's remaining points while it lasts (a batch never runs past its end),
+    /// then any number.
+    pub fn batch_limit(&self) -> usize {
         let told = self.observations.len();
         if told < self.design.len() {
-            return Ok(self.design[told].clone());
+            self.design.len() - told
+        } else {
+            usize::MAX
         }
-        let mut rng = ask_rng(self.seed, told);
-        let failed = self.data_at(told).failed;
-        let acquisition = self.settings.acquisition;
-        let maximize_config = self.settings.maximize;
-        let (best, incumbents) = match self.incumbents(context)? {
-            Some(v) => v,
-            None => return self.fallback(&failed, &mut rng),
-        };
+    }
+
+    /// One point per context (at most [`SingleObjective::batch_limit`]): design points, or
+    /// acquisition maximisations under the Kriging believer ([`super::batch`]).
+    pub fn ask_batch(&mut self, contexts: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError> {
+        for context in contexts {
+            self.problem.check_context(context)?;
+        }
+        let told = self.observations.len();
+        let q = contexts.len().min(self.batch_limit());
+        if told < self.design.len() {
+            return Ok(self.design[told..told + q].to_vec());
+        }
+        let set = self.data_at(told);
+        let mut avoid = set.failed.clone();
         self.ensure_model()?;
-        let Some(gp) = self.fitted() else {
-            return self.fallback(&failed, &mut rng);
+        let mut believer = self
+            .fitted()
+            .cloned()
+            .map(|gp| Believer::new(gp, &set, self.gp_bounds()));
+        let mut batch = Vec::with_capacity(q);
+        for (i, context) in contexts[..q].iter().enumerate() {
+            let mut rng = batch_rng(self.seed, told, i);
+            let x = match &believer {
+                Some(b) => self.propose(b.gp(), b.inputs(), context, &avoid, &mut rng)?,
+                None => self.fallback(&avoid, &mut rng)?,
+            };
+            let z = self.gp_input(&x, context);
+            if i + 1 < q {
+                if let Some(b) = believer.as_mut() {
+                    b.believe(&z);
+                }
+            }
+            avoid.push(z);
+            batch.push(x);
+        }
+        Ok(batch)
+    }
+
+    /// The acquisition's maximiser at `context` on `gp`, conditioned on `inputs`; the
+    /// fallback when no incumbent is finite.
+    fn propose(
+        &self,
+        gp: &Gp,
+        inputs: &[Vec<f64>],
+        context: &[f64],
+        avoid: &[Vec<f64>],
+        rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> Result<Vec<f64>, OptError> {
+        let Some((best, incumbents)) = self.incumbents_on(gp, inputs, context) else {
+            return self.fallback(avoid, rng);
         };
         let fixed = if self.contextual {
             context.to_vec()
@@ -416,38 +465,42 @@ impl SingleObjective {
             bounds: &self.problem.bounds,
             constraints: &self.problem.constraints,
             fixed: &fixed,
-            avoid: &failed,
+            avoid,
             incumbents: &incumbents,
         };
-        let score = Score::Acquisition { acquisition, best };
-        maximize(gp, &score, &space, &maximize_config, &mut rng).map(|(theta, _)| theta)
+        let score = Score::Acquisition {
+            acquisition: self.settings.acquisition,
+            best,
+        };
+        maximize(gp, &score, &space, &self.settings.maximize, rng).map(|(theta, _)| theta)
     }
 
     /// The plug-in incumbent `max_i μ(θ_i, c)` over the training parameters at the asked
     /// context, and the parameters of the three best by that mean.
     fn incumbents(&mut self, context: &[f64]) -> Result<Option<Incumbents>, OptError> {
+        let inputs = self.data_at(self.observations.len()).z;
+        self.ensure_model()?;
+        Ok(self
+            .fitted()
+            .and_then(|gp| self.incumbents_on(gp, &inputs, context)))
+    }
+
+    /// [`SingleObjective::incumbents`] on a given model and its inputs (GP coordinates).
+    fn incumbents_on(&self, gp: &Gp, inputs: &[Vec<f64>], context: &[f64]) -> Option<Incumbents> {
         let dims = self.problem.bounds.len();
-        let thetas: Vec<Vec<f64>> = self
-            .data_at(self.observations.len())
-            .z
-            .iter()
-            .map(|z| z[..dims].to_vec())
-            .collect();
-        let inputs: Vec<Vec<f64>> = thetas.iter().map(|t| self.gp_input(t, context)).collect();
-        let Some(gp) = self.model()? else {
-            return Ok(None);
-        };
-        let means: Vec<f64> = gp.predict_batch(&inputs).iter().map(|p| p.mean).collect();
+        let thetas: Vec<Vec<f64>> = inputs.iter().map(|z| z[..dims].to_vec()).collect();
+        let at: Vec<Vec<f64>> = thetas.iter().map(|t| self.gp_input(t, context)).collect();
+        let means: Vec<f64> = gp.predict_batch(&at).iter().map(|p| p.mean).collect();
         let mut order: Vec<usize> = (0..thetas.len())
             .filter(|&i| means[i].is_finite())
             .collect();
         if order.is_empty() {
-            return Ok(None);
+            return None;
         }
         order.sort_by(|&a, &b| means[b].total_cmp(&means[a]).then(a.cmp(&b)));
         let best = means[order[0]];
         let top = order.iter().take(3).map(|&i| thetas[i].clone()).collect();
-        Ok(Some((best, top)))
+        Some((best, top))
     }
 
     fn fallback(

@@ -12,11 +12,14 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Exp1};
 
 use super::acquisition::Acquisition;
+use super::batch::Believer;
 use super::design::initial_design;
 use super::maximize::{maximize, Score, Space};
 use super::model::{cold_anchor, fit_gp, to_max, training_set, Settings, TrainingSet};
 use super::random::best_observed;
-use super::{ask_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem};
+use super::{
+    ask_rng, batch_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem,
+};
 use crate::gp::{Gp, Hyperparameters};
 use crate::spec::{OptimizerSpec, Sense};
 
@@ -105,9 +108,10 @@ impl Parego {
     fn scalarised_set(&self, told: usize) -> TrainingSet {
         let k = self.problem.senses.len();
         let weights = self.weights(told);
-        // Minimisation form of each successful observation.
-        let mins: Vec<Option<Vec<f64>>> = self
-            .observations
+        // Minimisation form of each successful observation among the first `told` (the
+        // ranges, too, are those of the first `told`: a resumed run's anchor fit must see
+        // what the uninterrupted run's did).
+        let mins: Vec<Option<Vec<f64>>> = self.observations[..told]
             .iter()
             .map(|o| match &o.outcome {
                 Outcome::Values(v) if v.len() == k => v
@@ -247,39 +251,82 @@ pub fn augmented_tchebycheff(normalised: &[f64], weights: &[f64], rho: f64) -> f
 
 impl Optimizer for Parego {
     fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
-        self.problem.check_context(context)?;
+        let mut batch = self.ask_batch(std::slice::from_ref(&context.to_vec()))?;
+        batch.pop().ok_or(OptError::Infeasible)
+    }
+
+    /// The design's remaining points while it lasts, then any number.
+    fn batch_limit(&self) -> usize {
         let told = self.observations.len();
         if told < self.design.len() {
-            return Ok(self.design[told].clone());
+            self.design.len() - told
+        } else {
+            usize::MAX
+        }
+    }
+
+    /// Design points, then EI maximisations on the batch's one scalarisation under the
+    /// Kriging believer (`opt::batch`).
+    fn ask_batch(&mut self, contexts: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError> {
+        for context in contexts {
+            self.problem.check_context(context)?;
+        }
+        let told = self.observations.len();
+        let q = contexts.len().min(self.batch_limit());
+        if told < self.design.len() {
+            return Ok(self.design[told..told + q].to_vec());
         }
         let set = self.scalarised_set(told);
-        let mut rng = ask_rng(self.seed, told);
         if set.y.len() < 2 {
-            let mut pts = super::design::uniform_feasible(
-                1,
-                &self.problem.bounds,
-                &self.problem.constraints,
-                &mut rng,
-            )?;
-            return pts.pop().ok_or(OptError::Infeasible);
+            return (0..q)
+                .map(|i| {
+                    let mut rng = batch_rng(self.seed, told, i);
+                    let mut pts = super::design::uniform_feasible(
+                        1,
+                        &self.problem.bounds,
+                        &self.problem.constraints,
+                        &mut rng,
+                    )?;
+                    pts.pop().ok_or(OptError::Infeasible)
+                })
+                .collect();
         }
         let gp = self.fit_at(told, &set)?;
-        let mut order: Vec<usize> = (0..set.y.len()).collect();
-        order.sort_by(|&a, &b| set.y[b].total_cmp(&set.y[a]).then(a.cmp(&b)));
-        let best = set.y[order[0]];
-        let incumbents: Vec<Vec<f64>> = order.iter().take(3).map(|&i| set.z[i].clone()).collect();
-        let space = Space {
-            bounds: &self.problem.bounds,
-            constraints: &self.problem.constraints,
-            fixed: &[],
-            avoid: &set.failed,
-            incumbents: &incumbents,
-        };
-        let score = Score::Acquisition {
-            acquisition: self.settings.acquisition,
-            best,
-        };
-        maximize(&gp, &score, &space, &self.settings.maximize, &mut rng).map(|(theta, _)| theta)
+        let mut believer = Believer::new(gp, &set, self.problem.bounds.clone());
+        let mut avoid = set.failed.clone();
+        let mut batch = Vec::with_capacity(q);
+        for i in 0..q {
+            let mut rng = batch_rng(self.seed, told, i);
+            let (z, y) = (believer.inputs(), believer.values());
+            let mut order: Vec<usize> = (0..y.len()).collect();
+            order.sort_by(|&a, &b| y[b].total_cmp(&y[a]).then(a.cmp(&b)));
+            let best = y[order[0]];
+            let incumbents: Vec<Vec<f64>> = order.iter().take(3).map(|&i| z[i].clone()).collect();
+            let space = Space {
+                bounds: &self.problem.bounds,
+                constraints: &self.problem.constraints,
+                fixed: &[],
+                avoid: &avoid,
+                incumbents: &incumbents,
+            };
+            let score = Score::Acquisition {
+                acquisition: self.settings.acquisition,
+                best,
+            };
+            let (x, _) = maximize(
+                believer.gp(),
+                &score,
+                &space,
+                &self.settings.maximize,
+                &mut rng,
+            )?;
+            if i + 1 < q {
+                believer.believe(&x);
+            }
+            avoid.push(x.clone());
+            batch.push(x);
+        }
+        Ok(batch)
     }
 
     fn tell(&mut self, observation: Observation) {

@@ -57,15 +57,32 @@ pub(crate) fn best_observed(
 
 impl Optimizer for RandomSearch {
     fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
-        self.problem.check_context(context)?;
-        let mut rng = ask_rng(self.seed, self.observations.len());
-        let mut points =
-            uniform_feasible(1, &self.problem.bounds, &self.problem.constraints, &mut rng)?;
-        points.pop().ok_or(OptError::Infeasible)
+        let mut batch = self.ask_batch(std::slice::from_ref(&context.to_vec()))?;
+        batch.pop().ok_or(OptError::Infeasible)
     }
 
     fn tell(&mut self, observation: Observation) {
         self.observations.push(observation);
+    }
+
+    fn batch_limit(&self) -> usize {
+        usize::MAX
+    }
+
+    /// What as many sequential asks would propose (random search ignores outcomes).
+    fn ask_batch(&mut self, contexts: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError> {
+        let told = self.observations.len();
+        contexts
+            .iter()
+            .enumerate()
+            .map(|(i, context)| {
+                self.problem.check_context(context)?;
+                let mut rng = ask_rng(self.seed, told + i);
+                let mut points =
+                    uniform_feasible(1, &self.problem.bounds, &self.problem.constraints, &mut rng)?;
+                points.pop().ok_or(OptError::Infeasible)
+            })
+            .collect()
     }
 
     fn observations(&self) -> &[Observation] {

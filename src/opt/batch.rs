@@ -1,0 +1,150 @@
+//! The batch rule of the model-based optimizers (`optimizer … { batch = q }`): the Kriging
+//! believer (Ginsbourger, Le Riche & Carraro 2010). A batch is built one point at a time:
+//! after each pick the model is told, as if observed, its own posterior mean there, and is
+//! conditioned on it with the hyperparameters it already has (no refit, one Cholesky), so the
+//! variance at the pick collapses and the next maximisation of the acquisition looks
+//! elsewhere. The picks are also kept out of the next maximisations (as failed points are),
+//! so a batch's points are distinct.
+//!
+//! BO and cBO believe their one GP, ParEGO the GP of the batch's scalarisation, EHVI each
+//! objective's GP (the believed values also join the front the improvement is measured
+//! against). Everything a batch uses is a function of the told history and the batch index
+//! ([`super::batch_rng`]), so a batch re-asked after a resume is the same batch.
+//!
+//! Conditioning re-standardises the outputs with the believed values in, which moves the
+//! standardisation slightly; the hyperparameters are kept in their standardised units.
+
+use super::model::TrainingSet;
+use crate::gp::Gp;
+
+/// A GP and the data it is conditioned on, real and believed.
+#[derive(Debug, Clone)]
+pub(crate) struct Believer {
+    gp: Gp,
+    z: Vec<Vec<f64>>,
+    y: Vec<f64>,
+    bounds: Vec<(f64, f64)>,
+}
+
+impl Believer {
+    /// Starts from `gp`, fitted on `set` over `bounds` (the GP's input box).
+    pub fn new(gp: Gp, set: &TrainingSet, bounds: Vec<(f64, f64)>) -> Self {
+        Believer {
+            gp,
+            z: set.z.clone(),
+            y: set.y.clone(),
+            bounds,
+        }
+    }
+
+    pub fn gp(&self) -> &Gp {
+        &self.gp
+    }
+
+    /// The inputs the model is conditioned on: the training set's, then the believed ones.
+    pub fn inputs(&self) -> &[Vec<f64>] {
+        &self.z
+    }
+
+    /// The values, in the order of [`Believer::inputs`].
+    pub fn values(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Believes the model at `z` (GP coordinates): adds `(z, μ(z))` to its data and
+    /// conditions on it with the same hyperparameters. Returns `μ(z)`. Should conditioning
+    /// fail numerically, the model stays as it was (the pick is still avoided).
+    pub fn believe(&mut self, z: &[f64]) -> f64 {
+        let mean = self.gp.predict(z).mean;
+        self.z.push(z.to_vec());
+        self.y.push(mean);
+        if let Ok(gp) = Gp::condition(
+            &self.z,
+            &self.y,
+            &self.bounds,
+            self.gp.kernel(),
+            self.gp.hyperparameters(),
+        ) {
+            self.gp = gp;
+        }
+        mean
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::opt::{build, default_spec, Observation, Optimizer, Outcome, Problem};
+    use crate::spec::{OptimizerKind, OptimizerSpec, Sense};
+
+    fn told(kind: OptimizerKind, objectives: usize, n: usize) -> Box<dyn Optimizer> {
+        let problem = Problem::new(vec![(0.0, 1.0); 3], vec![Sense::Minimize; objectives]);
+        let spec = OptimizerSpec {
+            candidates: 300,
+            ..default_spec(kind, 6, 20)
+        };
+        let mut opt = build(&spec, problem, 11).unwrap();
+        for _ in 0..n {
+            let x = opt.ask(&[]).unwrap();
+            let f1 = (x[0] - 0.3).powi(2) + (x[1] - 0.7).powi(2) + x[2];
+            let f2 = (x[0] - 0.8).powi(2) + x[1] * x[2];
+            let values = [f1, f2][..objectives].to_vec();
+            opt.tell(Observation {
+                x,
+                context: vec![],
+                outcome: Outcome::Values(values),
+            });
+        }
+        opt
+    }
+
+    /// Per optimizer: the design ends a batch, the first point of a batch is the plain ask,
+    /// the points are distinct, and a fresh optimizer told the same history proposes the same
+    /// batch.
+    #[test]
+    fn batches_start_with_the_plain_ask_are_distinct_and_reproducible() {
+        for (kind, objectives) in [
+            (OptimizerKind::Bo, 1),
+            (OptimizerKind::Parego, 2),
+            (OptimizerKind::Ehvi, 2),
+            (OptimizerKind::Random, 1),
+        ] {
+            let contexts = vec![Vec::new(); 4];
+            let mut early = told(kind, objectives, 4);
+            if kind != OptimizerKind::Random {
+                assert_eq!(early.batch_limit(), 2, "{kind:?}");
+                assert_eq!(early.ask_batch(&contexts).unwrap().len(), 2, "{kind:?}");
+            }
+            let mut a = told(kind, objectives, 9);
+            let batch = a.ask_batch(&contexts).unwrap();
+            assert_eq!(batch.len(), 4, "{kind:?}");
+            assert_eq!(batch[0], a.ask(&[]).unwrap(), "{kind:?}");
+            for i in 0..4 {
+                for j in 0..i {
+                    assert_ne!(batch[i], batch[j], "{kind:?}");
+                }
+            }
+            let mut b = told(kind, objectives, 0);
+            for o in a.observations().to_vec() {
+                b.tell(o);
+            }
+            assert_eq!(b.ask_batch(&contexts).unwrap(), batch, "{kind:?}");
+        }
+    }
+
+    /// The believer spreads a batch: its later points are not all at the first one.
+    #[test]
+    fn believed_points_spread_the_batch() {
+        let mut opt = told(OptimizerKind::Bo, 1, 9);
+        let batch = opt.ask_batch(&vec![Vec::new(); 4]).unwrap();
+        let spread = batch[1..]
+            .iter()
+            .map(|x| {
+                x.iter()
+                    .zip(&batch[0])
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        assert!(spread > 1e-3, "{batch:?}");
+    }
+}
