@@ -2,6 +2,9 @@
 
 use super::*;
 
+/// The largest `batch`: each round conditions the model q times and runs q evaluators.
+pub(super) const MAX_BATCH: u64 = 1024;
+
 impl Cx {
     /// The `optimizer` (with `design`); a plan without one gets a zero-trial random search.
     pub(super) fn optimizer_of(&mut self, s: &Slots) -> Option<OptimizerSpec> {
@@ -68,6 +71,7 @@ impl Cx {
                 });
             }
         }
+        self.batch_fit(s, o, span);
         if o.trials() == 0 && s.plan.is_none() {
             self.err(Error::OutOfRange {
                 what: "the trial budget (init + iterations)".into(),
@@ -76,6 +80,40 @@ impl Cx {
                 span: span.miette(),
             });
         }
+    }
+
+    /// A batch of q splits the iterations into rounds of q proposals: more than `iterations`
+    /// (random search: its trials) would never fill one.
+    fn batch_fit(&mut self, s: &Slots, o: &OptimizerSpec, optimizer_span: ast::Span) {
+        let rounds_of = if o.kind == OptimizerKind::Random {
+            o.trials()
+        } else {
+            o.iterations
+        };
+        if o.batch <= 1 || o.batch <= rounds_of {
+            return;
+        }
+        // The `batch = q` value when the file sets it, else the optimizer (a `--set`).
+        let span = match s.optimizer.map(|st| &st.kind) {
+            Some(K::Optimizer { settings, .. }) => settings
+                .iter()
+                .find(|st| st.key.name == "batch")
+                .map_or(optimizer_span, |st| st.value.span()),
+            _ => optimizer_span,
+        };
+        self.err(Error::Conflict {
+            what: format!(
+                "batch = {} is larger than the {} iterations it splits into rounds",
+                o.batch, rounds_of
+            ),
+            span: span.miette(),
+            label: format!("{} points per round", o.batch),
+            help: Some(format!(
+                "use batch = {} or less, or raise `iterations` to at least {}",
+                rounds_of.max(1),
+                o.batch
+            )),
+        });
     }
 
     pub(super) fn optimizer(
@@ -109,9 +147,10 @@ impl Cx {
         key: &ast::Ident,
         value: &ast::Value,
     ) {
-        const OPTIONS: [&str; 8] = [
+        const OPTIONS: [&str; 9] = [
             "init",
             "iterations",
+            "batch",
             "acquisition",
             "kernel",
             "design",
@@ -121,7 +160,7 @@ impl Cx {
         ];
         let k = spec.kind;
         let applicable = match key.name.as_str() {
-            "iterations" => true,
+            "iterations" | "batch" => true,
             "init" | "acquisition" | "kernel" | "design" | "beta" | "candidates" => {
                 k != OptimizerKind::Random
             }
@@ -144,26 +183,28 @@ impl Cx {
                 span: key.span.miette(),
                 help: Some(match key.name.as_str() {
                     "rho" => "rho is ParEGO's scalarisation weight".into(),
-                    _ => "random search takes only `iterations`".into(),
+                    _ => "random search takes only `iterations` and `batch`".into(),
                 }),
             });
             return;
         }
         let what = format!("optimizer option '{}'", key.name);
         match key.name.as_str() {
-            "init" | "iterations" | "candidates" => {
+            "init" | "iterations" | "candidates" | "batch" => {
                 let Some(q) = self.quantity_value(value, &what) else {
                     return;
                 };
                 let (lo, hi) = match key.name.as_str() {
                     "init" => (0, 100_000),
                     "iterations" => (0, 1_000_000),
+                    "batch" => (1, MAX_BATCH),
                     _ => (1, 10_000_000),
                 };
                 if let Some(v) = self.integer(q, &what, lo, hi) {
                     match key.name.as_str() {
                         "init" => spec.init = v as usize,
                         "iterations" => spec.iterations = v as usize,
+                        "batch" => spec.batch = v as usize,
                         _ => spec.candidates = v as usize,
                     }
                 }

@@ -7,9 +7,21 @@
 //! the log are told instead of run, so a resumed unit proposes exactly what an uninterrupted
 //! one would (the optimizer contract). A failed trial is logged and told as
 //! `Outcome::Failed` (Skip, Penalize), or stops the study (Abort); it is never retried.
+//!
+//! Batches (`optimizer … { batch = q }`): the trials are asked q at a time
+//! (`Optimizer::ask_batch`, at most `batch_limit()`, so a batch ends where the initial design
+//! does), evaluated together — batch position i always on the i-th evaluator of the study
+//! (its own process for `evaluator command`), on the spare slots of `--jobs`
+//! ([`super::pool::Spare`]) — each logged as it finishes, then told in trial order. The batch
+//! boundaries depend on the told count alone, so a resumed unit tells every complete batch
+//! from the log, re-asks a batch the log holds only part of (the same points) and runs just
+//! its missing trials. Under Abort, a failure stops the study after its batch (the batch's
+//! other trials are logged too). The final log is rewritten in trial order (see
+//! [`super::Finished`]), so its bytes do not depend on `--jobs` or on finishing order.
 
 use super::log::{LogSink, Status, TrialRecord};
 use super::plan::{Plan, StudyPlan, StudyRole, Unit};
+use super::pool::Spare;
 use super::progress::Progress;
 use super::{Factories, RunError, StudyStop};
 use crate::eval::{Evaluator, TrialFailure, TrialInput, Values};
@@ -69,20 +81,24 @@ pub fn problem(experiment: &Experiment, study: &StudyPlan) -> Problem {
 }
 
 /// Runs one unit. `logged` holds the records already in the log for this unit's studies
-/// (any order).
+/// (any order); `spare` is the part of `--jobs` a batch may borrow.
 pub fn run_unit(
     shared: &Shared<'_>,
     unit: &Unit,
     logged: &BTreeMap<(usize, usize), Vec<TrialRecord>>,
+    spare: &Spare<'_>,
 ) -> Result<UnitResult, RunError> {
     let mut result = UnitResult::default();
     let study = &shared.plan.studies[unit.study];
-    let prior = prefix_of(logged.get(&(unit.study, unit.repeat)));
+    let prior = by_trial(logged.get(&(unit.study, unit.repeat)));
     let mut optimizer = build(shared, study, unit.repeat)?;
     let trained = run_segment(
-        shared,
-        unit.study,
-        unit.repeat,
+        Segment {
+            shared,
+            study_index: unit.study,
+            repeat: unit.repeat,
+            spare,
+        },
         optimizer.as_mut(),
         &prior,
         &mut result,
@@ -93,9 +109,9 @@ pub fn run_unit(
     let training: Vec<TrialRecord> = result.records.clone();
     for rider in &unit.riders {
         let rider_plan = &shared.plan.studies[*rider];
-        let prior = prefix_of(logged.get(&(*rider, unit.repeat)));
         match &rider_plan.role {
             StudyRole::Policy { .. } => {
+                let prior = prefix_of(logged.get(&(*rider, unit.repeat)));
                 run_policy(
                     shared,
                     *rider,
@@ -111,11 +127,14 @@ pub fn run_unit(
                     continued.tell(observation(shared.experiment, rider_plan, record)?);
                 }
                 run_segment(
-                    shared,
-                    *rider,
-                    unit.repeat,
+                    Segment {
+                        shared,
+                        study_index: *rider,
+                        repeat: unit.repeat,
+                        spare,
+                    },
                     continued.as_mut(),
-                    &prior,
+                    &by_trial(logged.get(&(*rider, unit.repeat))),
                     &mut result,
                 )?;
             }
@@ -150,6 +169,16 @@ fn prefix_of(records: Option<&Vec<TrialRecord>>) -> Vec<TrialRecord> {
         .take_while(|(i, r)| r.trial == *i)
         .map(|(_, r)| r)
         .collect()
+}
+
+/// The logged trials of one (study, repeat) by trial index (the first record of a trial
+/// logged twice).
+fn by_trial(records: Option<&Vec<TrialRecord>>) -> BTreeMap<usize, TrialRecord> {
+    let mut out = BTreeMap::new();
+    for record in records.into_iter().flatten() {
+        out.entry(record.trial).or_insert_with(|| record.clone());
+    }
+    out
 }
 
 /// The context of trial `trial` of `study`, display units, dimension order.
@@ -226,71 +255,212 @@ fn observation(
     })
 }
 
-/// Runs (or replays) the optimizer-driven trials of one (study, repeat). Returns false when
-/// the study stopped early.
-fn run_segment(
-    shared: &Shared<'_>,
+/// Where a segment runs: the study and repeat, and the run's shared pieces.
+#[derive(Clone, Copy)]
+struct Segment<'a, 'b> {
+    shared: &'a Shared<'b>,
     study_index: usize,
     repeat: usize,
+    spare: &'a Spare<'a>,
+}
+
+/// Runs (or replays) the optimizer-driven trials of one (study, repeat), a batch at a time
+/// (module docs). Returns false when the study stopped early.
+fn run_segment(
+    segment: Segment<'_, '_>,
     optimizer: &mut dyn Optimizer,
-    prior: &[TrialRecord],
+    prior: &BTreeMap<usize, TrialRecord>,
     result: &mut UnitResult,
 ) -> Result<bool, RunError> {
+    let Segment {
+        shared,
+        study_index,
+        repeat,
+        ..
+    } = segment;
     let experiment = shared.experiment;
     let study = &shared.plan.studies[study_index];
-    let mut evaluator: Option<Box<dyn Evaluator>> = None;
-    for trial in 0..study.trials {
-        if let Some(record) = prior.get(trial) {
-            optimizer.tell(observation(experiment, study, record)?);
-            shared.progress.trial_done(study_index, record, true);
-            result.records.push(record.clone());
-            if record.status == Status::Failed && experiment.on_failure == FailurePolicy::Abort {
-                result.stops.push(abort_stop(study, repeat, record));
-                return Ok(false);
+    let q = study.optimizer.batch.max(1);
+    let mut evaluators: Vec<Option<Box<dyn Evaluator>>> = (0..q).map(|_| None).collect();
+    // Once a batch had to run, later logged trials cannot be this run's (batches are
+    // sequential): they are not trusted.
+    let mut trust_log = true;
+    let mut trial = 0;
+    while trial < study.trials {
+        let size = q
+            .min(optimizer.batch_limit())
+            .min(study.trials - trial)
+            .max(1);
+        let logged: Vec<Option<&TrialRecord>> = (trial..trial + size)
+            .map(|t| prior.get(&t).filter(|_| trust_log))
+            .collect();
+        let records = if logged.iter().all(Option::is_some) {
+            let records: Vec<TrialRecord> = logged.into_iter().flatten().cloned().collect();
+            for record in &records {
+                optimizer.tell(observation(experiment, study, record)?);
+                shared.progress.trial_done(study_index, record, true);
             }
-            continue;
-        }
-        if super::interrupt::requested() {
-            return Err(RunError::Interrupted { trials: 0 });
-        }
-        let context = context_of(experiment, study, trial);
-        let asked_at: &[f64] = if study.contextual { &context } else { &[] };
-        let x = match optimizer.ask(asked_at) {
-            Ok(x) => x,
-            Err(e) => {
-                result.stops.push(StudyStop {
-                    study: study.name.clone(),
-                    repeat,
-                    trial,
-                    reason: format!("the optimizer failed: {e}"),
-                });
-                return Ok(false);
-            }
-        };
-        let record = evaluate_trial(shared, study, repeat, trial, &x, &context, &mut evaluator)?;
-        let outcome = if record.is_ok() {
-            Outcome::Values(record.objectives.clone())
+            records
         } else {
-            Outcome::Failed
-        };
-        shared.sink.append(&record)?;
-        shared.progress.trial_done(study_index, &record, false);
-        result.new_trials += 1;
-        optimizer.tell(Observation {
-            x,
-            context: asked_at.to_vec(),
-            outcome,
-        });
-        let failed = !record.is_ok();
-        result.records.push(record);
-        if failed && experiment.on_failure == FailurePolicy::Abort {
-            if let Some(last) = result.records.last() {
-                result.stops.push(abort_stop(study, repeat, last));
+            trust_log = false;
+            if super::interrupt::requested() {
+                return Err(RunError::Interrupted { trials: 0 });
             }
+            let contexts: Vec<Vec<f64>> = (trial..trial + size)
+                .map(|t| context_of(experiment, study, t))
+                .collect();
+            let asked: Vec<Vec<f64>> = if study.contextual {
+                contexts.clone()
+            } else {
+                vec![Vec::new(); size]
+            };
+            let points = if size == 1 {
+                optimizer.ask(&asked[0]).map(|x| vec![x])
+            } else {
+                optimizer.ask_batch(&asked)
+            };
+            let points = match points {
+                Ok(points) if !points.is_empty() && points.len() <= size => points,
+                Ok(points) => {
+                    let e = crate::opt::OptError::InvalidProblem(format!(
+                        "asked for {size} points, proposed {}",
+                        points.len()
+                    ));
+                    result.stops.push(stop_reason(study, repeat, trial, &e));
+                    return Ok(false);
+                }
+                Err(e) => {
+                    result.stops.push(stop_reason(study, repeat, trial, &e));
+                    return Ok(false);
+                }
+            };
+            result.new_trials += logged[..points.len()]
+                .iter()
+                .filter(|r| r.is_none())
+                .count();
+            let records = run_batch(
+                segment,
+                trial,
+                &points,
+                &contexts,
+                &logged[..points.len()],
+                &mut evaluators,
+            )?;
+            for (record, x) in records.iter().zip(points) {
+                let outcome = match logged[record.trial - trial] {
+                    Some(_) => observation(experiment, study, record)?,
+                    None => Observation {
+                        x,
+                        context: asked[record.trial - trial].clone(),
+                        outcome: if record.is_ok() {
+                            Outcome::Values(record.objectives.clone())
+                        } else {
+                            Outcome::Failed
+                        },
+                    },
+                };
+                optimizer.tell(outcome);
+            }
+            records
+        };
+        trial += records.len();
+        let abort_at = records
+            .iter()
+            .find(|r| r.status == Status::Failed)
+            .filter(|_| experiment.on_failure == FailurePolicy::Abort)
+            .cloned();
+        result.records.extend(records);
+        if let Some(failed) = abort_at {
+            result.stops.push(abort_stop(study, repeat, &failed));
             return Ok(false);
         }
     }
     Ok(true)
+}
+
+fn stop_reason(
+    study: &StudyPlan,
+    repeat: usize,
+    trial: usize,
+    e: &crate::opt::OptError,
+) -> StudyStop {
+    StudyStop {
+        study: study.name.clone(),
+        repeat,
+        trial,
+        reason: format!("the optimizer failed: {e}"),
+    }
+}
+
+/// Evaluates the trials `first..first + points.len()` of a batch together (the logged ones
+/// are taken from the log): position i on `evaluators[i]`, each record logged as it
+/// finishes. Returns the records in trial order, or the first error in trial order after
+/// every started trial has finished; a trial not started because of Ctrl-C makes it
+/// [`RunError::Interrupted`].
+fn run_batch(
+    segment: Segment<'_, '_>,
+    first: usize,
+    points: &[Vec<f64>],
+    contexts: &[Vec<f64>],
+    logged: &[Option<&TrialRecord>],
+    evaluators: &mut [Option<Box<dyn Evaluator>>],
+) -> Result<Vec<TrialRecord>, RunError> {
+    let Segment {
+        shared,
+        study_index,
+        repeat,
+        spare,
+    } = segment;
+    let study = &shared.plan.studies[study_index];
+    let pending: Vec<(usize, &mut Option<Box<dyn Evaluator>>)> = evaluators
+        .iter_mut()
+        .enumerate()
+        .take(points.len())
+        .filter(|(i, _)| logged[*i].is_none())
+        .collect();
+    let evaluated = spare.map(pending, |(i, evaluator)| {
+        if super::interrupt::requested() {
+            return (i, None);
+        }
+        let trial = first + i;
+        let record = evaluate_trial(
+            shared,
+            study,
+            repeat,
+            trial,
+            &points[i],
+            &contexts[i],
+            evaluator,
+        )
+        .and_then(|record| {
+            shared.sink.append(&record)?;
+            shared.progress.trial_done(study_index, &record, false);
+            Ok(record)
+        });
+        (i, Some(record))
+    });
+    let mut fresh: BTreeMap<usize, Result<TrialRecord, RunError>> = BTreeMap::new();
+    let mut interrupted = false;
+    for (i, record) in evaluated {
+        match record {
+            Some(record) => {
+                fresh.insert(i, record);
+            }
+            None => interrupted = true,
+        }
+    }
+    let mut records = Vec::with_capacity(points.len());
+    for (i, logged) in logged.iter().enumerate().take(points.len()) {
+        match (logged, fresh.remove(&i)) {
+            (Some(record), _) => records.push((*record).clone()),
+            (None, Some(record)) => records.push(record?),
+            (None, None) => {}
+        }
+    }
+    if interrupted {
+        return Err(RunError::Interrupted { trials: 0 });
+    }
+    Ok(records)
 }
 
 fn abort_stop(study: &StudyPlan, repeat: usize, record: &TrialRecord) -> StudyStop {

@@ -341,8 +341,12 @@ fn run_experiment(
     let logged = group_logged(&plan, log::load_and_repair(&trials_path)?)?;
     if let EvaluatorSpec::Command { command } = &experiment.evaluator {
         let folder = std::fs::canonicalize(spec_dir).unwrap_or_else(|_| spec_dir.to_path_buf());
+        let per = match experiment.optimizer.batch {
+            0 | 1 => "one process".to_string(),
+            q => format!("{q} processes (batch = {q})"),
+        };
         eprintln!(
-            "{}: running `{command}` in {} (one process per study and repeat)",
+            "{}: running `{command}` in {} ({per} per study and repeat)",
             experiment.name,
             folder.display()
         );
@@ -406,11 +410,9 @@ fn run_units(
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
         n => n,
     };
-    pool::Pool::new(jobs).map(
-        units,
-        || (),
-        |_, unit| executor::run_unit(shared, unit, logged),
-    )
+    pool::Pool::new(jobs).map_sharing(units, |unit, spare| {
+        executor::run_unit(shared, unit, logged, spare)
+    })
 }
 
 /// The end of a run whose units have all finished: the canonical log, and (unless a shard)

@@ -361,6 +361,18 @@ pub struct OptimizerSpec {
     pub beta: f64,
     /// Random candidates scored per acquisition maximisation.
     pub candidates: usize,
+    /// `batch = q`: points proposed together and evaluated concurrently (1: sequential).
+    /// Left out of the JSON when 1, so specs without it keep their fingerprint.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub batch: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn is_one(v: &usize) -> bool {
+    *v == 1
 }
 
 impl OptimizerSpec {

@@ -72,7 +72,7 @@ pub const COMPARE_BASELINES: &[(&str, OptimizerKind)] =
 
 impl OptimizerSpec {
     /// Defaults: bo/cbo/parego init 10, iterations 40, ei, matern52, sobol, beta 2,
-    /// candidates 2000, rho 0.05; random init 0.
+    /// candidates 2000, rho 0.05, batch 1; random init 0.
     pub fn defaults(kind: OptimizerKind) -> OptimizerSpec {
         OptimizerSpec {
             kind,
@@ -84,6 +84,7 @@ impl OptimizerSpec {
             rho: 0.05,
             beta: 2.0,
             candidates: 2000,
+            batch: 1,
         }
     }
 }
