@@ -13,7 +13,7 @@ pub struct Override {
 }
 
 /// Keys `--set` accepts.
-pub const OVERRIDE_KEYS: [&str; 16] = [
+pub const OVERRIDE_KEYS: [&str; 17] = [
     "repeat",
     "seed",
     "trial",
@@ -28,6 +28,7 @@ pub const OVERRIDE_KEYS: [&str; 16] = [
     "optimizer.beta",
     "optimizer.candidates",
     "optimizer.rho",
+    "optimizer.batch",
     "plan.steps",
     "plan.candidates",
 ];

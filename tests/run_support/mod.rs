@@ -129,6 +129,7 @@ pub fn optimizer(kind: OptimizerKind, init: usize, iterations: usize) -> Optimiz
         rho: 0.05,
         beta: 2.0,
         candidates: 100,
+        batch: 1,
     }
 }
 
