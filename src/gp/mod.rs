@@ -341,6 +341,10 @@ struct Prepared {
     y_std: f64,
 }
 
+/// Training points from this index on are noise-free (see [`Gp::condition_keeping_scale`]).
+#[derive(Debug, Clone, Copy)]
+struct Exact(usize);
+
 fn prepare(
     x: &[Vec<f64>],
     y: &[f64],
@@ -540,6 +544,37 @@ impl Gp {
         Self::assemble(training, log_theta(hyper), scale, inputs, y_mean, y_std)
     }
 
+    /// [`Gp::condition`] with this GP's kernel, hyperparameters and output standardisation
+    /// (`bounds`: the box it was fitted on), the points from index `exact_from` on taken as
+    /// exact values of the latent function (no observation noise, a 1e-6 · signal floor).
+    /// Batch proposals condition on believed values this way (`opt::batch`): they must not
+    /// move the prior mean and scale, and must remove the latent variance where they are.
+    pub fn condition_keeping_scale(
+        &self,
+        x: &[Vec<f64>],
+        y: &[f64],
+        bounds: &[(f64, f64)],
+        exact_from: usize,
+    ) -> Result<Gp, GpError> {
+        let Prepared {
+            mut training,
+            scale,
+            inputs,
+            ..
+        } = prepare(x, y, bounds, self.kind)?;
+        training.y =
+            DVector::from_iterator(training.n, y.iter().map(|v| (v - self.y_mean) / self.y_std));
+        let exact = Exact(exact_from);
+        Self::assemble_with(
+            training,
+            log_theta(&self.hyper),
+            (scale, inputs),
+            self.y_mean,
+            self.y_std,
+            exact,
+        )
+    }
+
     fn assemble(
         training: Training,
         theta: Vec<f64>,
@@ -548,9 +583,25 @@ impl Gp {
         y_mean: f64,
         y_std: f64,
     ) -> Result<Gp, GpError> {
+        let none = Exact(usize::MAX);
+        Self::assemble_with(training, theta, (scale, inputs), y_mean, y_std, none)
+    }
+
+    fn assemble_with(
+        training: Training,
+        theta: Vec<f64>,
+        (scale, inputs): (Vec<(f64, f64)>, Vec<f64>),
+        y_mean: f64,
+        y_std: f64,
+        exact: Exact,
+    ) -> Result<Gp, GpError> {
         let (n, d) = (training.n, training.d);
         let signal = theta[d].exp();
-        let (k, _, _) = training.kernel_matrix(&theta);
+        let (mut k, _, _) = training.kernel_matrix(&theta);
+        let noise = theta[d + 1].exp();
+        for i in exact.0..n {
+            k[i * n + i] = signal + noise.min(1e-6 * signal);
+        }
         let (l, _) =
             linalg::cholesky_with_jitter(&k, n, signal).ok_or(GpError::NotPositiveDefinite)?;
         let alpha = linalg::solve_lower_transpose(
