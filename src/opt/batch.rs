@@ -1,18 +1,26 @@
 //! The batch rule of the model-based optimizers (`optimizer … { batch = q }`): the Kriging
 //! believer (Ginsbourger, Le Riche & Carraro 2010). A batch is built one point at a time:
-//! after each pick the model is told, as if observed, its own posterior mean there, and is
-//! conditioned on it with the hyperparameters it already has (no refit, one Cholesky), so the
-//! variance at the pick collapses and the next maximisation of the acquisition looks
-//! elsewhere. The picks are also kept out of the next maximisations (as failed points are),
-//! so a batch's points are distinct.
+//! after each pick the model is told its own posterior mean there, as if observed exactly,
+//! and is conditioned on it with the hyperparameters it already has (no refit, one
+//! Cholesky), so the latent variance at the pick collapses and the next maximisation of the
+//! acquisition looks elsewhere. The picks are also kept out of the next maximisations (as
+//! failed points are), so a batch's points are distinct. Everything a batch uses is a
+//! function of the told history and the batch index ([`super::batch_rng`]), so a batch
+//! re-asked after a resume is the same batch.
 //!
 //! BO and cBO believe their one GP, ParEGO the GP of the batch's scalarisation, EHVI each
-//! objective's GP (the believed values also join the front the improvement is measured
-//! against). Everything a batch uses is a function of the told history and the batch index
-//! ([`super::batch_rng`]), so a batch re-asked after a resume is the same batch.
+//! objective's GP. Believed points count as observed everywhere: in EI's incumbent (BO,
+//! cBO, ParEGO) and in the front the hypervolume improvement is measured against (EHVI).
 //!
-//! Conditioning re-standardises the outputs with the believed values in, which moves the
-//! standardisation slightly; the hyperparameters are kept in their standardised units.
+//! Conditioning ([`crate::gp::Gp::condition_keeping_scale`]) takes believed values without
+//! observation noise and keeps the fit's output standardisation. Each variant was measured
+//! on Hartmann-6 (10 initial points, rounds of 4, 30 seeds) to go wrong otherwise:
+//! - with the fitted noise, a believed point barely lowers a latent variance that is already
+//!   below the noise, and batches repeated a point to within 1e-5;
+//! - re-standardising with the (mostly high) believed values in raises the prior mean, so
+//!   every unexplored region looks better with each pick;
+//! - leaving believed points out of the incumbent repeats picks too: next to a pick
+//!   predicted above the real best, the mean alone still promises an improvement.
 
 use super::model::TrainingSet;
 use crate::gp::Gp;
@@ -24,6 +32,8 @@ pub(crate) struct Believer {
     z: Vec<Vec<f64>>,
     y: Vec<f64>,
     bounds: Vec<(f64, f64)>,
+    /// How many of `z` are real (the rest are believed).
+    told: usize,
 }
 
 impl Believer {
@@ -34,6 +44,7 @@ impl Believer {
             z: set.z.clone(),
             y: set.y.clone(),
             bounds,
+            told: set.z.len(),
         }
     }
 
@@ -58,13 +69,10 @@ impl Believer {
         let mean = self.gp.predict(z).mean;
         self.z.push(z.to_vec());
         self.y.push(mean);
-        if let Ok(gp) = Gp::condition(
-            &self.z,
-            &self.y,
-            &self.bounds,
-            self.gp.kernel(),
-            self.gp.hyperparameters(),
-        ) {
+        if let Ok(gp) = self
+            .gp
+            .condition_keeping_scale(&self.z, &self.y, &self.bounds, self.told)
+        {
             self.gp = gp;
         }
         mean

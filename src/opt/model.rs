@@ -427,6 +427,7 @@ impl SingleObjective {
         let mut batch = Vec::with_capacity(q);
         for (i, context) in contexts[..q].iter().enumerate() {
             let mut rng = batch_rng(self.seed, told, i);
+            // Believed points count as observed, also for EI's incumbent (`opt::batch`).
             let x = match &believer {
                 Some(b) => self.propose(b.gp(), b.inputs(), context, &avoid, &mut rng)?,
                 None => self.fallback(&avoid, &mut rng)?,
