@@ -27,7 +27,7 @@ fn score_of(problem: &str) -> Score {
     match problem {
         "branin" => Score::Regret(BRANIN_MIN),
         "hartmann3" => Score::Regret(HARTMANN3_MIN),
-        "hartmann6" => Score::Regret(HARTMANN6_MIN),
+        "hartmann6" | "hartmann6_batch" => Score::Regret(HARTMANN6_MIN),
         "ackley" | "rosenbrock" => Score::Regret(0.0),
         "styblinski_tang" => Score::Regret(4.0 * STYBLINSKI_TANG_MIN_PER_DIM),
         // True-front hypervolumes at the usual literature references.
