@@ -2,7 +2,7 @@
 //! for `--jobs 1` and `--jobs 4`; the trials of a batch run at once on separate evaluator
 //! processes; a run SIGKILLed in the middle of a batch keeps the batch's finished trials and,
 //! resumed, re-asks and runs only the missing one, ending with the log and summary of an
-//! uninterrupted run (up to `seconds`).
+//! uninterrupted run (up to `seconds`); and the checker bounds `batch`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod run_support;
@@ -199,4 +199,35 @@ fn a_run_killed_mid_batch_keeps_its_finished_trials_and_resumes_exactly() {
         let times = ends.iter().filter(|&&t| t == trial).count();
         assert_eq!(times, 1, "trial {trial} finished {times} times: {ends:?}");
     }
+}
+
+/// `flik check` on a one-experiment spec with the given optimizer line: (success, stderr).
+fn check(optimizer: &str) -> (bool, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("b.flik");
+    let text = format!(
+        "experiment b {{\n  evaluator benchmark branin\n  param x1 in [-5, 10]\n  \
+         param x2 in [0, 15]\n  minimize y\n  {optimizer}\n}}\n"
+    );
+    std::fs::write(&spec, text).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_flik"))
+        .arg("check")
+        .arg(&spec)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    (output.status.success(), stderr)
+}
+
+#[test]
+fn the_checker_bounds_batch() {
+    assert!(check("optimizer bo { iterations = 8, batch = 4 }").0);
+    assert!(check("optimizer random { iterations = 8, batch = 8 }").0);
+    let (ok, err) = check("optimizer bo { iterations = 8, batch = 0 }");
+    assert!(!ok && err.contains("flik::E023"), "{err}");
+    let (ok, err) = check("optimizer bo { iterations = 8, batch = 2.5 }");
+    assert!(!ok && err.contains("flik::E024"), "{err}");
+    let (ok, err) = check("optimizer bo { init = 20, iterations = 3, batch = 4 }");
+    assert!(!ok && err.contains("flik::E035"), "{err}");
+    assert!(err.contains("use batch = 3 or less"), "{err}");
 }

@@ -5,7 +5,7 @@
 //! Cholesky), so the latent variance at the pick collapses and the next maximisation of the
 //! acquisition looks elsewhere. The picks are also kept out of the next maximisations (as
 //! failed points are), so a batch's points are distinct. Everything a batch uses is a
-//! function of the told history and the batch index ([`super::batch_rng`]), so a batch
+//! function of the told history and the batch index (`opt::batch_rng`), so a batch
 //! re-asked after a resume is the same batch.
 //!
 //! BO and cBO believe their one GP, ParEGO the GP of the batch's scalarisation, EHVI each

@@ -17,7 +17,7 @@
 //! from the log, re-asks a batch the log holds only part of (the same points) and runs just
 //! its missing trials. Under Abort, a failure stops the study after its batch (the batch's
 //! other trials are logged too). The final log is rewritten in trial order (see
-//! [`super::Finished`]), so its bytes do not depend on `--jobs` or on finishing order.
+//! `run::Finished`), so its bytes do not depend on `--jobs` or on finishing order.
 
 use super::log::{LogSink, Status, TrialRecord};
 use super::plan::{Plan, StudyPlan, StudyRole, Unit};
