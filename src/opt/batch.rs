@@ -8,8 +8,8 @@
 //! function of the told history and the batch index (`opt::batch_rng`), so a batch
 //! re-asked after a resume is the same batch.
 //!
-//! BO and cBO believe their one GP, ParEGO the GP of the batch's scalarisation, EHVI each
-//! objective's GP. Believed points count as observed everywhere: in EI's incumbent (BO,
+//! BO and cBO believe their one GP, ParEGO the GP of each point's own scalarisation (the
+//! weights a sequential run would draw for it), EHVI each objective's GP. Believed points count as observed everywhere: in EI's incumbent (BO,
 //! cBO, ParEGO) and in the front the hypervolume improvement is measured against (EHVI).
 //!
 //! Conditioning ([`crate::gp::Gp::condition_keeping_scale`]) takes believed values without
@@ -136,6 +136,35 @@ mod tests {
                 b.tell(o);
             }
             assert_eq!(b.ask_batch(&contexts).unwrap(), batch, "{kind:?}");
+        }
+    }
+
+    /// After a batch asked at a cold-fit told count (10, with init 6 and q = 4), a
+    /// fresh optimizer told the same history proposes the same next batch: the models a
+    /// batch fits for its later positions leave no trace a resumed run would lack.
+    #[test]
+    fn a_resumed_optimizer_proposes_the_next_batch_identically() {
+        use crate::opt::run_batch_loop;
+        for (kind, objectives) in [
+            (OptimizerKind::Bo, 1),
+            (OptimizerKind::Parego, 2),
+            (OptimizerKind::Ehvi, 2),
+        ] {
+            let mut a = told(kind, objectives, 0);
+            run_batch_loop(a.as_mut(), 14, 4, |x| {
+                Some([x[0] + x[1], (1.0 - x[0]) * (1.0 + x[2])][..objectives].to_vec())
+            })
+            .unwrap();
+            let mut b = told(kind, objectives, 0);
+            for o in a.observations().to_vec() {
+                b.tell(o);
+            }
+            let contexts = vec![Vec::new(); 4];
+            assert_eq!(
+                a.ask_batch(&contexts).unwrap(),
+                b.ask_batch(&contexts).unwrap(),
+                "{kind:?}"
+            );
         }
     }
 

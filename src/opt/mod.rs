@@ -32,9 +32,10 @@
 //! - GP hyperparameters: a cold multi-start fit at told counts 0, 5, 10, … (sparser beyond
 //!   50), warm-started single-start fits in between, so a resumed run refits identically.
 //! - Batches ([`batch`]): the Kriging believer. After each pick the model is conditioned
-//!   on its own posterior mean there (each objective's, for EHVI; the scalarisation's, for
-//!   ParEGO), with the hyperparameters of the fit at the batch's told count, and the
-//!   acquisition is maximised again. Random search draws what q sequential asks would.
+//!   on its own posterior mean there, noise-free (each objective's, for EHVI), with the
+//!   hyperparameters of the fit at the batch's told count, and the acquisition is maximised
+//!   again; ParEGO gives each point its own scalarisation, whose model believes the batch's
+//!   earlier points. Random search draws what q sequential asks would.
 
 pub mod acquisition;
 pub mod batch;

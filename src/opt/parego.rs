@@ -3,6 +3,12 @@
 //! augmented Tchebycheff function `f_λ = max_j λ_j f_j + ρ Σ_j λ_j f_j`, fits a GP to `-f_λ`
 //! and proposes the EI maximiser (one BO step).
 //!
+//! A batch (`batch = q`, `opt::batch`) gives each point its own scalarisation, the weights
+//! of told + i (as qParEGO does), fitted on the real observations, and conditioned on the
+//! batch's earlier points at that model's mean (Kriging believer). Measured on ZDT1 (10
+//! seeds, 100 evaluations, q = 4): hypervolume 0.8535 against 0.8552 sequential, and 0.8398
+//! with one scalarisation for the whole batch.
+//!
 //! Weights: uniformly one of the simplex-lattice vectors with components in {0, 1/s, …, 1},
 //! s = 10 (11 vectors for 2 objectives, 66 for 3), as in the paper; above 5 objectives the
 //! lattice is large, so λ is drawn uniformly on the simplex instead.
@@ -106,8 +112,12 @@ impl Parego {
     /// The training set of the ask after `told` observations: the first `told` values
     /// normalised by their observed ranges and scalarised with [`Parego::weights`]`(told)`.
     fn scalarised_set(&self, told: usize) -> TrainingSet {
+        self.scalarised_with(told, &self.weights(told))
+    }
+
+    /// [`Parego::scalarised_set`] with the given weights.
+    fn scalarised_with(&self, told: usize, weights: &[f64]) -> TrainingSet {
         let k = self.problem.senses.len();
-        let weights = self.weights(told);
         // Minimisation form of each successful observation among the first `told` (the
         // ranges, too, are those of the first `told`: a resumed run's anchor fit must see
         // what the uninterrupted run's did).
@@ -145,7 +155,7 @@ impl Parego {
                             }
                         })
                         .collect();
-                    -augmented_tchebycheff(&normalised, &weights, self.rho)
+                    -augmented_tchebycheff(&normalised, weights, self.rho)
                 });
                 (o.x.clone(), value)
             })
@@ -162,7 +172,10 @@ impl Parego {
     /// of the last such anchor — fitted on the anchor's own scalarisation — with one short local
     /// fit. The anchor is a function of the told history alone, so a resumed run proposes exactly
     /// what an uninterrupted one would.
-    fn fit_at(&mut self, told: usize, set: &TrainingSet) -> Result<Gp, OptError> {
+    /// `set` is the scalarisation of `told`'s own weights (`own`: a cold fit is remembered as
+    /// the anchor) or of a later batch position's (not remembered: an anchor is always fitted
+    /// on its told count's own scalarisation, as a resumed run fits it).
+    fn fit_at(&mut self, told: usize, set: &TrainingSet, own: bool) -> Result<Gp, OptError> {
         let kernel = self.settings.kernel;
         let bounds = self.problem.bounds.clone();
         let anchor_told = cold_anchor(told);
@@ -190,7 +203,7 @@ impl Parego {
         let seed = self.fit_seed(told);
         match fit_gp(set, &bounds, kernel, seed, initial) {
             Ok(gp) => {
-                if !warm {
+                if !warm && own {
                     self.anchor = Some((told, gp.hyperparameters().clone()));
                 }
                 Ok(gp)
@@ -265,8 +278,8 @@ impl Optimizer for Parego {
         }
     }
 
-    /// Design points, then EI maximisations on the batch's one scalarisation under the
-    /// Kriging believer (`opt::batch`).
+    /// Design points, then one EI maximisation per point, each on its own scalarisation
+    /// (the weights of told + i) under the Kriging believer (`opt::batch`).
     fn ask_batch(&mut self, contexts: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError> {
         for context in contexts {
             self.problem.check_context(context)?;
@@ -291,11 +304,23 @@ impl Optimizer for Parego {
                 })
                 .collect();
         }
-        let gp = self.fit_at(told, &set)?;
-        let mut believer = Believer::new(gp, &set, self.problem.bounds.clone());
         let mut avoid = set.failed.clone();
-        let mut batch = Vec::with_capacity(q);
+        let mut batch: Vec<Vec<f64>> = Vec::with_capacity(q);
         for i in 0..q {
+            // Position i scalarises with the weights a sequential run would draw after
+            // `told + i` observations (qParEGO: one scalarisation per point), and its model
+            // believes the batch's earlier points (`opt::batch`).
+            let own = i == 0;
+            let set = if own {
+                set.clone()
+            } else {
+                self.scalarised_with(told, &self.weights(told + i))
+            };
+            let gp = self.fit_at(told, &set, own)?;
+            let mut believer = Believer::new(gp, &set, self.problem.bounds.clone());
+            for x in &batch {
+                believer.believe(x);
+            }
             let mut rng = batch_rng(self.seed, told, i);
             let (z, y) = (believer.inputs(), believer.values());
             let mut order: Vec<usize> = (0..y.len()).collect();
@@ -320,9 +345,6 @@ impl Optimizer for Parego {
                 &self.settings.maximize,
                 &mut rng,
             )?;
-            if i + 1 < q {
-                believer.believe(&x);
-            }
             avoid.push(x.clone());
             batch.push(x);
         }
