@@ -142,3 +142,22 @@ fn reuse_is_checked_against_the_other_file() {
     // The paper's maze reuses curve.flik, which checks and has the same parameters.
     flik::load::load(std::path::Path::new("specs/maze.flik"), &[]).unwrap();
 }
+
+#[test]
+fn set_reaches_the_plan_risk_and_refine() {
+    let path = std::path::Path::new("specs/maze.flik");
+    let sets = ["plan.risk=0.2".to_string(), "plan.refine=3".to_string()];
+    let (spec, _) = flik::load::load(path, &sets).expect("maze with --set plan.*");
+    let plans: Vec<_> = spec
+        .experiments
+        .iter()
+        .filter_map(|e| e.plan.as_ref())
+        .collect();
+    assert!(!plans.is_empty(), "specs/maze.flik has a plan");
+    for plan in plans {
+        assert_eq!(plan.risk, 0.2);
+        assert_eq!(plan.refine, 3);
+    }
+    let err = flik::load::load(path, &["plan.risk=1.5".to_string()]).expect_err("risk 1.5");
+    assert!(located(&err.to_string(), "--set #1"), "{err}");
+}

@@ -13,7 +13,7 @@ pub struct Override {
 }
 
 /// Keys `--set` accepts.
-pub const OVERRIDE_KEYS: [&str; 17] = [
+pub const OVERRIDE_KEYS: [&str; 19] = [
     "repeat",
     "seed",
     "trial",
@@ -31,6 +31,8 @@ pub const OVERRIDE_KEYS: [&str; 17] = [
     "optimizer.batch",
     "plan.steps",
     "plan.candidates",
+    "plan.risk",
+    "plan.refine",
 ];
 pub(super) const PLAN_GRID_KEY: &str = "plan.grid";
 
