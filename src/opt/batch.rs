@@ -23,7 +23,56 @@
 //!   predicted above the real best, the mean alone still promises an improvement.
 
 use super::model::TrainingSet;
+use super::{OptError, Problem};
 use crate::gp::Gp;
+
+/// The one point of a single-context `ask_batch`: how every batch-capable optimizer's `ask`
+/// answers (point 0 of a batch is the plain ask).
+pub(crate) fn ask_one(
+    ask_batch: impl FnOnce(&[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError>,
+    context: &[f64],
+) -> Result<Vec<f64>, OptError> {
+    ask_batch(std::slice::from_ref(&context.to_vec()))?
+        .into_iter()
+        .next()
+        .ok_or(OptError::Infeasible)
+}
+
+/// How many points a batch may hold after `told` observations: the initial design's
+/// remaining points while it lasts (a batch never runs past its end), then any number.
+pub(crate) fn design_batch_limit(design: usize, told: usize) -> usize {
+    if told < design {
+        design - told
+    } else {
+        usize::MAX
+    }
+}
+
+/// How a model-based `ask_batch` starts, after every context is checked.
+pub(crate) enum BatchStart {
+    /// The initial design's next points.
+    Design(Vec<Vec<f64>>),
+    /// Past the design: propose this many points from the model.
+    Propose(usize),
+}
+
+/// The start every model-based `ask_batch` shares (BO, cBO, ParEGO, EHVI).
+pub(crate) fn batch_start(
+    problem: &Problem,
+    design: &[Vec<f64>],
+    told: usize,
+    contexts: &[Vec<f64>],
+) -> Result<BatchStart, OptError> {
+    for context in contexts {
+        problem.check_context(context)?;
+    }
+    let q = contexts.len().min(design_batch_limit(design.len(), told));
+    Ok(if told < design.len() {
+        BatchStart::Design(design[told..told + q].to_vec())
+    } else {
+        BatchStart::Propose(q)
+    })
+}
 
 /// A GP and the data it is conditioned on, real and believed.
 #[derive(Debug, Clone)]

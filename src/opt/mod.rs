@@ -290,19 +290,8 @@ pub fn run_batch_loop(
 pub fn run_loop(
     optimizer: &mut dyn Optimizer,
     trials: usize,
-    mut objective: impl FnMut(&[f64]) -> Option<Vec<f64>>,
+    objective: impl FnMut(&[f64]) -> Option<Vec<f64>>,
 ) -> Result<Vec<Observation>, OptError> {
-    for _ in 0..trials {
-        let x = optimizer.ask(&[])?;
-        let outcome = match objective(&x) {
-            Some(v) if v.iter().all(|f| f.is_finite()) => Outcome::Values(v),
-            _ => Outcome::Failed,
-        };
-        optimizer.tell(Observation {
-            x,
-            context: Vec::new(),
-            outcome,
-        });
-    }
-    Ok(optimizer.observations().to_vec())
+    // One point per ask: point 0 of a batch is the plain ask.
+    run_batch_loop(optimizer, trials, 1, objective)
 }

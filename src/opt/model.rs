@@ -391,32 +391,23 @@ impl SingleObjective {
     }
 
     pub fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
-        let mut batch = self.ask_batch(std::slice::from_ref(&context.to_vec()))?;
-        batch.pop().ok_or(OptError::Infeasible)
+        super::batch::ask_one(|contexts| self.ask_batch(contexts), context)
     }
 
     /// The design's remaining points while it lasts (a batch never runs past its end),
     /// then any number.
     pub fn batch_limit(&self) -> usize {
-        let told = self.observations.len();
-        if told < self.design.len() {
-            self.design.len() - told
-        } else {
-            usize::MAX
-        }
+        super::batch::design_batch_limit(self.design.len(), self.observations.len())
     }
 
     /// One point per context (at most [`SingleObjective::batch_limit`]): design points, or
     /// acquisition maximisations under the Kriging believer ([`super::batch`]).
     pub fn ask_batch(&mut self, contexts: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError> {
-        for context in contexts {
-            self.problem.check_context(context)?;
-        }
         let told = self.observations.len();
-        let q = contexts.len().min(self.batch_limit());
-        if told < self.design.len() {
-            return Ok(self.design[told..told + q].to_vec());
-        }
+        let q = match super::batch::batch_start(&self.problem, &self.design, told, contexts)? {
+            super::batch::BatchStart::Design(points) => return Ok(points),
+            super::batch::BatchStart::Propose(q) => q,
+        };
         let set = self.data_at(told);
         let mut avoid = set.failed.clone();
         self.ensure_model()?;

@@ -57,8 +57,7 @@ pub(crate) fn best_observed(
 
 impl Optimizer for RandomSearch {
     fn ask(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
-        let mut batch = self.ask_batch(std::slice::from_ref(&context.to_vec()))?;
-        batch.pop().ok_or(OptError::Infeasible)
+        super::batch::ask_one(|contexts| self.ask_batch(contexts), context)
     }
 
     fn tell(&mut self, observation: Observation) {
