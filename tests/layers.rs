@@ -38,10 +38,20 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("trials", &["spec"]),
     ("shard", &[]),
     ("report", &["spec", "opt"]),
-    // The controller figures recompute a representative gait's CPG output (cpg, sim, eval).
+    // The controller figures recompute a representative gait's CPG output (cpg, sim, eval);
+    // the maze summary reads the planner's plan and g's calibration (primitives).
     (
         "summarize",
-        &["spec", "opt", "cpg", "sim", "eval", "trials", "report"],
+        &[
+            "spec",
+            "opt",
+            "cpg",
+            "sim",
+            "eval",
+            "primitives",
+            "trials",
+            "report",
+        ],
     ),
     (
         "run",

@@ -1,8 +1,9 @@
-//! The run's hand-over to [`crate::summarize`]: the plan and the stops as the summary's plain
-//! input, then the summary and figure files written into the run folder.
+//! The run's hand-over to [`crate::summarize`], for every experiment kind: the plan and the
+//! stops (or the maze stage's measurements) as the summary's plain input, then the summary
+//! and figure files written into the run folder by the one writer, [`summarize::write`].
 
 use super::folder::SUMMARY_FILE;
-use super::log::TrialRecord;
+use super::log::{TrialRecord, RUN_FILE, TRIALS_FILE};
 use super::plan::{kind_name, Plan, StudyRole};
 use super::{RunError, StudyStop};
 use crate::spec::Experiment;
@@ -59,8 +60,24 @@ pub fn write_outputs(
         overrides,
         stops: &stops,
     };
-    let outputs = summarize::summarize(&input);
-    summarize::write(out_dir, SUMMARY_FILE, &outputs).map_err(|e| match e {
+    write(out_dir, &summarize::summarize(&input))
+}
+
+/// Writes a maze run's summary.json and figures (CSV, SVG); returns the summary.
+pub fn write_maze_outputs(
+    out_dir: &Path,
+    input: &summarize::maze::Input,
+) -> Result<summarize::maze::Summary, RunError> {
+    let outputs = summarize::maze::summarize(input, &[RUN_FILE, TRIALS_FILE], SUMMARY_FILE)?;
+    write(out_dir, &outputs)?;
+    Ok(outputs.summary)
+}
+
+fn write<S: serde::Serialize>(
+    out_dir: &Path,
+    outputs: &summarize::Outputs<S>,
+) -> Result<Vec<String>, RunError> {
+    summarize::write(out_dir, SUMMARY_FILE, outputs).map_err(|e| match e {
         WriteError::Report(e) => RunError::Report(e),
         WriteError::File(e) => RunError::Log(e),
     })

@@ -2,7 +2,9 @@
 //! the statistic and band over repeats of the policy's first objective.
 
 use super::curves::band_json;
-use super::{csv_num, file_safe, settings, stat_name, FigureFiles, Input, Role, Settings};
+use super::{
+    csv_num, file_safe, settings, stat_name, FigureFiles, Input, Role, Settings, StudyFigure,
+};
 use crate::report::stats::{band, Band};
 use crate::report::{self, Figure};
 use crate::spec::{ContextSpec, Experiment, FigureKind};
@@ -22,7 +24,7 @@ fn context_axis(tests: &[Vec<f64>]) -> Option<usize> {
 }
 
 /// `None` without a trained policy.
-pub fn context_generalisation(input: &Input) -> Option<FigureFiles> {
+pub fn context_generalisation(input: &Input) -> Option<StudyFigure> {
     let policies = input.names_where(|r| r == Role::Policy);
     if policies.is_empty() {
         return None;
@@ -56,11 +58,13 @@ pub fn context_generalisation(input: &Input) -> Option<FigureFiles> {
             policy_figure(experiment, name, &rs, &tests, &settings),
         ));
     }
-    Some(FigureFiles {
+    Some(StudyFigure {
         kind: "context_generalisation",
         data: json!({"stat": stat_name(settings.stat), "band": settings.coverage, "dims": dims, "y": experiment.objectives.first().map(|o| o.text.clone()), "series": series}),
-        svgs,
-        csv: ("context_generalisation.csv".to_string(), csv),
+        files: FigureFiles {
+            svgs,
+            csv: ("context_generalisation.csv".to_string(), csv),
+        },
     })
 }
 

@@ -7,7 +7,7 @@
 //! `gait_pattern` one stance/swing panel per representative, time in gait cycles.
 //! `summary.json` keeps their parameters, duty and lift-off phases (CSV: the samples).
 
-use super::{by_repeat, FigureFiles, Input, Role};
+use super::{by_repeat, FigureFiles, Input, Role, StudyFigure};
 use crate::report::{self, Figure};
 use crate::spec::{FigureKind, Sense};
 use crate::trials::TrialRecord;
@@ -160,7 +160,7 @@ fn lift_offs(samples: &[crate::cpg::TraceSample], period: f64) -> Vec<Option<f64
 }
 
 /// The controller figures asked for, at the representatives' parameters.
-pub fn figures(input: &Input) -> Vec<FigureFiles> {
+pub fn figures(input: &Input) -> Vec<StudyFigure> {
     let wants = |kind: FigureKind| input.experiment.figures.iter().any(|f| f.kind == kind);
     if !wants(FigureKind::CpgTrace) && !wants(FigureKind::GaitPattern) {
         return Vec::new();
@@ -180,7 +180,7 @@ pub fn figures(input: &Input) -> Vec<FigureFiles> {
 }
 
 /// The first representative's front-left leg commands.
-fn cpg_trace(first: &Representative) -> FigureFiles {
+fn cpg_trace(first: &Representative) -> StudyFigure {
     let config = crate::sim::trial::cpg_config();
     let (period, samples) = controller_trace(&first.params);
     let leg_name = crate::spec::LEG_NAMES[TRACE_LEG];
@@ -212,7 +212,7 @@ fn cpg_trace(first: &Representative) -> FigureFiles {
             .map(|s| s.commands[TRACE_LEG].horizontal)
             .collect(),
     });
-    FigureFiles {
+    StudyFigure {
         kind: "cpg_trace",
         data: json!({
             "study": first.study,
@@ -222,13 +222,15 @@ fn cpg_trace(first: &Representative) -> FigureFiles {
             "period_s": round6(period),
             "samples": samples.len(),
         }),
-        svgs: vec![("cpg_trace.svg".to_string(), figure)],
-        csv: ("cpg_trace.csv".to_string(), csv),
+        files: FigureFiles {
+            svgs: vec![("cpg_trace.svg".to_string(), figure)],
+            csv: ("cpg_trace.csv".to_string(), csv),
+        },
     }
 }
 
 /// One stance/swing panel per representative.
-fn gait_pattern(reps: &[Representative]) -> FigureFiles {
+fn gait_pattern(reps: &[Representative]) -> StudyFigure {
     let config = crate::sim::trial::cpg_config();
     let mut panels = Vec::new();
     let mut panels_json = Vec::new();
@@ -278,10 +280,12 @@ fn gait_pattern(reps: &[Representative]) -> FigureFiles {
             panels,
         })
     };
-    FigureFiles {
+    StudyFigure {
         kind: "gait_pattern",
         data: json!({"panels": panels_json}),
-        svgs: vec![("gait_pattern.svg".to_string(), figure)],
-        csv: ("gait_pattern.csv".to_string(), csv),
+        files: FigureFiles {
+            svgs: vec![("gait_pattern.svg".to_string(), figure)],
+            csv: ("gait_pattern.csv".to_string(), csv),
+        },
     }
 }

@@ -3,7 +3,7 @@
 
 use super::{
     by_repeat, csv_num, file_safe, hypervolume, num, ok_min, ranges, settings, stat_name, to_min,
-    FigureFiles, Input, Role, Settings,
+    FigureFiles, Input, Role, Settings, StudyFigure,
 };
 use crate::report::stats::{band, Band};
 use crate::report::{self, CurveSeries, Figure};
@@ -167,7 +167,7 @@ fn curves_figure(
 
 /// Learning curves: main studies and their baselines. Several main studies: all on one
 /// plot, and each beside its random search on its own.
-pub fn learning_curve(input: &Input) -> FigureFiles {
+pub fn learning_curve(input: &Input) -> StudyFigure {
     let settings = settings(input.experiment, FigureKind::LearningCurve);
     let names = input.names_where(|r| matches!(r, Role::Main | Role::RandomBaseline { .. }));
     let mut csv = "study,trial,stat,lo,hi,n\n".to_string();
@@ -213,16 +213,18 @@ pub fn learning_curve(input: &Input) -> FigureFiles {
             curves(format!("{name}: learning curves"), drawn),
         ));
     }
-    FigureFiles {
+    StudyFigure {
         kind: "learning_curve",
         data: json!({"stat": stat_name(settings.stat), "band": settings.coverage, "x": "trial", "y": y, "series": series}),
-        svgs,
-        csv: ("learning_curve.csv".to_string(), csv),
+        files: FigureFiles {
+            svgs,
+            csv: ("learning_curve.csv".to_string(), csv),
+        },
     }
 }
 
 /// cBO continued vs a fresh optimizer at each compare context; `None` without `compare`.
-pub fn compare_curve(input: &Input) -> Option<FigureFiles> {
+pub fn compare_curve(input: &Input) -> Option<StudyFigure> {
     let compared = input.names_where(|r| matches!(r, Role::Continued | Role::Compare));
     if compared.is_empty() {
         return None;
@@ -239,10 +241,12 @@ pub fn compare_curve(input: &Input) -> Option<FigureFiles> {
         &settings,
         drawn,
     );
-    Some(FigureFiles {
+    Some(StudyFigure {
         kind: "compare_curve",
         data: json!({"stat": stat_name(settings.stat), "band": settings.coverage, "x": x, "y": y, "series": series}),
-        svgs: vec![("compare_curve.svg".to_string(), figure)],
-        csv: ("compare_curve.csv".to_string(), csv),
+        files: FigureFiles {
+            svgs: vec![("compare_curve.svg".to_string(), figure)],
+            csv: ("compare_curve.csv".to_string(), csv),
+        },
     })
 }

@@ -8,7 +8,8 @@
 //! | `pareto_front` | [`pareto`] |
 //! | `context_generalisation` | [`context`] |
 //! | `cpg_trace`, `gait_pattern` | [`controller`] |
-//! | writing summary.json, the CSVs and the SVGs | [`write`] |
+//! | a maze run's `summary.json` and figures (accuracy map, paths, plan, calibration) | [`maze`] |
+//! | writing summary.json, the CSVs and the SVGs, for every experiment kind | [`write`] |
 //!
 //! Figures (data in `summary.json` under `figures`, table in `<kind>.csv`):
 //! - `learning_curve`: per main study and its random baseline, per trial (1-based), the
@@ -34,6 +35,7 @@
 pub mod context;
 pub mod controller;
 pub mod curves;
+pub mod maze;
 pub mod pareto;
 pub mod studies;
 pub mod write;
@@ -152,23 +154,40 @@ pub struct Summary<'a> {
     pub figures_not_drawn_here: Vec<String>,
 }
 
-/// One figure's files: its SVGs (file name, drawing) and its CSV table.
+/// One figure's files (or a table's, with no SVG): its SVGs (file name, drawing) and its CSV
+/// table (file name, text), written by [`write`].
 pub struct FigureFiles {
-    pub kind: &'static str,
-    pub data: Value,
     pub svgs: Vec<(String, Figure)>,
     pub csv: (String, String),
 }
 
-/// What a run leaves besides the log.
-pub struct Outputs<'a> {
-    pub summary: Summary<'a>,
+impl FigureFiles {
+    /// The file names in writing order: the SVGs, then the CSV.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.svgs
+            .iter()
+            .map(|(file, _)| file.as_str())
+            .chain(std::iter::once(self.csv.0.as_str()))
+    }
+}
+
+/// A study figure: its data in `summary.json` (under `figures`, by kind) and its files.
+pub struct StudyFigure {
+    pub kind: &'static str,
+    pub data: Value,
+    pub files: FigureFiles,
+}
+
+/// What a run leaves besides the log: the summary (`summary.json`: [`Summary`] for the
+/// learning studies, [`maze::Summary`] for a maze) and the figure files.
+pub struct Outputs<S> {
+    pub summary: S,
     /// In writing order.
     pub figures: Vec<FigureFiles>,
 }
 
 /// Builds the summary and every figure's data.
-pub fn summarize<'a>(input: &Input<'a>) -> Outputs<'a> {
+pub fn summarize<'a>(input: &Input<'a>) -> Outputs<Summary<'a>> {
     let studies = studies::summaries(input);
     let mut figures = Vec::new();
     figures.push(curves::learning_curve(input));
@@ -196,7 +215,7 @@ pub fn summarize<'a>(input: &Input<'a>) -> Outputs<'a> {
             figures: data,
             figures_not_drawn_here: not_here,
         },
-        figures,
+        figures: figures.into_iter().map(|f| f.files).collect(),
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::{
     by_repeat, csv_num, hypervolume, num, pareto_indices, ranges, sense_name, to_min, FigureFiles,
-    Input, Role,
+    Input, Role, StudyFigure,
 };
 use crate::report::{self, Figure, PointSet};
 use crate::spec::Sense;
@@ -71,7 +71,7 @@ fn sorted_xy(records: &[&TrialRecord]) -> Vec<(f64, f64)> {
 }
 
 /// `None` with one objective.
-pub fn pareto_front(input: &Input) -> Option<FigureFiles> {
+pub fn pareto_front(input: &Input) -> Option<StudyFigure> {
     let senses = input.senses();
     if senses.len() < 2 {
         return None;
@@ -147,11 +147,13 @@ pub fn pareto_front(input: &Input) -> Option<FigureFiles> {
     } else {
         Vec::new()
     };
-    Some(FigureFiles {
+    Some(StudyFigure {
         kind: "pareto_front",
         data: json!({"objectives": objectives, "series": series}),
-        svgs,
-        csv: ("pareto_front.csv".to_string(), csv),
+        files: FigureFiles {
+            svgs,
+            csv: ("pareto_front.csv".to_string(), csv),
+        },
     })
 }
 

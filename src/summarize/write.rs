@@ -1,10 +1,11 @@
-//! Writing a summary's files into the run folder: per figure its SVGs (drawn by
-//! [`crate::report`]) and its CSV, then `summary.json`; the text files through a temp file
-//! and a rename.
+//! Writing a summary's files into the run folder, for every experiment kind: per figure its
+//! SVGs (drawn by [`crate::report`]) and its CSV, then `summary.json`; the text files through
+//! a temp file and a rename.
 
-use super::Outputs;
+use super::{FigureFiles, Outputs};
 use crate::report::{self, ReportError};
 use crate::trials::{write_atomic, LogError};
+use serde::Serialize;
 use std::path::Path;
 
 #[derive(Debug, thiserror::Error)]
@@ -15,25 +16,33 @@ pub enum WriteError {
     File(#[from] LogError),
 }
 
+/// The names of the files [`write`] writes for `figures`, in writing order (the summary
+/// itself not included).
+pub fn file_names(figures: &[FigureFiles]) -> Vec<String> {
+    figures
+        .iter()
+        .flat_map(FigureFiles::names)
+        .map(String::from)
+        .collect()
+}
+
 /// Writes every file of `outputs` into `out_dir`, the summary as `summary_file`; returns
 /// their names in writing order.
-pub fn write(
+pub fn write<S: Serialize>(
     out_dir: &Path,
     summary_file: &str,
-    outputs: &Outputs,
+    outputs: &Outputs<S>,
 ) -> Result<Vec<String>, WriteError> {
-    let mut files = Vec::new();
     for figure in &outputs.figures {
         for (file, drawing) in &figure.svgs {
             report::render_svg(drawing, &out_dir.join(file))?;
-            files.push(file.clone());
         }
         let (file, csv) = &figure.csv;
         write_atomic(&out_dir.join(file), csv.as_bytes())?;
-        files.push(file.clone());
     }
     let text = report::json_string(&outputs.summary)?;
     write_atomic(&out_dir.join(summary_file), text.as_bytes())?;
+    let mut files = file_names(&outputs.figures);
     files.push(summary_file.to_string());
     Ok(files)
 }

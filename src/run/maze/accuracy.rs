@@ -3,8 +3,7 @@
 use super::*;
 
 pub(super) struct AccuracyMap {
-    pub(super) summary: AccuracySummary,
-    pub(super) figure: Figure,
+    pub(super) errors: AccuracyErrors,
     pub(super) records: Vec<TrialRecord>,
     /// g's prediction of every accuracy-map execution (cBO's θ and g's own), with what the
     /// simulator did: held-out steps for the calibration.
@@ -151,41 +150,15 @@ pub(super) fn accuracy_map(
             record
         },
     );
-    let n = plan_spec.grid;
     let error_of = |r: &TrialRecord| r.objectives.first().copied().unwrap_or(f64::NAN);
     let (cbo_records, g_records) = results.split_at(targets.len());
-    let errors_cbo: Vec<f64> = cbo_records.iter().map(error_of).collect();
-    let errors_g: Vec<f64> = g_records.iter().map(error_of).collect();
-    let grid_of = |errors: &[f64]| -> Vec<Vec<f64>> {
-        errors.chunks(n.max(1)).map(|row| row.to_vec()).collect()
-    };
-    let axis = |lo: f64, hi: f64| -> Vec<f64> {
-        if n == 1 {
-            vec![hi]
-        } else {
-            (0..n)
-                .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-                .collect()
-        }
-    };
-    let figure = Figure::Heatmaps(Heatmaps {
-        title: "Target error in the simulator: cBO policy vs learned primitives".into(),
-        x_label: "target Δx (mm)".into(),
-        y_label: "target Δy (mm)".into(),
-        value_label: "error (mm)".into(),
-        x: axis(0.0, extent),
-        y: axis(-extent, extent),
-        panels: vec![
-            HeatmapPanel {
-                title: "cBO policy".into(),
-                values: grid_of(&errors_cbo),
-            },
-            HeatmapPanel {
-                title: "learned model g".into(),
-                values: grid_of(&errors_g),
-            },
-        ],
-        targets: context
+    let errors = AccuracyErrors {
+        grid: plan_spec.grid,
+        extent_mm: extent,
+        cbo: cbo_records.iter().map(error_of).collect(),
+        g: g_records.iter().map(error_of).collect(),
+        reachable: reachable_targets(data, &targets),
+        train_targets: context
             .train
             .iter()
             .filter_map(|t| match t.as_slice() {
@@ -193,14 +166,6 @@ pub(super) fn accuracy_map(
                 _ => None,
             })
             .collect(),
-    });
-    let mean = |v: &[f64]| -> Option<f64> {
-        let finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-        (!finite.is_empty()).then(|| finite.iter().sum::<f64>() / finite.len() as f64)
-    };
-    let reachable = reachable_targets(data, &targets);
-    let median_over = |errors: &[f64]| -> Option<f64> {
-        report::median(&reachable.iter().map(|&i| errors[i]).collect::<Vec<_>>())
     };
     let (predictions, outcomes): (Vec<StepPrediction>, Vec<StepOutcome>) = jobs
         .iter()
@@ -209,28 +174,8 @@ pub(super) fn accuracy_map(
             executed_step(record).map(|o| (g.predict(theta), o))
         })
         .unzip();
-    let summary = AccuracySummary {
-        grid: n,
-        extent_mm: extent,
-        median_error_mm_cbo: report::median(&errors_cbo),
-        median_error_mm_g: report::median(&errors_g),
-        mean_error_mm_cbo: mean(&errors_cbo),
-        mean_error_mm_g: mean(&errors_g),
-        g_better_count: errors_cbo
-            .iter()
-            .zip(&errors_g)
-            .filter(|(c, g)| g < c)
-            .count(),
-        targets: targets.len(),
-        failed_cbo: errors_cbo.iter().filter(|e| !e.is_finite()).count(),
-        failed_g: errors_g.iter().filter(|e| !e.is_finite()).count(),
-        reachable_targets: reachable.len(),
-        median_error_mm_cbo_reachable: median_over(&errors_cbo),
-        median_error_mm_g_reachable: median_over(&errors_g),
-    };
     Ok(AccuracyMap {
-        summary,
-        figure,
+        errors,
         records: results,
         predictions,
         outcomes,

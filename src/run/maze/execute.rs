@@ -12,6 +12,17 @@ pub(super) struct Execution {
     pub(super) records: Vec<TrialRecord>,
 }
 
+impl Execution {
+    /// What the summary reads of it.
+    pub(super) fn executed(&self) -> Executed<'_> {
+        Executed {
+            summary: &self.summary,
+            path: &self.path,
+            step_poses: &self.step_poses,
+        }
+    }
+}
+
 pub(super) fn goal_distance(maze: &Maze, pose: &Pose2) -> f64 {
     (pose.x - maze.goal.center.x).hypot(pose.y - maze.goal.center.y)
 }

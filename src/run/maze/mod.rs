@@ -40,26 +40,24 @@
 //! studies `accuracy/cbo`, `accuracy/g`, `maze/refine`, `maze/open_loop`, `maze/replanned`),
 //! `run.json`, `summary.json`, `accuracy_map.{svg,csv}`, `maze_path.{svg,csv}` (and
 //! `maze_path_replanned.{svg,csv}`), `maze_plan.csv`, `maze_calibration.{svg,csv}`.
+//! The summary and the figures' data are [`crate::summarize::maze`]'s, written after the log
+//! by [`crate::run::outputs::write_maze_outputs`] through the writer every kind uses.
 
 mod accuracy;
 mod data;
 mod execute;
-mod figures;
 mod steps;
-mod summary;
 
 use crate::eval::{TrialInput, Values};
 use crate::gp::GpConfig;
 use crate::opt::{Observation, Outcome};
 use crate::primitives::{
-    calibration, compose, cross_validated_with, outcomes, plan_refined, plan_risk_aware,
-    reachable_targets, relative_step, solve_target, target_grid, Calibration, DataError,
-    LearnedPrimitives, MetricNames, Plan, PlanError, PrimitiveData, PrimitiveFitError,
-    PrimitiveModel, PrimitiveTrial, RefineError, RiskOptions, StepOutcome, StepPrediction,
+    compose, cross_validated_with, outcomes, plan_refined, plan_risk_aware, reachable_targets,
+    relative_step, solve_target, target_grid, DataError, LearnedPrimitives, MetricNames, Plan,
+    PlanError, PrimitiveData, PrimitiveFitError, PrimitiveModel, PrimitiveTrial, RefineError,
+    RiskOptions, RiskPlan, StepOutcome, StepPrediction,
 };
-use crate::report::{
-    self, Figure, HeatmapPanel, Heatmaps, MazeFigure, ParetoFronts, PlannedPoint, PointSet,
-};
+use crate::report;
 use crate::run::folder::RunFolder;
 use crate::run::log::{self, RunMeta, Status, TrialRecord, RUN_FILE, TRIALS_FILE};
 use crate::run::plan::{self as run_plan, StudyRole};
@@ -69,16 +67,19 @@ use crate::sim::{HexapodEvaluator, TrialSetup};
 use crate::spec::{
     EvaluatorSpec, Experiment, Gait, Maze, PlanSpec, Point2, Pose2, RobotSpec, Spec, Terrain,
 };
+use crate::summarize::maze::{
+    accuracy_summary, Accuracy, AccuracyErrors, Executed, Input as MazeInput, Steps,
+};
+pub use crate::summarize::maze::{
+    AccuracySummary, DataSummary, ExecutionSummary, MazeCalibration, MazeSummary, Summary,
+};
 use accuracy::*;
 use data::*;
 use execute::*;
-use figures::*;
-use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use steps::*;
-pub use summary::*;
 
 /// Why the maze experiment could not run.
 #[derive(Debug, thiserror::Error)]
@@ -206,7 +207,17 @@ pub fn run_for_interpreter(
     })
 }
 
-/// Runs the maze experiment (module docs).
+/// What [`run_maze`] did.
+#[derive(Debug, Clone)]
+pub struct MazeOutcome {
+    pub summary: Summary,
+    pub records: Vec<TrialRecord>,
+    pub wall_seconds: f64,
+}
+
+/// Runs the maze experiment (module docs): the folder checked, the data found (or run), g
+/// fitted and calibrated, the simulator executions, then the log and the summary with its
+/// figures.
 pub fn run_maze(
     experiment: &Experiment,
     spec_dir: &Path,
@@ -214,43 +225,221 @@ pub fn run_maze(
     options: &MazeOptions,
 ) -> Result<MazeOutcome, MazeError> {
     let started = Instant::now();
-    let say = |line: String| {
-        if !options.quiet {
-            eprintln!("{}: {line}", experiment.name);
-        }
+    let say = Progress {
+        name: &experiment.name,
+        quiet: options.quiet,
     };
-    let plan_spec = experiment
-        .plan
-        .clone()
-        .ok_or_else(|| MazeError::Unsupported("the experiment has no `plan`".into()))?;
-    let (robot, maze) = maze_of(experiment)?;
-    let seed = options.seed.unwrap_or(experiment.seed);
-    let fingerprint = crate::run::fingerprint(experiment, seed, &options.overrides_text);
+    let job = Job::new(experiment, options)?;
     // The folder is checked (and refused if it holds another spec's run) before anything,
     // the data run in `data-<name>/` included, is written.
-    let folder = RunFolder::open(
-        out_dir,
-        &RunMeta {
-            experiment: experiment.name.clone(),
-            fingerprint: fingerprint.clone(),
-            seed,
-            overrides: options.overrides_text.clone(),
-            flik_version: env!("CARGO_PKG_VERSION").to_string(),
-        },
-        options.fresh,
-    )
-    .map_err(|e| MazeError::Folder(Box::new(e)))?;
-
+    let folder = open_folder(&job, out_dir)?;
     let mut reused = resolve_data(experiment, spec_dir, out_dir, options)?;
-    let stop_if_asked = || {
-        if crate::run::interrupt::requested() {
-            Err(MazeError::Interrupted)
-        } else {
-            Ok(())
-        }
+    stop_if_asked()?;
+    let fitted = fit_g(&mut reused, options, &say)?;
+    let steps_of = StepMapper::new(&reused.experiment, fitted.main.gait)?;
+    let measured = measure(&job, &reused, &fitted, &steps_of, &say)?;
+    let in_folder = |e| MazeError::Folder(Box::new(e));
+    folder.write_trials(&measured.records).map_err(in_folder)?;
+    let input = summary_input(&job, &reused, &fitted, &measured);
+    let summary = crate::run::outputs::write_maze_outputs(out_dir, &input).map_err(in_folder)?;
+    let maze_summary = &summary.maze;
+    say.line(format!(
+        "reached goal: {} ({}), {} wall contacts, {:.1} s",
+        maze_summary.reached_goal,
+        maze_summary.reached_by,
+        maze_summary.collisions,
+        started.elapsed().as_secs_f64()
+    ));
+    Ok(MazeOutcome {
+        summary,
+        records: measured.records,
+        wall_seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// What a maze run is asked to do, fixed before anything runs.
+struct Job<'a> {
+    experiment: &'a Experiment,
+    options: &'a MazeOptions,
+    plan_spec: PlanSpec,
+    robot: &'a RobotSpec,
+    maze: Maze,
+    seed: u64,
+    fingerprint: String,
+}
+
+impl<'a> Job<'a> {
+    fn new(experiment: &'a Experiment, options: &'a MazeOptions) -> Result<Self, MazeError> {
+        let plan_spec = experiment
+            .plan
+            .clone()
+            .ok_or_else(|| MazeError::Unsupported("the experiment has no `plan`".into()))?;
+        let (robot, maze) = maze_of(experiment)?;
+        let seed = options.seed.unwrap_or(experiment.seed);
+        Ok(Job {
+            experiment,
+            options,
+            plan_spec,
+            robot,
+            maze,
+            seed,
+            fingerprint: crate::run::fingerprint(experiment, seed, &options.overrides_text),
+        })
+    }
+}
+
+/// Everything the maze stage executed in the simulator, after fitting g.
+struct Measured {
+    accuracy: Option<AccuracyMap>,
+    planned: Planned,
+    open: OpenLoop,
+    replanned: Option<Replanned>,
+    /// Every execution's trial line, in execution order.
+    records: Vec<TrialRecord>,
+}
+
+/// The accuracy map, the plan (refined when asked), the open-loop execution and, when that
+/// misses, the replanned one.
+fn measure(
+    job: &Job,
+    reused: &Reused,
+    fitted: &Fitted,
+    steps_of: &StepMapper,
+    say: &Progress,
+) -> Result<Measured, MazeError> {
+    let options = job.options;
+    let mut records = Vec::new();
+    let accuracy = if job.plan_spec.grid > 0 {
+        let pool = Pool::new(options.jobs);
+        let map = run_accuracy_map(job, reused, fitted, steps_of, &pool, say)?;
+        records.extend(map.records.iter().cloned());
+        Some(map)
+    } else {
+        None
     };
     stop_if_asked()?;
-    let main = main_study(&reused)?;
+    let world = World {
+        maze: &job.maze,
+        setup: trial_setup(job.robot, job.maze.walls.clone())?,
+        steps_of,
+        seconds: reused.experiment.trial_seconds,
+    };
+    let planner = planner_options(options, &job.plan_spec, &fitted.data);
+    let planned = make_plan(job, fitted, &world, &planner, &mut records, say)?;
+    let model = planned.model.as_ref().unwrap_or(&fitted.g);
+    let open = run_open_loop(&world, &planned.risk_plan, model, say)?;
+    records.extend(open.execution.records.iter().cloned());
+    stop_if_asked()?;
+    let replanned = if options.replan && !open.execution.summary.success() {
+        let closed = run_replanned(job, &world, model, &planner, say)?;
+        records.extend(closed.execution.records.iter().cloned());
+        Some(closed)
+    } else {
+        None
+    };
+    Ok(Measured {
+        accuracy,
+        planned,
+        open,
+        replanned,
+        records,
+    })
+}
+
+/// The summary's plain input: what was asked, where the data came from, and what was measured.
+fn summary_input<'a>(
+    job: &'a Job,
+    reused: &'a Reused,
+    fitted: &'a Fitted,
+    measured: &'a Measured,
+) -> MazeInput<'a> {
+    let open = &measured.open;
+    MazeInput {
+        experiment: &job.experiment.name,
+        fingerprint: &job.fingerprint,
+        seed: job.seed,
+        overrides: &job.options.overrides_text,
+        data: &reused.summary,
+        maze: &job.maze,
+        param_names: &fitted.data.param_names,
+        folds: job.options.calibration_folds,
+        held_out: Steps {
+            predictions: &fitted.cv,
+            observed: &fitted.trained,
+        },
+        accuracy: measured.accuracy.as_ref().map(|map| Accuracy {
+            errors: &map.errors,
+            steps: Steps {
+                predictions: &map.predictions,
+                observed: &map.outcomes,
+            },
+        }),
+        plan: &measured.planned.risk_plan,
+        refine: job.plan_spec.refine,
+        refine_predicted_success: &measured.planned.rounds,
+        open_loop: open.execution.executed(),
+        open_loop_steps: Steps {
+            predictions: &open.predictions,
+            observed: &open.chained,
+        },
+        replanned: measured
+            .replanned
+            .as_ref()
+            .map(|r| (r.execution.executed(), &r.plan)),
+    }
+}
+
+/// Progress lines on stderr (`<experiment>: ...`), unless quiet.
+struct Progress<'a> {
+    name: &'a str,
+    quiet: bool,
+}
+
+impl Progress<'_> {
+    fn line(&self, line: String) {
+        if !self.quiet {
+            eprintln!("{}: {line}", self.name);
+        }
+    }
+}
+
+fn stop_if_asked() -> Result<(), MazeError> {
+    if crate::run::interrupt::requested() {
+        Err(MazeError::Interrupted)
+    } else {
+        Ok(())
+    }
+}
+
+/// The maze's run folder, checked against this run (refused if it holds another spec's).
+fn open_folder(job: &Job, out_dir: &Path) -> Result<RunFolder, MazeError> {
+    let options = job.options;
+    let meta = RunMeta {
+        experiment: job.experiment.name.clone(),
+        fingerprint: job.fingerprint.clone(),
+        seed: job.seed,
+        overrides: options.overrides_text.clone(),
+        flik_version: env!("CARGO_PKG_VERSION").to_string(),
+    };
+    RunFolder::open(out_dir, &meta, options.fresh).map_err(|e| MazeError::Folder(Box::new(e)))
+}
+
+/// g, what it was fitted on, and its cross-validated predictions of its own training trials.
+struct Fitted {
+    main: run_plan::StudyPlan,
+    data: PrimitiveData,
+    /// Repeat 0 of the main study (failed trials included: the cBO policy is told them).
+    training: Vec<TrialRecord>,
+    g: LearnedPrimitives,
+    /// Each training trial predicted by g fitted without its fold, and what happened.
+    cv: Vec<StepPrediction>,
+    trained: Vec<StepOutcome>,
+}
+
+/// Fits g on repeat 0 of the data run's main study (recorded in the data summary) and
+/// cross-validates it on those trials.
+fn fit_g(reused: &mut Reused, options: &MazeOptions, say: &Progress) -> Result<Fitted, MazeError> {
+    let main = main_study(reused)?;
     let training: Vec<TrialRecord> = reused
         .records
         .iter()
@@ -269,256 +458,242 @@ pub fn run_maze(
     reused.summary.study = main.name.clone();
     reused.summary.trials_used = data.len();
     reused.summary.trials_excluded = data.excluded;
-    say(format!(
+    say.line(format!(
         "fitting g on {} trials of {} repeat 0 ({} left out)",
         data.len(),
         main.name,
         data.excluded
     ));
     let g = LearnedPrimitives::fit(&data, &options.gp)?;
-    let steps_of = StepMapper::new(&reused.experiment, main.gait)?;
-    let pool = Pool::new(options.jobs);
-    let mut records = Vec::new();
-    let mut files = vec![RUN_FILE.to_string(), TRIALS_FILE.to_string()];
-
-    say(format!(
+    say.line(format!(
         "calibrating g: {}-fold cross-validation on its training trials",
         options.calibration_folds
     ));
-    let folds = options.calibration_folds;
-    let cv = cross_validated_with(&data, folds, |d| LearnedPrimitives::fit(d, &options.gp))?;
+    let cv = cross_validated_with(&data, options.calibration_folds, |d| {
+        LearnedPrimitives::fit(d, &options.gp)
+    })?;
     let trained = outcomes(&data);
-    let held_out = calibration(
-        &format!("curve trials, {folds}-fold cross-validation"),
-        &cv,
-        &trained,
-    );
-    let mut map_calibration = None;
-    let mut calibration_points = vec![calibration_points_of(
-        "held-out curve trials",
-        &cv,
-        &trained,
-    )];
+    Ok(Fitted {
+        main,
+        data,
+        training,
+        g,
+        cv,
+        trained,
+    })
+}
 
-    let accuracy = if plan_spec.grid > 0 {
-        say(format!(
-            "accuracy map: {0}x{0} targets, cBO policy vs g",
-            plan_spec.grid
-        ));
-        let map = accuracy_map(
-            &reused, &main, &training, &g, &data, &steps_of, &plan_spec, seed, &pool,
-        )?;
-        records.extend(map.records);
-        files.extend(write_figure(out_dir, "accuracy_map", &map.figure)?);
-        say(format!(
-            "median target error: cBO {} mm, g {} mm; over the {} reachable targets: cBO {} mm, g {} mm",
-            fmt_mm(map.summary.median_error_mm_cbo),
-            fmt_mm(map.summary.median_error_mm_g),
-            map.summary.reachable_targets,
-            fmt_mm(map.summary.median_error_mm_cbo_reachable),
-            fmt_mm(map.summary.median_error_mm_g_reachable),
-        ));
-        map_calibration = Some(calibration(
-            "accuracy-map executions (cBO and g parameters), flat ground",
-            &map.predictions,
-            &map.outcomes,
-        ));
-        calibration_points.push(calibration_points_of(
-            "accuracy-map executions",
-            &map.predictions,
-            &map.outcomes,
-        ));
-        Some(map.summary)
-    } else {
-        None
-    };
-
-    stop_if_asked()?;
-    say(format!(
-        "planning {} steps from {} candidates, risk {}",
-        plan_spec.steps, plan_spec.candidates, plan_spec.risk
+/// The accuracy map (cBO policy vs g over the target grid), reported as a progress line.
+fn run_accuracy_map(
+    job: &Job,
+    reused: &Reused,
+    fitted: &Fitted,
+    steps_of: &StepMapper,
+    pool: &Pool,
+    say: &Progress,
+) -> Result<AccuracyMap, MazeError> {
+    say.line(format!(
+        "accuracy map: {0}x{0} targets, cBO policy vs g",
+        job.plan_spec.grid
     ));
-    let maze_setup = trial_setup(robot, maze.walls.clone())?;
-    let seconds = reused.experiment.trial_seconds;
+    let map = accuracy_map(
+        reused,
+        &fitted.main,
+        &fitted.training,
+        &fitted.g,
+        &fitted.data,
+        steps_of,
+        &job.plan_spec,
+        job.seed,
+        pool,
+    )?;
+    let summary = accuracy_summary(&map.errors);
+    say.line(format!(
+        "median target error: cBO {} mm, g {} mm; over the {} reachable targets: cBO {} mm, g {} mm",
+        fmt_mm(summary.median_error_mm_cbo),
+        fmt_mm(summary.median_error_mm_g),
+        summary.reachable_targets,
+        fmt_mm(summary.median_error_mm_cbo_reachable),
+        fmt_mm(summary.median_error_mm_g_reachable),
+    ));
+    Ok(map)
+}
+
+/// The maze a step sequence is executed in: its walls, the robot set up with them, θ → CPG
+/// and the length of one step.
+struct World<'a> {
+    maze: &'a Maze,
+    setup: TrialSetup,
+    steps_of: &'a StepMapper,
+    seconds: f64,
+}
+
+/// The risk-aware planner's settings for this run: the spec's risk, candidate steps drawn
+/// round the training θ unless asked otherwise.
+fn planner_options(
+    options: &MazeOptions,
+    plan_spec: &PlanSpec,
+    data: &PrimitiveData,
+) -> RiskOptions {
     let mut planner = options.planner.clone();
     planner.risk = plan_spec.risk;
     if options.propose_from_data && planner.proposals.is_none() {
         planner.proposals = Some(data.theta.clone());
     }
-    let (refined_model, risk_plan, refine_rounds) = if plan_spec.refine > 0 {
-        say(format!(
-            "refining: {} executions of the chosen plan added to g's data",
-            plan_spec.refine
-        ));
-        let mut round = 0;
-        let refined = plan_refined(
-            &data,
-            &options.gp,
-            &maze,
-            &plan_spec,
-            seed,
-            &planner,
-            plan_spec.refine,
-            |steps: &[Vec<f64>]| {
-                let (result, poses) =
-                    simulate_steps(&maze_setup, &maze, steps, &steps_of, seconds)?;
-                records.extend(refine_records(round, steps, &steps_of, &poses, &result));
-                round += 1;
-                Ok::<_, MazeError>(poses)
-            },
-        )
-        .map_err(refine_error)?;
-        let rounds = refined
+    planner
+}
+
+/// The plan to execute, and the model it was made with when `refine` refitted g.
+struct Planned {
+    model: Option<LearnedPrimitives>,
+    risk_plan: RiskPlan,
+    /// The predicted success of each refine round's plan (empty without `refine`).
+    rounds: Vec<f64>,
+}
+
+/// Plans the path with g; with `plan { refine = k }` executes the chosen plan k times first
+/// (their records appended to `records`) and refits g on them.
+fn make_plan(
+    job: &Job,
+    fitted: &Fitted,
+    world: &World,
+    planner: &RiskOptions,
+    records: &mut Vec<TrialRecord>,
+    say: &Progress,
+) -> Result<Planned, MazeError> {
+    let (plan_spec, seed) = (&job.plan_spec, job.seed);
+    say.line(format!(
+        "planning {} steps from {} candidates, risk {}",
+        plan_spec.steps, plan_spec.candidates, plan_spec.risk
+    ));
+    if plan_spec.refine == 0 {
+        let risk_plan = plan_risk_aware(&fitted.g, world.maze, plan_spec, seed, planner)?;
+        return Ok(Planned {
+            model: None,
+            risk_plan,
+            rounds: Vec::new(),
+        });
+    }
+    say.line(format!(
+        "refining: {} executions of the chosen plan added to g's data",
+        plan_spec.refine
+    ));
+    let mut round = 0;
+    let refined = plan_refined(
+        &fitted.data,
+        &job.options.gp,
+        world.maze,
+        plan_spec,
+        seed,
+        planner,
+        plan_spec.refine,
+        |steps: &[Vec<f64>]| {
+            let (result, poses) = simulate_steps(
+                &world.setup,
+                world.maze,
+                steps,
+                world.steps_of,
+                world.seconds,
+            )?;
+            records.extend(refine_records(
+                round,
+                steps,
+                world.steps_of,
+                &poses,
+                &result,
+            ));
+            round += 1;
+            Ok::<_, MazeError>(poses)
+        },
+    )
+    .map_err(refine_error)?;
+    Ok(Planned {
+        rounds: refined
             .rounds
             .iter()
             .map(|r| r.success_probability)
-            .collect();
-        (Some(refined.model), refined.plan, rounds)
-    } else {
-        let plan = plan_risk_aware(&g, &maze, &plan_spec, seed, &planner)?;
-        (None, plan, Vec::new())
-    };
-    let model = refined_model.as_ref().unwrap_or(&g);
+            .collect(),
+        model: Some(refined.model),
+        risk_plan: refined.plan,
+    })
+}
+
+/// The open-loop execution, with its steps as held-out steps of the model that planned it.
+struct OpenLoop {
+    execution: Execution,
+    /// Each executed step (from the pose the previous one reached) and its prediction.
+    chained: Vec<StepOutcome>,
+    predictions: Vec<StepPrediction>,
+}
+
+/// Executes the plan open loop in the maze, reported as a progress line.
+fn run_open_loop(
+    world: &World,
+    risk_plan: &RiskPlan,
+    model: &LearnedPrimitives,
+    say: &Progress,
+) -> Result<OpenLoop, MazeError> {
     let plan = &risk_plan.plan;
-    let open = execute_open_loop(&maze_setup, &maze, plan, &steps_of, seconds)?;
-    let open_loop_success = open.summary.reached_goal && open.summary.collisions == 0;
-    say(format!(
+    let open = execute_open_loop(
+        &world.setup,
+        world.maze,
+        plan,
+        world.steps_of,
+        world.seconds,
+    )?;
+    let summary = &open.summary;
+    say.line(format!(
         "open loop: {} steps, predicted P(success) {:.2}, end ({:.1}, {:.1}) mm, {:.1} mm from the goal, {} wall contacts, planned vs executed {:.1} mm",
         plan.steps.len(),
         risk_plan.success_probability,
-        open.summary.end.x,
-        open.summary.end.y,
-        open.summary.end_goal_distance_mm,
-        open.summary.collisions,
-        open.summary.planned_vs_executed_mm
+        summary.end.x,
+        summary.end.y,
+        summary.end_goal_distance_mm,
+        summary.collisions,
+        summary.planned_vs_executed_mm
     ));
-    let chained: Vec<StepOutcome> = open
+    let chained = open
         .step_poses
         .windows(2)
         .map(|w| relative_step(w[0], w[1]))
         .collect();
-    let chained_predictions = model.predict_batch(&plan.steps);
-    let open_loop_steps = calibration(
-        "open-loop maze steps, executed in a chain",
-        &chained_predictions,
-        &chained,
-    );
-    calibration_points.push(calibration_points_of(
-        "open-loop maze steps",
-        &chained_predictions,
-        &chained,
-    ));
-    records.extend(open.records.iter().cloned());
-    files.extend(write_figure(
-        out_dir,
-        "maze_path",
-        &maze_figure("Maze: planned and executed (open loop)", &maze, plan, &open),
-    )?);
-    stop_if_asked()?;
-    let replanned = if options.replan && !open_loop_success {
-        say("open loop missed the goal or touched a wall: replanning after every step".into());
-        let closed = execute_replanned(
-            &maze_setup,
-            &maze,
-            &plan_spec,
-            model,
-            &steps_of,
-            seconds,
-            seed,
-            &planner,
-        )?;
-        say(format!(
-            "replanned: {} steps, end ({:.1}, {:.1}) mm, {:.1} mm from the goal, {} wall contacts",
-            closed.execution.summary.steps,
-            closed.execution.summary.end.x,
-            closed.execution.summary.end.y,
-            closed.execution.summary.end_goal_distance_mm,
-            closed.execution.summary.collisions
-        ));
-        records.extend(closed.execution.records.iter().cloned());
-        files.extend(write_figure(
-            out_dir,
-            "maze_path_replanned",
-            &maze_figure(
-                "Maze: replanned after every step",
-                &maze,
-                &closed.plan,
-                &closed.execution,
-            ),
-        )?);
-        Some(closed.execution)
-    } else {
-        None
-    };
-    let plan_table = plan_csv(&data.param_names, plan, &open);
-    let plan_path = out_dir.join("maze_plan.csv");
-    std::fs::write(&plan_path, plan_table).map_err(io_error(&plan_path))?;
-    files.push("maze_plan.csv".into());
-    files.extend(write_figure(
-        out_dir,
-        CALIBRATION_FIGURE,
-        &calibration_figure(calibration_points),
-    )?);
-
-    // Open loop counts when it reached the goal without touching a wall; else the replanned
-    // run when it reached it; else open loop when it reached it touching a wall.
-    let (reached_goal, reached_by, collisions) = match &replanned {
-        _ if open_loop_success => (true, "open_loop", open.summary.collisions),
-        Some(r) if r.summary.reached_goal => (true, "replanned", r.summary.collisions),
-        _ if open.summary.reached_goal => (true, "open_loop", open.summary.collisions),
-        Some(r) => (false, "none", r.summary.collisions),
-        None => (false, "none", open.summary.collisions),
-    };
-    files.push("summary.json".into());
-    let summary = Summary {
-        experiment: experiment.name.clone(),
-        fingerprint: fingerprint.clone(),
-        seed,
-        overrides: options.overrides_text.clone(),
-        data: reused.summary.clone(),
-        accuracy,
-        maze: MazeSummary {
-            reached_goal,
-            reached_by: reached_by.into(),
-            collisions,
-            planned_vs_executed_mm: open.summary.planned_vs_executed_mm,
-            planned_steps: plan.steps.len(),
-            plan_reaches_goal: plan.reached_goal,
-            plan_goal_distance_mm: plan.predicted_goal_distance_mm,
-            candidates_tried: plan.candidates_tried,
-            candidates_clear: plan.candidates_clear,
-            candidates_reached_goal: plan.candidates_reached_goal,
-            risk: risk_plan.risk,
-            meets_risk: risk_plan.meets_risk,
-            predicted_success_probability: risk_plan.success_probability,
-            predicted_clear_probability: risk_plan.clear_probability,
-            predicted_goal_probability: risk_plan.goal_probability,
-            open_loop_success,
-            refine: plan_spec.refine,
-            refine_predicted_success: refine_rounds,
-            calibration: MazeCalibration {
-                held_out_curve: held_out,
-                accuracy_map: map_calibration,
-                open_loop_steps,
-            },
-            open_loop: open.summary.clone(),
-            replanned: replanned.as_ref().map(|r| r.summary.clone()),
-        },
-        files,
-    };
-    folder
-        .write_trials(&records)
-        .map_err(|e| MazeError::Folder(Box::new(e)))?;
-    report::write_json(&summary, &out_dir.join("summary.json"))?;
-    say(format!(
-        "reached goal: {reached_goal} ({reached_by}), {collisions} wall contacts, {:.1} s",
-        started.elapsed().as_secs_f64()
-    ));
-    Ok(MazeOutcome {
-        summary,
-        records,
-        wall_seconds: started.elapsed().as_secs_f64(),
+    Ok(OpenLoop {
+        execution: open,
+        chained,
+        predictions: model.predict_batch(&plan.steps),
     })
+}
+
+/// The closed-loop run after an open loop that missed the goal or touched a wall, reported
+/// as a progress line.
+fn run_replanned(
+    job: &Job,
+    world: &World,
+    model: &LearnedPrimitives,
+    planner: &RiskOptions,
+    say: &Progress,
+) -> Result<Replanned, MazeError> {
+    say.line("open loop missed the goal or touched a wall: replanning after every step".into());
+    let closed = execute_replanned(
+        &world.setup,
+        world.maze,
+        &job.plan_spec,
+        model,
+        world.steps_of,
+        world.seconds,
+        job.seed,
+        planner,
+    )?;
+    let summary = &closed.execution.summary;
+    say.line(format!(
+        "replanned: {} steps, end ({:.1}, {:.1}) mm, {:.1} mm from the goal, {} wall contacts",
+        summary.steps,
+        summary.end.x,
+        summary.end.y,
+        summary.end_goal_distance_mm,
+        summary.collisions
+    ));
+    Ok(closed)
 }
 
 fn fmt_mm(v: Option<f64>) -> String {

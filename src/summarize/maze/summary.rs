@@ -1,6 +1,9 @@
-//! The maze stage: the typed `summary.json` of a maze run.
+//! The typed `summary.json` of a maze run: where the training data came from, the accuracy
+//! map's figures, the plan and its executions, and g's calibration.
 
-use super::*;
+use crate::primitives::Calibration;
+use crate::spec::Pose2;
+use serde::Serialize;
 
 /// Where the training data came from.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -56,6 +59,13 @@ pub struct ExecutionSummary {
     /// Distance between the planned and executed end points (mm); for the replanned run,
     /// between the last step's prediction (from the observed pose before it) and its result.
     pub planned_vs_executed_mm: f64,
+}
+
+impl ExecutionSummary {
+    /// Ended in the goal without touching a wall.
+    pub fn success(&self) -> bool {
+        self.reached_goal && self.collisions == 0
+    }
 }
 
 /// The `maze` object of `summary.json`.
@@ -121,12 +131,4 @@ pub struct Summary {
     pub accuracy: Option<AccuracySummary>,
     pub maze: MazeSummary,
     pub files: Vec<String>,
-}
-
-/// What [`run_maze`] did.
-#[derive(Debug, Clone)]
-pub struct MazeOutcome {
-    pub summary: Summary,
-    pub records: Vec<TrialRecord>,
-    pub wall_seconds: f64,
 }

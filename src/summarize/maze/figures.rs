@@ -1,8 +1,65 @@
-//! The maze stage: the maze figures and the plan table.
+//! The maze run's figure data: the accuracy map (Fig. 11), the planned and executed paths
+//! (Fig. 12), the plan table and g's calibration scatter.
 
-use super::*;
+use super::{AccuracyErrors, Executed, Steps};
+use crate::primitives::Plan;
+use crate::report::{
+    Figure, HeatmapPanel, Heatmaps, MazeFigure, ParetoFronts, PlannedPoint, PointSet,
+};
+use crate::spec::{Maze, Sense};
 
-pub(super) fn maze_figure(title: &str, maze: &Maze, plan: &Plan, execution: &Execution) -> Figure {
+/// The accuracy map's file stem (`accuracy_map.{svg,csv}`).
+pub const ACCURACY_FIGURE: &str = "accuracy_map";
+/// The open-loop path's file stem (`maze_path.{svg,csv}`).
+pub const PATH_FIGURE: &str = "maze_path";
+/// The replanned path's file stem (`maze_path_replanned.{svg,csv}`).
+pub const REPLANNED_FIGURE: &str = "maze_path_replanned";
+/// The plan table (`maze_plan.csv`, no drawing).
+pub const PLAN_TABLE: &str = "maze_plan.csv";
+/// The calibration figure's file stem (`maze_calibration.{svg,csv}`).
+pub const CALIBRATION_FIGURE: &str = "maze_calibration";
+
+/// Target error of both policies over the grid: one heatmap panel each, the training
+/// targets marked.
+pub fn accuracy_figure(errors: &AccuracyErrors) -> Figure {
+    let n = errors.grid;
+    let extent = errors.extent_mm;
+    let grid_of = |errors: &[f64]| -> Vec<Vec<f64>> {
+        errors.chunks(n.max(1)).map(|row| row.to_vec()).collect()
+    };
+    let axis = |lo: f64, hi: f64| -> Vec<f64> {
+        if n == 1 {
+            vec![hi]
+        } else {
+            (0..n)
+                .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+                .collect()
+        }
+    };
+    Figure::Heatmaps(Heatmaps {
+        title: "Target error in the simulator: cBO policy vs learned primitives".into(),
+        x_label: "target Δx (mm)".into(),
+        y_label: "target Δy (mm)".into(),
+        value_label: "error (mm)".into(),
+        x: axis(0.0, extent),
+        y: axis(-extent, extent),
+        panels: vec![
+            HeatmapPanel {
+                title: "cBO policy".into(),
+                values: grid_of(&errors.cbo),
+            },
+            HeatmapPanel {
+                title: "learned model g".into(),
+                values: grid_of(&errors.g),
+            },
+        ],
+        targets: errors.train_targets.clone(),
+    })
+}
+
+/// The maze with the planned path (each step's predicted end point and its sd) and the
+/// executed trajectory.
+pub fn maze_figure(title: &str, maze: &Maze, plan: &Plan, execution: &Executed) -> Figure {
     Figure::Maze(MazeFigure {
         title: title.into(),
         x_label: "x (mm)".into(),
@@ -26,7 +83,7 @@ pub(super) fn maze_figure(title: &str, maze: &Maze, plan: &Plan, execution: &Exe
                 sd_y: *sd,
             })
             .collect(),
-        executed: execution.path.clone(),
+        executed: execution.path.to_vec(),
         step_ends: execution
             .step_poses
             .iter()
@@ -36,20 +93,8 @@ pub(super) fn maze_figure(title: &str, maze: &Maze, plan: &Plan, execution: &Exe
     })
 }
 
-pub(super) fn write_figure(
-    out_dir: &Path,
-    name: &str,
-    figure: &Figure,
-) -> Result<Vec<String>, MazeError> {
-    let svg = format!("{name}.svg");
-    let csv = format!("{name}.csv");
-    report::render_svg(figure, &out_dir.join(&svg))?;
-    report::write_csv(figure, &out_dir.join(&csv))?;
-    Ok(vec![svg, csv])
-}
-
 /// The plan as a table: θ per step, the predicted and the executed pose after it.
-pub(super) fn plan_csv(names: &[String], plan: &Plan, open: &Execution) -> String {
+pub fn plan_csv(names: &[String], plan: &Plan, open: &Executed) -> String {
     let mut out = String::from("step");
     for n in names {
         out.push(',');
@@ -85,19 +130,13 @@ pub(super) fn plan_csv(names: &[String], plan: &Plan, open: &Execution) -> Strin
     out
 }
 
-/// The calibration figure's file stem (`maze_calibration.{svg,csv}`).
-pub(super) const CALIBRATION_FIGURE: &str = "maze_calibration";
-
 /// One source of held-out steps as figure points: (predicted position sd, observed position
 /// error), both mm; steps without a usable prediction or outcome are left out.
-pub(super) fn calibration_points_of(
-    label: &str,
-    predictions: &[StepPrediction],
-    observed: &[StepOutcome],
-) -> PointSet {
-    let points = predictions
+pub fn calibration_points_of(label: &str, steps: Steps) -> PointSet {
+    let points = steps
+        .predictions
         .iter()
-        .zip(observed)
+        .zip(steps.observed)
         .filter(|(p, o)| p.is_valid() && o.dx.is_finite() && o.dy.is_finite())
         .map(|(p, o)| {
             (
@@ -116,12 +155,12 @@ pub(super) fn calibration_points_of(
 /// Observed vs predicted error of g: a calibrated model's points scatter round
 /// `error ≈ 1.18 · sd` (the median of a 2-D Gaussian's radius), an over-confident one's lie
 /// above it.
-pub(super) fn calibration_figure(sets: Vec<PointSet>) -> Figure {
+pub fn calibration_figure(sets: Vec<PointSet>) -> Figure {
     Figure::ParetoFronts(ParetoFronts {
         title: "Calibration of g: observed end-point error vs predicted sd (held-out steps)".into(),
         x_label: "predicted position sd (mm)".into(),
         y_label: "observed position error (mm)".into(),
-        senses: (crate::spec::Sense::Minimize, crate::spec::Sense::Minimize),
+        senses: (Sense::Minimize, Sense::Minimize),
         sets,
     })
 }
