@@ -37,6 +37,22 @@ impl Cx {
             }
             return None;
         };
+        let values = self.compare_values(at, c_ast, ctx)?;
+        let at = self.compare_point(&values, at.len(), ctx, st)?;
+        Some(Compare {
+            optimizer: kind,
+            at,
+        })
+    }
+
+    /// The `at` assignments, per context dimension (`None`: not given): by dimension name, or
+    /// a whole point under a grouped context's name.
+    fn compare_values(
+        &mut self,
+        at: &[(ast::Ident, ast::ItemValue)],
+        c_ast: &ast::ContextAst,
+        ctx: &ContextSpec,
+    ) -> Option<Vec<Option<f64>>> {
         let mut values: Vec<Option<f64>> = vec![None; ctx.dims.len()];
         let mut ok = true;
         for (name, v) in at {
@@ -78,46 +94,46 @@ impl Cx {
                 ok = false;
             }
         }
-        if !ok {
-            return None;
-        }
+        ok.then_some(values)
+    }
+
+    /// The comparison point: a value for every dimension, each inside its range.
+    fn compare_point(
+        &mut self,
+        values: &[Option<f64>],
+        given: usize,
+        ctx: &ContextSpec,
+        st: &ast::Statement,
+    ) -> Option<Vec<f64>> {
         let mut out = Vec::new();
         for (v, d) in values.iter().zip(&ctx.dims) {
-            match v {
-                Some(x) => {
-                    let tol = 1e-9 * (d.hi - d.lo).abs().max(1.0);
-                    if *x < d.lo - tol || *x > d.hi + tol {
-                        self.err(Error::OutOfRange {
-                            what: format!("the comparison context for '{}'", d.name),
-                            value: fmt_q(*x, d.unit),
-                            range: format!("[{}, {}]", fmt_q(d.lo, d.unit), fmt_q(d.hi, d.unit)),
-                            span: st.span.miette(),
-                        });
-                        return None;
-                    }
-                    out.push(*x);
-                }
-                None => {
-                    self.err(Error::WrongCount {
-                        what: "compare".into(),
-                        expected: format!(
-                            "a value for every context dimension ({})",
-                            ctx.dims
-                                .iter()
-                                .map(|d| d.name.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                        found: at.len(),
-                        span: st.span.miette(),
-                    });
-                    return None;
-                }
+            let Some(x) = *v else {
+                self.err(Error::WrongCount {
+                    what: "compare".into(),
+                    expected: format!(
+                        "a value for every context dimension ({})",
+                        ctx.dims
+                            .iter()
+                            .map(|d| d.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                    found: given,
+                    span: st.span.miette(),
+                });
+                return None;
+            };
+            if context::outside(d, x) {
+                self.err(Error::OutOfRange {
+                    what: format!("the comparison context for '{}'", d.name),
+                    value: fmt_q(x, d.unit),
+                    range: format!("[{}, {}]", fmt_q(d.lo, d.unit), fmt_q(d.hi, d.unit)),
+                    span: st.span.miette(),
+                });
+                return None;
             }
+            out.push(x);
         }
-        Some(Compare {
-            optimizer: kind,
-            at: out,
-        })
+        Some(out)
     }
 }

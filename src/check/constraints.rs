@@ -76,12 +76,6 @@ impl Cx {
         params: &[Param],
     ) -> Option<(BTreeMap<usize, f64>, f64)> {
         use ast::ExprKind as E;
-        let nonlinear = |cx: &mut Cx, why: &str| {
-            cx.err(Error::NonLinear {
-                span: e.span.miette(),
-                reason: why.to_string(),
-            });
-        };
         Some(match &e.kind {
             E::Num(v) => (BTreeMap::new(), *v),
             E::Var(n) if n == "pi" => (BTreeMap::new(), std::f64::consts::PI),
@@ -102,54 +96,72 @@ impl Cx {
                 (t.into_iter().map(|(i, v)| (i, -v)).collect(), -c)
             }
             E::Bin(op, a, b) => {
-                let (at, ac) = self.linear(a, params)?;
-                let (bt, bc) = self.linear(b, params)?;
-                match op {
-                    ast::BinOpAst::Add | ast::BinOpAst::Sub => {
-                        let s = if *op == ast::BinOpAst::Add { 1.0 } else { -1.0 };
-                        let mut t = at;
-                        for (i, v) in bt {
-                            *t.entry(i).or_insert(0.0) += s * v;
-                        }
-                        (t, ac + s * bc)
-                    }
-                    ast::BinOpAst::Mul => {
-                        if at.is_empty() {
-                            (bt.into_iter().map(|(i, v)| (i, v * ac)).collect(), bc * ac)
-                        } else if bt.is_empty() {
-                            (at.into_iter().map(|(i, v)| (i, v * bc)).collect(), ac * bc)
-                        } else {
-                            nonlinear(self, "a product of parameters");
-                            return None;
-                        }
-                    }
-                    ast::BinOpAst::Div => {
-                        if !bt.is_empty() {
-                            nonlinear(self, "division by a parameter");
-                            return None;
-                        }
-                        if bc == 0.0 {
-                            self.err(Error::NotFinite {
-                                span: e.span.miette(),
-                                value: "a division by zero".into(),
-                            });
-                            return None;
-                        }
-                        (at.into_iter().map(|(i, v)| (i, v / bc)).collect(), ac / bc)
-                    }
-                    ast::BinOpAst::Pow => {
-                        if !at.is_empty() || !bt.is_empty() {
-                            nonlinear(self, "a power of a parameter");
-                            return None;
-                        }
-                        (BTreeMap::new(), ac.powf(bc))
-                    }
-                }
+                let a = self.linear(a, params)?;
+                let b = self.linear(b, params)?;
+                return self.linear_bin(e, *op, a, b);
             }
             E::Call(..) => {
-                nonlinear(self, "a function call");
+                self.nonlinear(e, "a function call");
                 return None;
             }
         })
+    }
+
+    /// `a op b` of two linear forms, when it is linear.
+    fn linear_bin(
+        &mut self,
+        e: &ast::Expr,
+        op: ast::BinOpAst,
+        (at, ac): (BTreeMap<usize, f64>, f64),
+        (bt, bc): (BTreeMap<usize, f64>, f64),
+    ) -> Option<(BTreeMap<usize, f64>, f64)> {
+        Some(match op {
+            ast::BinOpAst::Add | ast::BinOpAst::Sub => {
+                let s = if op == ast::BinOpAst::Add { 1.0 } else { -1.0 };
+                let mut t = at;
+                for (i, v) in bt {
+                    *t.entry(i).or_insert(0.0) += s * v;
+                }
+                (t, ac + s * bc)
+            }
+            ast::BinOpAst::Mul => {
+                if at.is_empty() {
+                    (bt.into_iter().map(|(i, v)| (i, v * ac)).collect(), bc * ac)
+                } else if bt.is_empty() {
+                    (at.into_iter().map(|(i, v)| (i, v * bc)).collect(), ac * bc)
+                } else {
+                    self.nonlinear(e, "a product of parameters");
+                    return None;
+                }
+            }
+            ast::BinOpAst::Div => {
+                if !bt.is_empty() {
+                    self.nonlinear(e, "division by a parameter");
+                    return None;
+                }
+                if bc == 0.0 {
+                    self.err(Error::NotFinite {
+                        span: e.span.miette(),
+                        value: "a division by zero".into(),
+                    });
+                    return None;
+                }
+                (at.into_iter().map(|(i, v)| (i, v / bc)).collect(), ac / bc)
+            }
+            ast::BinOpAst::Pow => {
+                if !at.is_empty() || !bt.is_empty() {
+                    self.nonlinear(e, "a power of a parameter");
+                    return None;
+                }
+                (BTreeMap::new(), ac.powf(bc))
+            }
+        })
+    }
+
+    fn nonlinear(&mut self, e: &ast::Expr, why: &str) {
+        self.err(Error::NonLinear {
+            span: e.span.miette(),
+            reason: why.to_string(),
+        });
     }
 }

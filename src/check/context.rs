@@ -250,87 +250,15 @@ impl Cx {
         what: &str,
     ) -> Option<Vec<Vec<f64>>> {
         let points: Vec<(Vec<f64>, ast::Span)> = match v {
-            ast::Values::List(items, _) => {
-                let mut out = Vec::new();
-                let mut ok = true;
-                for it in items {
-                    match self.context_point(it, dims, what) {
-                        Some(ps) => out.extend(ps.into_iter().map(|p| (p, it.span()))),
-                        None => ok = false,
-                    }
-                }
-                if !ok {
-                    return None;
-                }
-                out
-            }
+            ast::Values::List(items, _) => self.context_list(items, dims, what)?,
             ast::Values::One(q) => self
                 .context_point(&ast::ItemValue::Quantity(q.clone()), dims, what)?
                 .into_iter()
                 .map(|p| (p, q.span))
                 .collect(),
-            ast::Values::Interval(iv) => {
-                if dims.len() != 1 {
-                    self.err(Error::WrongCount {
-                        what: "an interval of contexts".into(),
-                        expected: "a 1-D context".into(),
-                        found: dims.len(),
-                        span: iv.span.miette(),
-                    });
-                    return None;
-                }
-                let d = &dims[0];
-                let lo = self.quantity_as(&iv.lo, what, d.unit);
-                let hi = self.quantity_as(&iv.hi, what, d.unit);
-                let Some(step_q) = &iv.step else {
-                    self.err(Error::WrongKind {
-                        what: "an interval of contexts".into(),
-                        expected: "a step (`lo .. hi step s`)".into(),
-                        found: "no step".into(),
-                        span: iv.span.miette(),
-                    });
-                    return None;
-                };
-                let step = self.quantity_as(step_q, what, d.unit);
-                let (lo, hi, step) = (lo?, hi?, step?);
-                if step <= 0.0 || lo > hi {
-                    self.err(Error::EmptyRange {
-                        lo: fmt_q(lo, d.unit),
-                        hi: fmt_q(hi, d.unit),
-                        span: iv.span.miette(),
-                    });
-                    return None;
-                }
-                let n = ((hi - lo) / step + 1e-9).floor() + 1.0;
-                if n > 100_000.0 {
-                    self.err(Error::OutOfRange {
-                        what: "the number of contexts".into(),
-                        value: fmt_num(n),
-                        range: "at most 100000".into(),
-                        span: iv.span.miette(),
-                    });
-                    return None;
-                }
-                (0..n as usize)
-                    .map(|i| (vec![lo + step * i as f64], iv.span))
-                    .collect()
-            }
+            ast::Values::Interval(iv) => self.context_interval(iv, dims, what)?,
         };
-        let mut ok = true;
-        for (p, span) in &points {
-            for (v, d) in p.iter().zip(dims) {
-                let tol = 1e-9 * (d.hi - d.lo).abs().max(1.0);
-                if *v < d.lo - tol || *v > d.hi + tol {
-                    self.err(Error::OutOfRange {
-                        what: format!("{what} for '{}'", d.name),
-                        value: fmt_q(*v, d.unit),
-                        range: format!("[{}, {}]", fmt_q(d.lo, d.unit), fmt_q(d.hi, d.unit)),
-                        span: span.miette(),
-                    });
-                    ok = false;
-                }
-            }
-        }
+        let mut ok = self.points_in_range(&points, dims, what);
         if points.is_empty() {
             self.err(Error::WrongCount {
                 what: what.to_string(),
@@ -347,4 +275,106 @@ impl Cx {
         }
         ok.then(|| points.into_iter().map(|(p, _)| p).collect())
     }
+
+    /// `[p, q, ...]`: every item's points, each with the item's span.
+    fn context_list(
+        &mut self,
+        items: &[ast::ItemValue],
+        dims: &[ContextDim],
+        what: &str,
+    ) -> Option<Vec<(Vec<f64>, ast::Span)>> {
+        let mut out = Vec::new();
+        let mut ok = true;
+        for it in items {
+            match self.context_point(it, dims, what) {
+                Some(ps) => out.extend(ps.into_iter().map(|p| (p, it.span()))),
+                None => ok = false,
+            }
+        }
+        ok.then_some(out)
+    }
+
+    /// `lo .. hi step s` over a 1-D context: at most 100,000 points.
+    fn context_interval(
+        &mut self,
+        iv: &ast::Interval,
+        dims: &[ContextDim],
+        what: &str,
+    ) -> Option<Vec<(Vec<f64>, ast::Span)>> {
+        let [d] = dims else {
+            self.err(Error::WrongCount {
+                what: "an interval of contexts".into(),
+                expected: "a 1-D context".into(),
+                found: dims.len(),
+                span: iv.span.miette(),
+            });
+            return None;
+        };
+        let lo = self.quantity_as(&iv.lo, what, d.unit);
+        let hi = self.quantity_as(&iv.hi, what, d.unit);
+        let Some(step_q) = &iv.step else {
+            self.err(Error::WrongKind {
+                what: "an interval of contexts".into(),
+                expected: "a step (`lo .. hi step s`)".into(),
+                found: "no step".into(),
+                span: iv.span.miette(),
+            });
+            return None;
+        };
+        let step = self.quantity_as(step_q, what, d.unit);
+        let (lo, hi, step) = (lo?, hi?, step?);
+        if step <= 0.0 || lo > hi {
+            self.err(Error::EmptyRange {
+                lo: fmt_q(lo, d.unit),
+                hi: fmt_q(hi, d.unit),
+                span: iv.span.miette(),
+            });
+            return None;
+        }
+        let n = ((hi - lo) / step + 1e-9).floor() + 1.0;
+        if n > 100_000.0 {
+            self.err(Error::OutOfRange {
+                what: "the number of contexts".into(),
+                value: fmt_num(n),
+                range: "at most 100000".into(),
+                span: iv.span.miette(),
+            });
+            return None;
+        }
+        Some(
+            (0..n as usize)
+                .map(|i| (vec![lo + step * i as f64], iv.span))
+                .collect(),
+        )
+    }
+
+    /// Every coordinate inside its dimension's range (each one outside is an error).
+    fn points_in_range(
+        &mut self,
+        points: &[(Vec<f64>, ast::Span)],
+        dims: &[ContextDim],
+        what: &str,
+    ) -> bool {
+        let mut ok = true;
+        for (p, span) in points {
+            for (v, d) in p.iter().zip(dims) {
+                if outside(d, *v) {
+                    self.err(Error::OutOfRange {
+                        what: format!("{what} for '{}'", d.name),
+                        value: fmt_q(*v, d.unit),
+                        range: format!("[{}, {}]", fmt_q(d.lo, d.unit), fmt_q(d.hi, d.unit)),
+                        span: span.miette(),
+                    });
+                    ok = false;
+                }
+            }
+        }
+        ok
+    }
+}
+
+/// `x` outside the dimension's range by more than a relative 1e-9 of its width.
+pub(super) fn outside(d: &ContextDim, x: f64) -> bool {
+    let tol = 1e-9 * (d.hi - d.lo).abs().max(1.0);
+    x < d.lo - tol || x > d.hi + tol
 }

@@ -197,50 +197,59 @@ impl Cx {
                 Expr::Bin(op, Box::new(a?), Box::new(b?))
             }
             E::Call(f, args) => {
-                let func = match f.name.as_str() {
-                    "abs" => Func::Abs,
-                    "sqrt" => Func::Sqrt,
-                    _ => {
-                        self.err(Error::UnknownName {
-                            what: "function",
-                            name: f.name.clone(),
-                            span: f.span.miette(),
-                            help: did_you_mean(&f.name, ["abs", "sqrt"])
-                                .or_else(|| Some("objectives may use abs() and sqrt()".into())),
-                        });
-                        return None;
-                    }
-                };
-                match args.as_slice() {
-                    [ast::Arg::Quantity(q)] if q.unit.is_none() => Expr::Call(
-                        func,
-                        Box::new(self.objective_expr(&q.expr, eval, metrics, ctx, params, names)?),
-                    ),
-                    [ast::Arg::Quantity(q)] => {
-                        let u = q.unit.as_ref().map_or(q.span, |u| u.span);
-                        self.err(Error::UnitMismatch {
-                            what: "an objective".into(),
-                            expected: "plain numbers".into(),
-                            found: q.unit.as_ref().map_or(String::new(), |u| u.symbol.clone()),
-                            span: u.miette(),
-                            help: Some(
-                                "objectives are in the metrics' own units; remove the unit".into(),
-                            ),
-                        });
-                        return None;
-                    }
-                    _ => {
-                        self.err(Error::WrongCount {
-                            what: format!("{}()", f.name),
-                            expected: "one argument".into(),
-                            found: args.len(),
-                            span: e.span.miette(),
-                        });
-                        return None;
-                    }
-                }
+                let (func, arg) = self.objective_call(e, f, args)?;
+                Expr::Call(
+                    func,
+                    Box::new(self.objective_expr(arg, eval, metrics, ctx, params, names)?),
+                )
             }
         })
+    }
+
+    /// `abs(x)` or `sqrt(x)`: the function and its one argument, a plain number.
+    fn objective_call<'e>(
+        &mut self,
+        e: &ast::Expr,
+        f: &ast::Ident,
+        args: &'e [ast::Arg],
+    ) -> Option<(Func, &'e ast::Expr)> {
+        let func = match f.name.as_str() {
+            "abs" => Func::Abs,
+            "sqrt" => Func::Sqrt,
+            _ => {
+                self.err(Error::UnknownName {
+                    what: "function",
+                    name: f.name.clone(),
+                    span: f.span.miette(),
+                    help: did_you_mean(&f.name, ["abs", "sqrt"])
+                        .or_else(|| Some("objectives may use abs() and sqrt()".into())),
+                });
+                return None;
+            }
+        };
+        match args {
+            [ast::Arg::Quantity(q)] if q.unit.is_none() => Some((func, &q.expr)),
+            [ast::Arg::Quantity(q)] => {
+                let u = q.unit.as_ref().map_or(q.span, |u| u.span);
+                self.err(Error::UnitMismatch {
+                    what: "an objective".into(),
+                    expected: "plain numbers".into(),
+                    found: q.unit.as_ref().map_or(String::new(), |u| u.symbol.clone()),
+                    span: u.miette(),
+                    help: Some("objectives are in the metrics' own units; remove the unit".into()),
+                });
+                None
+            }
+            _ => {
+                self.err(Error::WrongCount {
+                    what: format!("{}()", f.name),
+                    expected: "one argument".into(),
+                    found: args.len(),
+                    span: e.span.miette(),
+                });
+                None
+            }
+        }
     }
 
     /// An objective names something that is neither a metric nor a context.

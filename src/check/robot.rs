@@ -2,6 +2,8 @@
 
 use super::*;
 
+const TERRAINS: [&str; 3] = ["flat", "incline", "maze"];
+
 impl Cx {
     pub(super) fn robot(
         &mut self,
@@ -86,85 +88,14 @@ impl Cx {
         ctx: &[String],
         used: &mut Vec<String>,
     ) -> Option<Terrain> {
-        const TERRAINS: [&str; 3] = ["flat", "incline", "maze"];
         match v {
             ast::Value::Maze(m) => self.maze(m).map(Terrain::Maze),
             ast::Value::Quantity(q) => {
                 if let Some(id) = q.as_name() {
-                    if id.name == "flat" {
-                        return Some(Terrain::Flat);
-                    }
-                    self.err(Error::UnknownName {
-                        what: "terrain",
-                        name: id.name.clone(),
-                        span: id.span.miette(),
-                        help: did_you_mean(&id.name, TERRAINS).or_else(|| {
-                            Some("terrains: flat, incline(ANGLE or CONTEXT), maze { ... }".into())
-                        }),
-                    });
-                    return None;
+                    return self.named_terrain(&id);
                 }
                 if let (ast::ExprKind::Call(f, args), None) = (&q.expr.kind, &q.unit) {
-                    if f.name != "incline" {
-                        self.err(Error::UnknownName {
-                            what: "terrain",
-                            name: f.name.clone(),
-                            span: f.span.miette(),
-                            help: did_you_mean(&f.name, TERRAINS),
-                        });
-                        return None;
-                    }
-                    let [ast::Arg::Quantity(a)] = args.as_slice() else {
-                        self.err(Error::WrongCount {
-                            what: "incline()".into(),
-                            expected: "one angle or context name".into(),
-                            found: args.len(),
-                            span: q.span.miette(),
-                        });
-                        return None;
-                    };
-                    if let Some(id) = a.as_name() {
-                        if id.name != "pi" {
-                            if ctx.contains(&id.name) {
-                                used.push(id.name.clone());
-                                return Some(Terrain::Incline(spec::Quantity::Context(id.name)));
-                            }
-                            self.err(Error::UnknownName {
-                                what: "context",
-                                name: id.name.clone(),
-                                span: id.span.miette(),
-                                help: did_you_mean(&id.name, ctx.iter().map(String::as_str))
-                                    .or_else(|| {
-                                        Some(format!(
-                                        "declare it: `context {} in [0 deg, 30 deg] train [...]`",
-                                        id.name
-                                    ))
-                                    }),
-                            });
-                            return None;
-                        }
-                    }
-                    if a.unit.is_none() {
-                        self.err(Error::UnitMismatch {
-                            what: "an incline angle".into(),
-                            expected: Dim::Angle.describe().into(),
-                            found: "a plain number".into(),
-                            span: a.span.miette(),
-                            help: Some("write e.g. incline(12 deg)".into()),
-                        });
-                        return None;
-                    }
-                    let angle = self.quantity_as(a, "an incline angle", Unit::Rad)?;
-                    if angle.abs() >= std::f64::consts::FRAC_PI_2 {
-                        self.err(Error::OutOfRange {
-                            what: "the incline angle".into(),
-                            value: fmt_q(angle.to_degrees(), Unit::Deg),
-                            range: "(-90 deg, 90 deg)".into(),
-                            span: a.span.miette(),
-                        });
-                        return None;
-                    }
-                    return Some(Terrain::Incline(spec::Quantity::Fixed(angle)));
+                    return self.incline(q, f, args, ctx, used);
                 }
                 self.err(Error::WrongKind {
                     what: "terrain".into(),
@@ -186,6 +117,104 @@ impl Cx {
         }
     }
 
+    /// `terrain = flat` (any other bare name is an error).
+    fn named_terrain(&mut self, id: &ast::Ident) -> Option<Terrain> {
+        if id.name == "flat" {
+            return Some(Terrain::Flat);
+        }
+        self.err(Error::UnknownName {
+            what: "terrain",
+            name: id.name.clone(),
+            span: id.span.miette(),
+            help: did_you_mean(&id.name, TERRAINS)
+                .or_else(|| Some("terrains: flat, incline(ANGLE or CONTEXT), maze { ... }".into())),
+        });
+        None
+    }
+
+    /// `terrain = incline(ANGLE)` or `incline(CONTEXT)` (any other call is an error).
+    fn incline(
+        &mut self,
+        q: &ast::Quantity,
+        f: &ast::Ident,
+        args: &[ast::Arg],
+        ctx: &[String],
+        used: &mut Vec<String>,
+    ) -> Option<Terrain> {
+        if f.name != "incline" {
+            self.err(Error::UnknownName {
+                what: "terrain",
+                name: f.name.clone(),
+                span: f.span.miette(),
+                help: did_you_mean(&f.name, TERRAINS),
+            });
+            return None;
+        }
+        let [ast::Arg::Quantity(a)] = args else {
+            self.err(Error::WrongCount {
+                what: "incline()".into(),
+                expected: "one angle or context name".into(),
+                found: args.len(),
+                span: q.span.miette(),
+            });
+            return None;
+        };
+        match a.as_name() {
+            Some(id) if id.name != "pi" => self.incline_context(&id, ctx, used),
+            _ => self.incline_angle(a),
+        }
+    }
+
+    /// `incline(CONTEXT)`: the context must be declared; it is then used.
+    fn incline_context(
+        &mut self,
+        id: &ast::Ident,
+        ctx: &[String],
+        used: &mut Vec<String>,
+    ) -> Option<Terrain> {
+        if ctx.contains(&id.name) {
+            used.push(id.name.clone());
+            return Some(Terrain::Incline(spec::Quantity::Context(id.name.clone())));
+        }
+        self.err(Error::UnknownName {
+            what: "context",
+            name: id.name.clone(),
+            span: id.span.miette(),
+            help: did_you_mean(&id.name, ctx.iter().map(String::as_str)).or_else(|| {
+                Some(format!(
+                    "declare it: `context {} in [0 deg, 30 deg] train [...]`",
+                    id.name
+                ))
+            }),
+        });
+        None
+    }
+
+    /// `incline(ANGLE)`: an angle with its unit, strictly inside (-90 deg, 90 deg).
+    fn incline_angle(&mut self, a: &ast::Quantity) -> Option<Terrain> {
+        if a.unit.is_none() {
+            self.err(Error::UnitMismatch {
+                what: "an incline angle".into(),
+                expected: Dim::Angle.describe().into(),
+                found: "a plain number".into(),
+                span: a.span.miette(),
+                help: Some("write e.g. incline(12 deg)".into()),
+            });
+            return None;
+        }
+        let angle = self.quantity_as(a, "an incline angle", Unit::Rad)?;
+        if angle.abs() >= std::f64::consts::FRAC_PI_2 {
+            self.err(Error::OutOfRange {
+                what: "the incline angle".into(),
+                value: fmt_q(angle.to_degrees(), Unit::Deg),
+                range: "(-90 deg, 90 deg)".into(),
+                span: a.span.miette(),
+            });
+            return None;
+        }
+        Some(Terrain::Incline(spec::Quantity::Fixed(angle)))
+    }
+
     pub(super) fn point2(&mut self, p: &ast::Point, what: &str) -> Option<Point2> {
         if p.coords.len() != 2 {
             self.err(Error::WrongCount {
@@ -202,6 +231,18 @@ impl Cx {
     }
 
     pub(super) fn maze(&mut self, m: &ast::MazeAst) -> Option<Maze> {
+        let walls = self.maze_walls(m);
+        let start = self.maze_start(m);
+        let goal = self.maze_goal(m);
+        Some(Maze {
+            walls: walls?,
+            start: start?,
+            goal: goal?,
+        })
+    }
+
+    /// Every `wall a -> b -> ...` as segments; at least one wall.
+    fn maze_walls(&mut self, m: &ast::MazeAst) -> Option<Vec<Segment>> {
         let mut ok = true;
         let mut walls = Vec::new();
         for (pts, _) in &m.walls {
@@ -223,72 +264,64 @@ impl Cx {
             });
             ok = false;
         }
-        let start = match m.starts.as_slice() {
-            [(p, heading, _)] => {
-                let (xy, h) = if p.coords.len() == 3 && heading.is_none() {
-                    let x = self.quantity_as(&p.coords[0], "the start", Unit::Millimetre);
-                    let y = self.quantity_as(&p.coords[1], "the start", Unit::Millimetre);
-                    let h = self.quantity_as(&p.coords[2], "the start heading", Unit::Rad);
-                    (x.zip(y).map(|(x, y)| Point2 { x, y }), h)
-                } else {
-                    let xy = self.point2(p, "the start");
-                    let h = match heading {
-                        Some(q) => self.quantity_as(q, "the start heading", Unit::Rad),
-                        None => Some(0.0),
-                    };
-                    (xy, h)
-                };
-                xy.zip(h).map(|(p, h)| Pose2 {
-                    x: p.x,
-                    y: p.y,
-                    heading: h,
-                })
-            }
-            list => {
-                self.err(Error::WrongCount {
-                    what: "a maze".into(),
-                    expected: "exactly one start".into(),
-                    found: list.len(),
-                    span: list.get(1).map_or(m.span, |s| s.2).miette(),
-                });
-                None
-            }
+        ok.then_some(walls)
+    }
+
+    /// Exactly one `start (x, y, heading)` or `start (x, y) heading`; heading 0 by default.
+    fn maze_start(&mut self, m: &ast::MazeAst) -> Option<Pose2> {
+        let [(p, heading, _)] = m.starts.as_slice() else {
+            let list = m.starts.as_slice();
+            self.err(Error::WrongCount {
+                what: "a maze".into(),
+                expected: "exactly one start".into(),
+                found: list.len(),
+                span: list.get(1).map_or(m.span, |s| s.2).miette(),
+            });
+            return None;
         };
-        let goal = match m.goals.as_slice() {
-            [(p, r, _)] => {
-                let c = self.point2(p, "the goal");
-                let radius = self.quantity_as(r, "the goal radius", Unit::Millimetre);
-                if let Some(rv) = radius {
-                    if rv <= 0.0 {
-                        self.err(Error::OutOfRange {
-                            what: "the goal radius".into(),
-                            value: fmt_q(rv, Unit::Millimetre),
-                            range: "(0 mm, ∞)".into(),
-                            span: r.span.miette(),
-                        });
-                        ok = false;
-                    }
-                }
-                c.zip(radius)
-                    .map(|(center, radius)| Goal { center, radius })
-            }
-            list => {
-                self.err(Error::WrongCount {
-                    what: "a maze".into(),
-                    expected: "exactly one goal".into(),
-                    found: list.len(),
-                    span: list.get(1).map_or(m.span, |s| s.2).miette(),
-                });
-                None
-            }
+        let (xy, h) = if p.coords.len() == 3 && heading.is_none() {
+            let x = self.quantity_as(&p.coords[0], "the start", Unit::Millimetre);
+            let y = self.quantity_as(&p.coords[1], "the start", Unit::Millimetre);
+            let h = self.quantity_as(&p.coords[2], "the start heading", Unit::Rad);
+            (x.zip(y).map(|(x, y)| Point2 { x, y }), h)
+        } else {
+            let xy = self.point2(p, "the start");
+            let h = match heading {
+                Some(q) => self.quantity_as(q, "the start heading", Unit::Rad),
+                None => Some(0.0),
+            };
+            (xy, h)
         };
-        if !ok {
+        xy.zip(h).map(|(p, h)| Pose2 {
+            x: p.x,
+            y: p.y,
+            heading: h,
+        })
+    }
+
+    /// Exactly one `goal (x, y) radius R`, R > 0.
+    fn maze_goal(&mut self, m: &ast::MazeAst) -> Option<Goal> {
+        let [(p, r, _)] = m.goals.as_slice() else {
+            let list = m.goals.as_slice();
+            self.err(Error::WrongCount {
+                what: "a maze".into(),
+                expected: "exactly one goal".into(),
+                found: list.len(),
+                span: list.get(1).map_or(m.span, |s| s.2).miette(),
+            });
+            return None;
+        };
+        let center = self.point2(p, "the goal");
+        let radius = self.quantity_as(r, "the goal radius", Unit::Millimetre)?;
+        if radius <= 0.0 {
+            self.err(Error::OutOfRange {
+                what: "the goal radius".into(),
+                value: fmt_q(radius, Unit::Millimetre),
+                range: "(0 mm, ∞)".into(),
+                span: r.span.miette(),
+            });
             return None;
         }
-        Some(Maze {
-            walls,
-            start: start?,
-            goal: goal?,
-        })
+        center.map(|center| Goal { center, radius })
     }
 }
