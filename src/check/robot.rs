@@ -269,16 +269,7 @@ impl Cx {
 
     /// Exactly one `start (x, y, heading)` or `start (x, y) heading`; heading 0 by default.
     fn maze_start(&mut self, m: &ast::MazeAst) -> Option<Pose2> {
-        let [(p, heading, _)] = m.starts.as_slice() else {
-            let list = m.starts.as_slice();
-            self.err(Error::WrongCount {
-                what: "a maze".into(),
-                expected: "exactly one start".into(),
-                found: list.len(),
-                span: list.get(1).map_or(m.span, |s| s.2).miette(),
-            });
-            return None;
-        };
+        let (p, heading, _) = self.exactly_one(&m.starts, |s| s.2, m.span, "start")?;
         let (xy, h) = if p.coords.len() == 3 && heading.is_none() {
             let x = self.quantity_as(&p.coords[0], "the start", Unit::Millimetre);
             let y = self.quantity_as(&p.coords[1], "the start", Unit::Millimetre);
@@ -299,18 +290,30 @@ impl Cx {
         })
     }
 
+    /// The one `start` or `goal` of a maze (else an error at the second one, or at the maze
+    /// when there is none).
+    fn exactly_one<'t, T>(
+        &mut self,
+        list: &'t [T],
+        span: impl Fn(&T) -> ast::Span,
+        maze: ast::Span,
+        what: &str,
+    ) -> Option<&'t T> {
+        if let [one] = list {
+            return Some(one);
+        }
+        self.err(Error::WrongCount {
+            what: "a maze".into(),
+            expected: format!("exactly one {what}"),
+            found: list.len(),
+            span: list.get(1).map_or(maze, span).miette(),
+        });
+        None
+    }
+
     /// Exactly one `goal (x, y) radius R`, R > 0.
     fn maze_goal(&mut self, m: &ast::MazeAst) -> Option<Goal> {
-        let [(p, r, _)] = m.goals.as_slice() else {
-            let list = m.goals.as_slice();
-            self.err(Error::WrongCount {
-                what: "a maze".into(),
-                expected: "exactly one goal".into(),
-                found: list.len(),
-                span: list.get(1).map_or(m.span, |s| s.2).miette(),
-            });
-            return None;
-        };
+        let (p, r, _) = self.exactly_one(&m.goals, |g| g.2, m.span, "goal")?;
         let center = self.point2(p, "the goal");
         let radius = self.quantity_as(r, "the goal radius", Unit::Millimetre)?;
         if radius <= 0.0 {
