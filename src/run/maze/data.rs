@@ -1,6 +1,7 @@
 //! The maze stage: finding (or making) the run of the `data from` experiment and reading its trials.
 
 use super::*;
+use crate::spec::Reuse;
 
 /// Everything about the reused experiment.
 pub(super) struct Reused {
@@ -22,88 +23,11 @@ pub(super) fn resolve_data(
         .as_ref()
         .ok_or_else(|| MazeError::NoData(experiment.name.clone()))?;
     let path = spec_dir.join(&reuse.path);
-    let load = |sets: &[String]| -> Result<Experiment, MazeError> {
-        let (spec, _) = crate::load::load(&path, sets).map_err(|d| MazeError::Load {
-            path: path.clone(),
-            message: d.to_string(),
-        })?;
-        let found = match &reuse.experiment {
-            Some(name) => spec.experiments.into_iter().find(|e| &e.name == name),
-            None => spec.experiments.into_iter().next(),
-        };
-        found.ok_or_else(|| MazeError::Load {
-            path: path.clone(),
-            message: format!(
-                "no experiment {}",
-                reuse.experiment.as_deref().unwrap_or("in the file")
-            ),
-        })
-    };
-    let base = load(&[])?;
-    let mut dir = options
-        .data_dir
-        .clone()
-        .unwrap_or_else(|| Path::new("runs").join(&base.name));
-    let mut meta = log::read_meta(&dir.join(RUN_FILE))?;
-    // With no run of the data experiment at hand, run only what the maze uses — the main
-    // study's repeat 0 (the paper's 250 trials), without its compare studies and figures —
-    // into the maze's own folder, so `flik run specs/maze.flik` on a fresh checkout takes
-    // minutes, not the full curriculum's hour, and never leaves a partial run in runs/curve.
-    let mut minimal = false;
-    if meta.is_none() && options.data_dir.is_none() {
-        dir = out_dir.join(format!("data-{}", base.name));
-        meta = log::read_meta(&dir.join(RUN_FILE))?;
-        minimal = true;
-    }
-    let minimal_experiment = |mut e: Experiment| {
-        e.repeat = 1;
-        e.compare.clear();
-        e.figures.clear();
-        e
-    };
-    let folder_error = |message: String| MazeError::DataFolder {
-        dir: dir.clone(),
-        message,
-    };
-    let (data_experiment, seed, overrides, needs_run) = match meta {
-        Some(meta) => {
-            if meta.experiment != base.name {
-                return Err(folder_error(format!(
-                    "holds a run of '{}', not of '{}'",
-                    meta.experiment, base.name
-                )));
-            }
-            let mut with_sets = load(&meta.overrides)?;
-            if minimal {
-                with_sets = minimal_experiment(with_sets);
-            }
-            if crate::run::fingerprint(&with_sets, meta.seed, &meta.overrides) != meta.fingerprint {
-                return Err(folder_error(format!(
-                    "holds a run of another version of {}; rerun it with `flik run {} --fresh` \
-                     or remove the folder",
-                    path.display(),
-                    path.display()
-                )));
-            }
-            let plan = run_plan::plan(&with_sets, Some(meta.seed));
-            let logged = read_records(&dir.join(TRIALS_FILE))?;
-            (
-                with_sets,
-                meta.seed,
-                meta.overrides,
-                !training_complete(&plan, &logged),
-            )
-        }
-        None => {
-            let seed = options.seed.unwrap_or(base.seed);
-            let data = if minimal {
-                minimal_experiment(base)
-            } else {
-                base
-            };
-            (data, seed, Vec::new(), true)
-        }
-    };
+    let base = load_data_experiment(&path, reuse, &[])?;
+    let found = find_data_run(&base, out_dir, options)?;
+    let (data_experiment, seed, overrides, needs_run) =
+        what_to_run(&path, reuse, base, &found, options)?;
+    let dir = &found.dir;
     if needs_run {
         if !options.quiet {
             eprintln!(
@@ -113,28 +37,14 @@ pub(super) fn resolve_data(
                 dir.display()
             );
         }
-        let spec = Spec {
-            experiments: vec![data_experiment.clone()],
-        };
-        let run_options = RunOptions {
-            out: Some(dir.clone()),
-            seed: Some(seed),
-            jobs: options.jobs,
-            quiet: options.quiet,
-            fresh: false,
-            overrides_text: overrides.clone(),
-        };
-        crate::run::run_file(&spec, &path, &run_options)
-            .map_err(|e| MazeError::DataRun(Box::new(e)))?;
+        run_data(&data_experiment, &path, dir, seed, &overrides, options)?;
     }
     let meta = log::read_meta(&dir.join(RUN_FILE))?
-        .ok_or_else(|| folder_error("no run.json after the run".into()))?;
+        .ok_or_else(|| found.error("no run.json after the run".into()))?;
     let plan = run_plan::plan(&data_experiment, Some(seed));
     let records = read_records(&dir.join(TRIALS_FILE))?;
     if !training_complete(&plan, &records) {
-        return Err(folder_error(
-            "the data run did not complete repeat 0 of its main study".into(),
-        ));
+        return Err(found.error("the data run did not complete repeat 0 of its main study".into()));
     }
     let complete = records.len() >= plan.total_trials();
     if !complete && !options.quiet {
@@ -165,6 +75,154 @@ pub(super) fn resolve_data(
         plan,
         records,
     })
+}
+
+/// The `data from` experiment with the `--set` texts `sets`.
+fn load_data_experiment(
+    path: &Path,
+    reuse: &Reuse,
+    sets: &[String],
+) -> Result<Experiment, MazeError> {
+    let (spec, _) = crate::load::load(path, sets).map_err(|d| MazeError::Load {
+        path: path.to_path_buf(),
+        message: d.to_string(),
+    })?;
+    let found = match &reuse.experiment {
+        Some(name) => spec.experiments.into_iter().find(|e| &e.name == name),
+        None => spec.experiments.into_iter().next(),
+    };
+    found.ok_or_else(|| MazeError::Load {
+        path: path.to_path_buf(),
+        message: format!(
+            "no experiment {}",
+            reuse.experiment.as_deref().unwrap_or("in the file")
+        ),
+    })
+}
+
+/// The folder the data run lives in (or will), and its `run.json` if there is one.
+struct DataRun {
+    dir: PathBuf,
+    meta: Option<RunMeta>,
+    /// The maze's own `data-<name>/`, holding only what the maze uses.
+    minimal: bool,
+}
+
+impl DataRun {
+    fn error(&self, message: String) -> MazeError {
+        MazeError::DataFolder {
+            dir: self.dir.clone(),
+            message,
+        }
+    }
+}
+
+/// `--data-dir`, else `runs/<name>/`; with no run there (and no `--data-dir`), the maze's own
+/// `data-<name>/`.
+fn find_data_run(
+    base: &Experiment,
+    out_dir: &Path,
+    options: &MazeOptions,
+) -> Result<DataRun, MazeError> {
+    let dir = options
+        .data_dir
+        .clone()
+        .unwrap_or_else(|| Path::new("runs").join(&base.name));
+    let meta = log::read_meta(&dir.join(RUN_FILE))?;
+    // With no run of the data experiment at hand, run only what the maze uses — the main
+    // study's repeat 0 (the paper's 250 trials), without its compare studies and figures —
+    // into the maze's own folder, so `flik run specs/maze.flik` on a fresh checkout takes
+    // minutes, not the full curriculum's hour, and never leaves a partial run in runs/curve.
+    if meta.is_none() && options.data_dir.is_none() {
+        let dir = out_dir.join(format!("data-{}", base.name));
+        let meta = log::read_meta(&dir.join(RUN_FILE))?;
+        return Ok(DataRun {
+            dir,
+            meta,
+            minimal: true,
+        });
+    }
+    Ok(DataRun {
+        dir,
+        meta,
+        minimal: false,
+    })
+}
+
+/// Only what the maze uses: repeat 0, no compare studies, no figures.
+fn minimal_experiment(mut e: Experiment) -> Experiment {
+    e.repeat = 1;
+    e.compare.clear();
+    e.figures.clear();
+    e
+}
+
+/// The data experiment as run (with the run's `--set` texts), its seed and `--set` texts,
+/// and whether it must be run (or resumed) first; a run of another experiment or of another
+/// version of the file is refused.
+fn what_to_run(
+    path: &Path,
+    reuse: &Reuse,
+    base: Experiment,
+    found: &DataRun,
+    options: &MazeOptions,
+) -> Result<(Experiment, u64, Vec<String>, bool), MazeError> {
+    let Some(meta) = &found.meta else {
+        let seed = options.seed.unwrap_or(base.seed);
+        let data = if found.minimal {
+            minimal_experiment(base)
+        } else {
+            base
+        };
+        return Ok((data, seed, Vec::new(), true));
+    };
+    if meta.experiment != base.name {
+        return Err(found.error(format!(
+            "holds a run of '{}', not of '{}'",
+            meta.experiment, base.name
+        )));
+    }
+    let mut with_sets = load_data_experiment(path, reuse, &meta.overrides)?;
+    if found.minimal {
+        with_sets = minimal_experiment(with_sets);
+    }
+    if crate::run::fingerprint(&with_sets, meta.seed, &meta.overrides) != meta.fingerprint {
+        return Err(found.error(format!(
+            "holds a run of another version of {}; rerun it with `flik run {} --fresh` \
+             or remove the folder",
+            path.display(),
+            path.display()
+        )));
+    }
+    let plan = run_plan::plan(&with_sets, Some(meta.seed));
+    let logged = read_records(&found.dir.join(TRIALS_FILE))?;
+    let needs_run = !training_complete(&plan, &logged);
+    Ok((with_sets, meta.seed, meta.overrides.clone(), needs_run))
+}
+
+/// Runs (or resumes) the data experiment into `dir` through the interpreter.
+fn run_data(
+    data_experiment: &Experiment,
+    path: &Path,
+    dir: &Path,
+    seed: u64,
+    overrides: &[String],
+    options: &MazeOptions,
+) -> Result<(), MazeError> {
+    let spec = Spec {
+        experiments: vec![data_experiment.clone()],
+    };
+    let run_options = RunOptions {
+        out: Some(dir.to_path_buf()),
+        seed: Some(seed),
+        jobs: options.jobs,
+        quiet: options.quiet,
+        fresh: false,
+        overrides_text: overrides.to_vec(),
+    };
+    crate::run::run_file(&spec, path, &run_options)
+        .map(|_| ())
+        .map_err(|e| MazeError::DataRun(Box::new(e)))
 }
 
 /// The records of a trial log, read-only (another process may be appending: a torn last
