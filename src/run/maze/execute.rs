@@ -179,15 +179,9 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
             ..maze.clone()
         };
         let step_seed = run_plan::splitmix64(seed ^ (executed.len() as u64 + 1));
-        let mut options = planner.clone();
-        let mut next = plan_risk_aware(g, &here, plan_spec, step_seed, &options);
-        // Near a wall the full clearance may already be violated: relax it rather than stop.
-        while matches!(next, Err(PlanError::StartBlocked { .. })) && options.clearance_mm > 0.5 {
-            options.clearance_mm /= 2.0;
-            next = plan_risk_aware(g, &here, plan_spec, step_seed, &options);
-        }
-        let Ok(next) = next else { break };
-        let next = next.plan;
+        let Some(next) = replan_from(g, &here, plan_spec, step_seed, planner) else {
+            break;
+        };
         let Some(theta) = next.steps.first().cloned() else {
             break;
         };
@@ -212,10 +206,27 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
         contacts_before = result.wall_contacts;
         last = Some((result, poses));
     }
-    let (path, step_poses, collisions, fell, end) = match &last {
+    let last_prediction = predicted.last().copied().unwrap_or(maze.start);
+    let execution = replanned_execution(maze, last, executed.len(), last_prediction, records);
+    Ok(Replanned {
+        execution,
+        plan: executed_plan(maze, executed, predicted, sds),
+    })
+}
+
+/// The replanned run's execution from its last simulated sequence (all steps so far, from
+/// the start; none: the robot stayed at the start).
+fn replanned_execution(
+    maze: &Maze,
+    last: Option<(crate::sim::SequenceResult, Vec<Pose2>)>,
+    steps: usize,
+    last_prediction: Pose2,
+    records: Vec<TrialRecord>,
+) -> Execution {
+    let (path, step_poses, collisions, fell, end) = match last {
         Some((result, poses)) => (
             result.trajectory.iter().map(|s| (s.x_mm, s.y_mm)).collect(),
-            poses.clone(),
+            poses,
             result.wall_contacts,
             result.fell,
             result.end_pose,
@@ -228,16 +239,53 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
             maze.start,
         ),
     };
+    Execution {
+        summary: ExecutionSummary {
+            steps,
+            reached_goal: goal_distance(maze, &end) <= maze.goal.radius,
+            collisions,
+            fell,
+            end,
+            end_goal_distance_mm: goal_distance(maze, &end),
+            planned_vs_executed_mm: (last_prediction.x - end.x).hypot(last_prediction.y - end.y),
+        },
+        path,
+        step_poses,
+        records,
+    }
+}
+
+/// A risk-aware plan from `here` (its start the observed pose); near a wall, where the full
+/// clearance may already be violated, the clearance is halved until it plans (down to
+/// 0.5 mm) rather than stop. `None`: no plan.
+fn replan_from<M: PrimitiveModel + ?Sized>(
+    g: &M,
+    here: &Maze,
+    plan_spec: &PlanSpec,
+    seed: u64,
+    planner: &RiskOptions,
+) -> Option<Plan> {
+    let mut options = planner.clone();
+    let mut next = plan_risk_aware(g, here, plan_spec, seed, &options);
+    while matches!(next, Err(PlanError::StartBlocked { .. })) && options.clearance_mm > 0.5 {
+        options.clearance_mm /= 2.0;
+        next = plan_risk_aware(g, here, plan_spec, seed, &options);
+    }
+    next.ok().map(|p| p.plan)
+}
+
+/// The replanned run as a plan: the executed θ, each step's prediction from the pose observed
+/// before it, and its sd.
+fn executed_plan(maze: &Maze, steps: Vec<Vec<f64>>, predicted: Vec<Pose2>, sds: Vec<f64>) -> Plan {
     let last_prediction = predicted.last().copied().unwrap_or(maze.start);
-    let reached = goal_distance(maze, &end) <= maze.goal.radius;
-    let plan = Plan {
-        steps: executed.clone(),
-        predicted: predicted.clone(),
-        predicted_sd_mm: sds,
+    Plan {
+        steps,
         path: predicted
             .iter()
             .map(|p| Point2 { x: p.x, y: p.y })
             .collect(),
+        predicted,
+        predicted_sd_mm: sds,
         predicted_goal_distance_mm: goal_distance(maze, &last_prediction),
         shooting_goal_distance_mm: goal_distance(maze, &last_prediction),
         reached_goal: goal_distance(maze, &last_prediction) <= maze.goal.radius,
@@ -245,25 +293,7 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
         candidates_tried: 0,
         candidates_clear: 0,
         candidates_reached_goal: 0,
-    };
-    Ok(Replanned {
-        execution: Execution {
-            summary: ExecutionSummary {
-                steps: executed.len(),
-                reached_goal: reached,
-                collisions,
-                fell,
-                end,
-                end_goal_distance_mm: goal_distance(maze, &end),
-                planned_vs_executed_mm: (last_prediction.x - end.x)
-                    .hypot(last_prediction.y - end.y),
-            },
-            path,
-            step_poses,
-            records,
-        },
-        plan,
-    })
+    }
 }
 
 /// The trial lines of one `plan { refine }` execution (study `maze/refine`, repeat = round).
