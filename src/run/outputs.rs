@@ -1,6 +1,6 @@
 //! The run's hand-over to [`crate::summarize`], for every experiment kind: the plan and the
 //! stops (or the maze stage's measurements) as the summary's plain input, then the summary
-//! and figure files written into the run folder by the one writer, [`summarize::write`].
+//! and figure files written into the run folder by the one writer, [`summarize::write()`].
 
 use super::folder::SUMMARY_FILE;
 use super::log::{TrialRecord, RUN_FILE, TRIALS_FILE};

@@ -9,7 +9,7 @@
 //! | `context_generalisation` | [`context`] |
 //! | `cpg_trace`, `gait_pattern` | [`controller`] |
 //! | a maze run's `summary.json` and figures (accuracy map, paths, plan, calibration) | [`maze`] |
-//! | writing summary.json, the CSVs and the SVGs, for every experiment kind | [`write`] |
+//! | writing summary.json, the CSVs and the SVGs, for every experiment kind | [`mod@write`] |
 //!
 //! Figures (data in `summary.json` under `figures`, table in `<kind>.csv`):
 //! - `learning_curve`: per main study and its random baseline, per trial (1-based), the
@@ -155,7 +155,7 @@ pub struct Summary<'a> {
 }
 
 /// One figure's files (or a table's, with no SVG): its SVGs (file name, drawing) and its CSV
-/// table (file name, text), written by [`write`].
+/// table (file name, text), written by [`write()`].
 pub struct FigureFiles {
     pub svgs: Vec<(String, Figure)>,
     pub csv: (String, String),

@@ -16,7 +16,7 @@ pub enum WriteError {
     File(#[from] LogError),
 }
 
-/// The names of the files [`write`] writes for `figures`, in writing order (the summary
+/// The names of the files [`write()`] writes for `figures`, in writing order (the summary
 /// itself not included).
 pub fn file_names(figures: &[FigureFiles]) -> Vec<String> {
     figures

@@ -1,7 +1,7 @@
 //! A maze run's summary and figures: the typed `summary.json` ([`Summary`]), the accuracy
 //! map's statistics, g's calibration on held-out steps, which execution counts as reaching
 //! the goal, and the figure files (accuracy map, open-loop and replanned paths, the plan
-//! table, the calibration scatter), written by [`super::write`] like every other kind's.
+//! table, the calibration scatter), written by [`super::write()`] like every other kind's.
 //!
 //! The input is plain data ([`Input`]): what [`crate::run::maze`] measured in the simulator.
 
