@@ -673,6 +673,19 @@ fn ellipse(cx: f64, cy: f64, rx: f64, ry: f64) -> Vec<(f64, f64)> {
 }
 
 fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
+    let axes = maze_axes(root, f)?;
+    let mut c = chart(root, &axes)?;
+    maze_goal(&mut c, f)?;
+    maze_planned(&mut c, f)?;
+    maze_executed(&mut c, f)?;
+    maze_walls(&mut c, f)?;
+    maze_start(&mut c, f, &axes)?;
+    draw_legend(&mut c, SeriesLabelPosition::UpperRight)
+}
+
+/// Axes over everything drawn, at equal scales, with a column on the right kept free for the
+/// legend so it never hides a wall or the path.
+fn maze_axes<'f>(root: &Area<'_>, f: &'f MazeFigure) -> Result<Axes<'f>, ReportError> {
     let planned_ext = f.planned.iter().flat_map(|p| {
         [
             (p.x - p.sd_x.abs(), p.y - p.sd_y.abs()),
@@ -708,8 +721,6 @@ fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
         x: x0,
         y: y0,
     };
-    // Equal scales, with a column on the right kept free for the legend so it never hides a
-    // wall or the path.
     const LEGEND_COLUMN_PX: f64 = 190.0;
     let (pw, ph) = plot_area_px(root.dim_in_pixel(), &probe)?;
     let (pw, ph) = (pw.max(1) as f64, ph.max(1) as f64);
@@ -722,8 +733,11 @@ fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
         y: (y_lo, y_lo + scale * ph),
         ..probe
     };
-    let mut c = chart(root, &axes)?;
+    Ok(axes)
+}
 
+/// The goal disc.
+fn maze_goal<'a, 'b: 'a>(c: &mut Chart<'a, 'b>, f: &MazeFigure) -> Result<(), ReportError> {
     let goal = series_color(2);
     let (gx, gy, gr) = (f.goal_center.0, f.goal_center.1, f.goal_radius);
     if gx.is_finite() && gy.is_finite() && gr.is_finite() && gr > 0.0 {
@@ -735,7 +749,11 @@ fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
         .label("goal")
         .legend(move |(x, y)| Circle::new((x + 11, y), 7, goal.mix(0.4).filled()));
     }
+    Ok(())
+}
 
+/// The planned path: each step's ±1 sd ellipse, the line and its points.
+fn maze_planned<'a, 'b: 'a>(c: &mut Chart<'a, 'b>, f: &MazeFigure) -> Result<(), ReportError> {
     let planned = series_color(0);
     let ellipses: Vec<Polygon<(f64, f64)>> = f
         .planned
@@ -766,7 +784,11 @@ fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
         });
     c.draw_series(path.iter().map(|&p| Circle::new(p, 3, planned.filled())))
         .map_err(draw_err)?;
+    Ok(())
+}
 
+/// The executed trajectory and each step's end.
+fn maze_executed<'a, 'b: 'a>(c: &mut Chart<'a, 'b>, f: &MazeFigure) -> Result<(), ReportError> {
     let exec = series_color(1);
     let executed: Vec<(f64, f64)> = f
         .executed
@@ -794,7 +816,11 @@ fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
     .legend(move |(x, y)| {
         EmptyElement::at((x + 11, y)) + Circle::new((0, 0), 4, exec.stroke_width(2))
     });
+    Ok(())
+}
 
+/// The walls.
+fn maze_walls<'a, 'b: 'a>(c: &mut Chart<'a, 'b>, f: &MazeFigure) -> Result<(), ReportError> {
     c.draw_series(
         f.walls
             .iter()
@@ -803,7 +829,15 @@ fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
     .map_err(draw_err)?
     .label("walls")
     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], INK.stroke_width(4)));
+    Ok(())
+}
 
+/// The start pose: a dot and a heading tick.
+fn maze_start<'a, 'b: 'a>(
+    c: &mut Chart<'a, 'b>,
+    f: &MazeFigure,
+    axes: &Axes<'_>,
+) -> Result<(), ReportError> {
     let (sx, sy, heading) = f.start;
     if sx.is_finite() && sy.is_finite() && heading.is_finite() {
         let len = 0.06 * (axes.x.1 - axes.x.0);
@@ -824,7 +858,7 @@ fn maze(root: &Area<'_>, f: &MazeFigure) -> Result<(), ReportError> {
         )))
         .map_err(draw_err)?;
     }
-    draw_legend(&mut c, SeriesLabelPosition::UpperRight)
+    Ok(())
 }
 
 fn cpg_trace(root: &Area<'_>, f: &CpgTrace) -> Result<(), ReportError> {
