@@ -1,7 +1,7 @@
 //! `context_generalisation` (cBO with test contexts): per trained policy and test context,
 //! the statistic and band over repeats of the policy's first objective.
 
-use super::curves::band_json;
+use super::data::{BandData, ContextData, ContextPoint, ContextSeries, FigureData};
 use super::{
     csv_num, file_safe, settings, stat_name, FigureFiles, Input, Role, Settings, StudyFigure,
 };
@@ -9,7 +9,6 @@ use crate::report::stats::{band, Band};
 use crate::report::{self, Figure};
 use crate::spec::{ContextSpec, Experiment, FigureKind};
 use crate::trials::TrialRecord;
-use serde_json::{json, Value};
 
 /// The context dimension to draw the policy against: the first whose values rise or fall
 /// strictly along the test list (the slope of `incline`; `target_y` for `curve`'s polar
@@ -47,7 +46,10 @@ pub fn context_generalisation(input: &Input) -> Option<StudyFigure> {
     for name in &policies {
         let rs = input.of_study(name);
         let points = policy_points(name, &rs, &tests, &settings, &mut csv);
-        series.push(json!({"study": name, "points": points}));
+        series.push(ContextSeries {
+            study: name.to_string(),
+            points,
+        });
         let file = if policies.len() == 1 {
             "context_generalisation.svg".to_string()
         } else {
@@ -60,7 +62,13 @@ pub fn context_generalisation(input: &Input) -> Option<StudyFigure> {
     }
     Some(StudyFigure {
         kind: "context_generalisation",
-        data: json!({"stat": stat_name(settings.stat), "band": settings.coverage, "dims": dims, "y": experiment.objectives.first().map(|o| o.text.clone()), "series": series}),
+        data: FigureData::Context(ContextData {
+            stat: stat_name(settings.stat),
+            band: settings.coverage,
+            dims,
+            y: experiment.objectives.first().map(|o| o.text.clone()),
+            series,
+        }),
         files: FigureFiles {
             svgs,
             csv: ("context_generalisation.csv".to_string(), csv),
@@ -83,7 +91,7 @@ fn policy_points(
     tests: &[Vec<f64>],
     settings: &Settings,
     csv: &mut String,
-) -> Vec<Value> {
+) -> Vec<ContextPoint> {
     let mut points = Vec::new();
     for (t, context) in tests.iter().enumerate() {
         let failed = rs.iter().filter(|r| r.trial == t && !r.is_ok()).count();
@@ -100,11 +108,11 @@ fn policy_points(
             )),
             None => csv.push_str(&format!("{name},{},,,,0,{failed}\n", ctx.join(","))),
         }
-        points.push(json!({
-            "context": context,
-            "value": b.as_ref().map(band_json),
-            "failed": failed,
-        }));
+        points.push(ContextPoint {
+            context: context.clone(),
+            value: b.as_ref().map(BandData::from),
+            failed,
+        });
     }
     points
 }

@@ -7,11 +7,11 @@
 //! `gait_pattern` one stance/swing panel per representative, time in gait cycles.
 //! `summary.json` keeps their parameters, duty and lift-off phases (CSV: the samples).
 
+use super::data::{CpgTraceData, FigureData, GaitPanelData, GaitPatternData};
 use super::{by_repeat, FigureFiles, Input, Role, StudyFigure};
 use crate::report::{self, Figure};
 use crate::spec::{FigureKind, Sense};
 use crate::trials::TrialRecord;
-use serde_json::json;
 
 /// Legs of the CPG-output figure: front left, as in the paper's figure.
 const TRACE_LEG: usize = 0;
@@ -214,13 +214,13 @@ fn cpg_trace(first: &Representative) -> StudyFigure {
     });
     StudyFigure {
         kind: "cpg_trace",
-        data: json!({
-            "study": first.study,
-            "leg": leg_name,
-            "params": first.display,
-            "duty": round6(crate::cpg::gait_duty(&first.params.leg_phases, config.duty)),
-            "period_s": round6(period),
-            "samples": samples.len(),
+        data: FigureData::CpgTrace(CpgTraceData {
+            study: first.study.clone(),
+            leg: leg_name,
+            params: first.display.clone(),
+            duty: round6(crate::cpg::gait_duty(&first.params.leg_phases, config.duty)),
+            period_s: round6(period),
+            samples: samples.len(),
         }),
         files: FigureFiles {
             svgs: vec![("cpg_trace.svg".to_string(), figure)],
@@ -233,7 +233,7 @@ fn cpg_trace(first: &Representative) -> StudyFigure {
 fn gait_pattern(reps: &[Representative]) -> StudyFigure {
     let config = crate::sim::trial::cpg_config();
     let mut panels = Vec::new();
-    let mut panels_json = Vec::new();
+    let mut panels_data = Vec::new();
     let mut csv = "gait,cycle,leg,stance\n".to_string();
     for rep in reps {
         let (period, samples) = controller_trace(&rep.params);
@@ -252,13 +252,13 @@ fn gait_pattern(reps: &[Representative]) -> StudyFigure {
                 ));
             }
         }
-        panels_json.push(json!({
-            "gait": rep.label,
-            "study": rep.study,
-            "params": rep.display,
-            "duty": round6(crate::cpg::gait_duty(&rep.params.leg_phases, config.duty)),
-            "lift_off_cycle": lift_offs(&samples, period),
-        }));
+        panels_data.push(GaitPanelData {
+            gait: rep.label.clone(),
+            study: rep.study.clone(),
+            params: rep.display.clone(),
+            duty: round6(crate::cpg::gait_duty(&rep.params.leg_phases, config.duty)),
+            lift_off_cycle: lift_offs(&samples, period),
+        });
         panels.push(report::GaitPattern {
             title: rep.label.clone(),
             x_label: "gait cycle".into(),
@@ -282,7 +282,9 @@ fn gait_pattern(reps: &[Representative]) -> StudyFigure {
     };
     StudyFigure {
         kind: "gait_pattern",
-        data: json!({"panels": panels_json}),
+        data: FigureData::GaitPattern(GaitPatternData {
+            panels: panels_data,
+        }),
         files: FigureFiles {
             svgs: vec![("gait_pattern.svg".to_string(), figure)],
             csv: ("gait_pattern.csv".to_string(), csv),

@@ -1,15 +1,15 @@
 //! `learning_curve` and `compare_curve`: per study, per trial, the statistic and band over
 //! repeats of the best-so-far value (several objectives: the hypervolume so far).
 
+use super::data::{CurveData, CurvePoint, CurveSeriesData, FigureData};
 use super::{
-    by_repeat, csv_num, file_safe, hypervolume, num, ok_min, ranges, settings, stat_name, to_min,
+    by_repeat, csv_num, file_safe, hypervolume, ok_min, ranges, settings, stat_name, to_min,
     FigureFiles, Input, Role, Settings, StudyFigure,
 };
 use crate::report::stats::{band, Band};
 use crate::report::{self, CurveSeries, Figure};
 use crate::spec::{FigureKind, Sense};
 use crate::trials::TrialRecord;
-use serde_json::{json, Value};
 
 /// Best-so-far curve of one repeat (None before the first ok trial); several objectives:
 /// hypervolume so far.
@@ -58,10 +58,6 @@ fn curve_bands(
         .collect()
 }
 
-pub fn band_json(b: &Band) -> Value {
-    json!({"stat": num(b.stat), "lo": num(b.lo), "hi": num(b.hi), "n": b.n})
-}
-
 /// Legend text of a study's curve.
 fn series_label(input: &Input, index: usize) -> String {
     let study = &input.studies[index];
@@ -84,7 +80,7 @@ fn curves_of(
     names: &[&str],
     settings: &Settings,
     csv: &mut String,
-) -> (Value, Vec<CurveSeries>) {
+) -> (Vec<CurveSeriesData>, Vec<CurveSeries>) {
     let senses = input.senses();
     let mut out = Vec::new();
     let mut drawn = Vec::new();
@@ -117,17 +113,23 @@ fn curves_of(
             lo: points.iter().map(|(_, b)| b.lo).collect(),
             hi: points.iter().map(|(_, b)| b.hi).collect(),
         });
-        let points: Vec<Value> = points
+        let points = points
             .iter()
-            .map(|(t, b)| {
-                let mut v = band_json(b);
-                v["trial"] = json!(t);
-                v
+            .map(|(t, b)| CurvePoint {
+                trial: *t,
+                stat: b.stat,
+                lo: b.lo,
+                hi: b.hi,
+                n: b.n,
             })
             .collect();
-        out.push(json!({"study": name, "optimizer": study.optimizer, "points": points}));
+        out.push(CurveSeriesData {
+            study: name.to_string(),
+            optimizer: study.optimizer,
+            points,
+        });
     }
-    (Value::Array(out), drawn)
+    (out, drawn)
 }
 
 /// What the curves' y axis shows.
@@ -215,7 +217,13 @@ pub fn learning_curve(input: &Input) -> StudyFigure {
     }
     StudyFigure {
         kind: "learning_curve",
-        data: json!({"stat": stat_name(settings.stat), "band": settings.coverage, "x": "trial", "y": y, "series": series}),
+        data: FigureData::Curves(CurveData {
+            stat: stat_name(settings.stat),
+            band: settings.coverage,
+            x: "trial",
+            y,
+            series,
+        }),
         files: FigureFiles {
             svgs,
             csv: ("learning_curve.csv".to_string(), csv),
@@ -243,7 +251,13 @@ pub fn compare_curve(input: &Input) -> Option<StudyFigure> {
     );
     Some(StudyFigure {
         kind: "compare_curve",
-        data: json!({"stat": stat_name(settings.stat), "band": settings.coverage, "x": x, "y": y, "series": series}),
+        data: FigureData::Curves(CurveData {
+            stat: stat_name(settings.stat),
+            band: settings.coverage,
+            x,
+            y,
+            series,
+        }),
         files: FigureFiles {
             svgs: vec![("compare_curve.svg".to_string(), figure)],
             csv: ("compare_curve.csv".to_string(), csv),

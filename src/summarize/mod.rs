@@ -8,6 +8,7 @@
 //! | `pareto_front` | [`pareto`] |
 //! | `context_generalisation` | [`context`] |
 //! | `cpg_trace`, `gait_pattern` | [`controller`] |
+//! | the figure data's types (`summary.json` under `figures`) | [`data`] |
 //! | a maze run's `summary.json` and figures (accuracy map, paths, plan, calibration) | [`maze`] |
 //! | writing summary.json, the CSVs and the SVGs, for every experiment kind | [`mod@write`] |
 //!
@@ -35,6 +36,7 @@
 pub mod context;
 pub mod controller;
 pub mod curves;
+pub mod data;
 pub mod maze;
 pub mod pareto;
 pub mod studies;
@@ -44,8 +46,9 @@ use crate::report::Figure;
 use crate::spec::{Experiment, FigureKind, Sense, Stat};
 use crate::trials::TrialRecord;
 use serde::Serialize;
-use serde_json::Value;
+use std::collections::BTreeMap;
 
+pub use data::FigureData;
 pub use studies::{Best, RepeatSummary, StudySummary};
 pub use write::{write, WriteError};
 
@@ -149,7 +152,7 @@ pub struct Summary<'a> {
     pub stops: &'a [Stop],
     pub studies: Vec<StudySummary>,
     /// Every figure's data, by kind keyword.
-    pub figures: serde_json::Map<String, Value>,
+    pub figures: BTreeMap<&'static str, FigureData>,
     /// Figure kinds asked for that this stage does not draw (maze, accuracy map).
     pub figures_not_drawn_here: Vec<String>,
 }
@@ -174,7 +177,7 @@ impl FigureFiles {
 /// A study figure: its data in `summary.json` (under `figures`, by kind) and its files.
 pub struct StudyFigure {
     pub kind: &'static str,
-    pub data: Value,
+    pub data: FigureData,
     pub files: FigureFiles,
 }
 
@@ -195,10 +198,8 @@ pub fn summarize<'a>(input: &Input<'a>) -> Outputs<Summary<'a>> {
     figures.extend(context::context_generalisation(input));
     figures.extend(curves::compare_curve(input));
     figures.extend(controller::figures(input));
-    let data: serde_json::Map<String, Value> = figures
-        .iter()
-        .map(|f| (f.kind.to_string(), f.data.clone()))
-        .collect();
+    let data: BTreeMap<&'static str, FigureData> =
+        figures.iter().map(|f| (f.kind, f.data.clone())).collect();
     let not_here = not_drawn_here(input.experiment, &data);
     let experiment = input.experiment;
     Outputs {
@@ -219,7 +220,10 @@ pub fn summarize<'a>(input: &Input<'a>) -> Outputs<Summary<'a>> {
     }
 }
 
-fn not_drawn_here(experiment: &Experiment, drawn: &serde_json::Map<String, Value>) -> Vec<String> {
+fn not_drawn_here(
+    experiment: &Experiment,
+    drawn: &BTreeMap<&'static str, FigureData>,
+) -> Vec<String> {
     experiment
         .figures
         .iter()
@@ -352,15 +356,6 @@ pub fn sense_name(sense: Sense) -> &'static str {
     match sense {
         Sense::Maximize => "maximize",
         Sense::Minimize => "minimize",
-    }
-}
-
-/// A JSON number, `null` when not finite.
-pub fn num(v: f64) -> Value {
-    if v.is_finite() {
-        serde_json::json!(v)
-    } else {
-        Value::Null
     }
 }
 

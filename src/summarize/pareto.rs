@@ -1,14 +1,14 @@
 //! `pareto_front` (two or more objectives): the non-dominated trials per main study over all
 //! repeats and per repeat, plus "combined" over all main studies; drawn for two objectives.
 
+use super::data::{FigureData, FrontTrial, ObjectiveData, ParetoData, ParetoSeries, RepeatFront};
 use super::{
-    by_repeat, csv_num, hypervolume, num, pareto_indices, ranges, sense_name, to_min, FigureFiles,
+    by_repeat, csv_num, hypervolume, pareto_indices, ranges, sense_name, to_min, FigureFiles,
     Input, Role, StudyFigure,
 };
 use crate::report::{self, Figure, PointSet};
 use crate::spec::Sense;
 use crate::trials::TrialRecord;
-use serde_json::{json, Value};
 
 /// One group's front: its JSON series and what the figures draw of it.
 struct Group<'a> {
@@ -33,7 +33,7 @@ fn repeat_fronts(
     group: &Group,
     group_ranges: &[(f64, f64)],
     csv: &mut String,
-) -> Vec<Value> {
+) -> Vec<RepeatFront> {
     let senses = input.senses();
     let repeats = input
         .study_index(&group.name)
@@ -51,11 +51,11 @@ fn repeat_fronts(
                 .map(|i| trials[i])
                 .collect();
             csv_rows(csv, &group.name, &repeat.to_string(), &front);
-            json!({
-                "repeat": repeat,
-                "front": front.iter().map(|r| r.objectives.clone()).collect::<Vec<_>>(),
-                "hypervolume": hypervolume(&pts, group_ranges).map_or(Value::Null, num),
-            })
+            RepeatFront {
+                repeat,
+                front: front.iter().map(|r| r.objectives.clone()).collect(),
+                hypervolume: hypervolume(&pts, group_ranges),
+            }
         })
         .collect()
 }
@@ -129,18 +129,30 @@ pub fn pareto_front(input: &Input) -> Option<StudyFigure> {
             });
         }
         let hv = hypervolume(&points, &group_ranges);
-        series.push(json!({
-            "study": group.name,
-            "front": group.front.iter().map(|r| json!({"objectives": r.objectives, "params": r.params, "repeat": r.repeat, "trial": r.trial})).collect::<Vec<_>>(),
-            "hypervolume": hv.map_or(Value::Null, num),
-            "repeats": per_repeat,
-        }));
+        series.push(ParetoSeries {
+            front: group
+                .front
+                .iter()
+                .map(|r| FrontTrial {
+                    objectives: r.objectives.clone(),
+                    params: r.params.clone(),
+                    repeat: r.repeat,
+                    trial: r.trial,
+                })
+                .collect(),
+            study: group.name,
+            hypervolume: hv,
+            repeats: per_repeat,
+        });
     }
-    let objectives: Vec<Value> = input
+    let objectives = input
         .experiment
         .objectives
         .iter()
-        .map(|o| json!({"text": o.text, "sense": sense_name(o.sense)}))
+        .map(|o| ObjectiveData {
+            text: o.text.clone(),
+            sense: sense_name(o.sense),
+        })
         .collect();
     let svgs = if senses.len() == 2 {
         drawings(input, (senses[0], senses[1]), sets, combined_sets)
@@ -149,7 +161,7 @@ pub fn pareto_front(input: &Input) -> Option<StudyFigure> {
     };
     Some(StudyFigure {
         kind: "pareto_front",
-        data: json!({"objectives": objectives, "series": series}),
+        data: FigureData::Pareto(ParetoData { objectives, series }),
         files: FigureFiles {
             svgs,
             csv: ("pareto_front.csv".to_string(), csv),
