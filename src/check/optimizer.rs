@@ -109,13 +109,6 @@ impl Cx {
         key: &ast::Ident,
         value: &ast::Value,
     ) {
-        if self.option_applies(spec.kind, key) {
-            self.set_optimizer_option(spec, key, value);
-        }
-    }
-
-    /// The option is known and applies to optimizer `k` (else an error, and false).
-    fn option_applies(&mut self, k: OptimizerKind, key: &ast::Ident) -> bool {
         const OPTIONS: [&str; 8] = [
             "init",
             "iterations",
@@ -126,6 +119,7 @@ impl Cx {
             "candidates",
             "rho",
         ];
+        let k = spec.kind;
         let applicable = match key.name.as_str() {
             "iterations" => true,
             "init" | "acquisition" | "kernel" | "design" | "beta" | "candidates" => {
@@ -140,7 +134,7 @@ impl Cx {
                     help: did_you_mean(&key.name, OPTIONS)
                         .or_else(|| Some(format!("options: {}", OPTIONS.join(", ")))),
                 });
-                return false;
+                return;
             }
         };
         if !applicable {
@@ -153,17 +147,8 @@ impl Cx {
                     _ => "random search takes only `iterations`".into(),
                 }),
             });
+            return;
         }
-        applicable
-    }
-
-    /// Reads an applicable option's value into `spec` (a bad value is an error).
-    fn set_optimizer_option(
-        &mut self,
-        spec: &mut OptimizerSpec,
-        key: &ast::Ident,
-        value: &ast::Value,
-    ) {
         let what = format!("optimizer option '{}'", key.name);
         match key.name.as_str() {
             "init" | "iterations" | "candidates" => {
