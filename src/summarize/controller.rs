@@ -7,11 +7,11 @@
 //! `gait_pattern` one stance/swing panel per representative, time in gait cycles.
 //! `summary.json` keeps their parameters, duty and lift-off phases (CSV: the samples).
 
-use super::{by_repeat, FigureFiles, Input, Role};
+use super::data::{CpgTraceData, FigureData, GaitPanelData, GaitPatternData};
+use super::{by_repeat, FigureFiles, Input, Role, StudyFigure};
 use crate::report::{self, Figure};
 use crate::spec::{FigureKind, Sense};
 use crate::trials::TrialRecord;
-use serde_json::json;
 
 /// Legs of the CPG-output figure: front left, as in the paper's figure.
 const TRACE_LEG: usize = 0;
@@ -160,7 +160,7 @@ fn lift_offs(samples: &[crate::cpg::TraceSample], period: f64) -> Vec<Option<f64
 }
 
 /// The controller figures asked for, at the representatives' parameters.
-pub fn figures(input: &Input) -> Vec<FigureFiles> {
+pub fn figures(input: &Input) -> Vec<StudyFigure> {
     let wants = |kind: FigureKind| input.experiment.figures.iter().any(|f| f.kind == kind);
     if !wants(FigureKind::CpgTrace) && !wants(FigureKind::GaitPattern) {
         return Vec::new();
@@ -180,7 +180,7 @@ pub fn figures(input: &Input) -> Vec<FigureFiles> {
 }
 
 /// The first representative's front-left leg commands.
-fn cpg_trace(first: &Representative) -> FigureFiles {
+fn cpg_trace(first: &Representative) -> StudyFigure {
     let config = crate::sim::trial::cpg_config();
     let (period, samples) = controller_trace(&first.params);
     let leg_name = crate::spec::LEG_NAMES[TRACE_LEG];
@@ -212,26 +212,28 @@ fn cpg_trace(first: &Representative) -> FigureFiles {
             .map(|s| s.commands[TRACE_LEG].horizontal)
             .collect(),
     });
-    FigureFiles {
+    StudyFigure {
         kind: "cpg_trace",
-        data: json!({
-            "study": first.study,
-            "leg": leg_name,
-            "params": first.display,
-            "duty": round6(crate::cpg::gait_duty(&first.params.leg_phases, config.duty)),
-            "period_s": round6(period),
-            "samples": samples.len(),
+        data: FigureData::CpgTrace(CpgTraceData {
+            study: first.study.clone(),
+            leg: leg_name,
+            params: first.display.clone(),
+            duty: round6(crate::cpg::gait_duty(&first.params.leg_phases, config.duty)),
+            period_s: round6(period),
+            samples: samples.len(),
         }),
-        svgs: vec![("cpg_trace.svg".to_string(), figure)],
-        csv: ("cpg_trace.csv".to_string(), csv),
+        files: FigureFiles {
+            svgs: vec![("cpg_trace.svg".to_string(), figure)],
+            csv: ("cpg_trace.csv".to_string(), csv),
+        },
     }
 }
 
 /// One stance/swing panel per representative.
-fn gait_pattern(reps: &[Representative]) -> FigureFiles {
+fn gait_pattern(reps: &[Representative]) -> StudyFigure {
     let config = crate::sim::trial::cpg_config();
     let mut panels = Vec::new();
-    let mut panels_json = Vec::new();
+    let mut panels_data = Vec::new();
     let mut csv = "gait,cycle,leg,stance\n".to_string();
     for rep in reps {
         let (period, samples) = controller_trace(&rep.params);
@@ -250,13 +252,13 @@ fn gait_pattern(reps: &[Representative]) -> FigureFiles {
                 ));
             }
         }
-        panels_json.push(json!({
-            "gait": rep.label,
-            "study": rep.study,
-            "params": rep.display,
-            "duty": round6(crate::cpg::gait_duty(&rep.params.leg_phases, config.duty)),
-            "lift_off_cycle": lift_offs(&samples, period),
-        }));
+        panels_data.push(GaitPanelData {
+            gait: rep.label.clone(),
+            study: rep.study.clone(),
+            params: rep.display.clone(),
+            duty: round6(crate::cpg::gait_duty(&rep.params.leg_phases, config.duty)),
+            lift_off_cycle: lift_offs(&samples, period),
+        });
         panels.push(report::GaitPattern {
             title: rep.label.clone(),
             x_label: "gait cycle".into(),
@@ -278,10 +280,14 @@ fn gait_pattern(reps: &[Representative]) -> FigureFiles {
             panels,
         })
     };
-    FigureFiles {
+    StudyFigure {
         kind: "gait_pattern",
-        data: json!({"panels": panels_json}),
-        svgs: vec![("gait_pattern.svg".to_string(), figure)],
-        csv: ("gait_pattern.csv".to_string(), csv),
+        data: FigureData::GaitPattern(GaitPatternData {
+            panels: panels_data,
+        }),
+        files: FigureFiles {
+            svgs: vec![("gait_pattern.svg".to_string(), figure)],
+            csv: ("gait_pattern.csv".to_string(), csv),
+        },
     }
 }

@@ -8,7 +8,9 @@
 //! | `pareto_front` | [`pareto`] |
 //! | `context_generalisation` | [`context`] |
 //! | `cpg_trace`, `gait_pattern` | [`controller`] |
-//! | writing summary.json, the CSVs and the SVGs | [`write`] |
+//! | the figure data's types (`summary.json` under `figures`) | [`data`] |
+//! | a maze run's `summary.json` and figures (accuracy map, paths, plan, calibration) | [`maze`] |
+//! | writing summary.json, the CSVs and the SVGs, for every experiment kind | [`mod@write`] |
 //!
 //! Figures (data in `summary.json` under `figures`, table in `<kind>.csv`):
 //! - `learning_curve`: per main study and its random baseline, per trial (1-based), the
@@ -34,6 +36,8 @@
 pub mod context;
 pub mod controller;
 pub mod curves;
+pub mod data;
+pub mod maze;
 pub mod pareto;
 pub mod studies;
 pub mod write;
@@ -42,8 +46,9 @@ use crate::report::Figure;
 use crate::spec::{Experiment, FigureKind, Sense, Stat};
 use crate::trials::TrialRecord;
 use serde::Serialize;
-use serde_json::Value;
+use std::collections::BTreeMap;
 
+pub use data::FigureData;
 pub use studies::{Best, RepeatSummary, StudySummary};
 pub use write::{write, WriteError};
 
@@ -147,28 +152,45 @@ pub struct Summary<'a> {
     pub stops: &'a [Stop],
     pub studies: Vec<StudySummary>,
     /// Every figure's data, by kind keyword.
-    pub figures: serde_json::Map<String, Value>,
+    pub figures: BTreeMap<&'static str, FigureData>,
     /// Figure kinds asked for that this stage does not draw (maze, accuracy map).
     pub figures_not_drawn_here: Vec<String>,
 }
 
-/// One figure's files: its SVGs (file name, drawing) and its CSV table.
+/// One figure's files (or a table's, with no SVG): its SVGs (file name, drawing) and its CSV
+/// table (file name, text), written by [`write()`].
 pub struct FigureFiles {
-    pub kind: &'static str,
-    pub data: Value,
     pub svgs: Vec<(String, Figure)>,
     pub csv: (String, String),
 }
 
-/// What a run leaves besides the log.
-pub struct Outputs<'a> {
-    pub summary: Summary<'a>,
+impl FigureFiles {
+    /// The file names in writing order: the SVGs, then the CSV.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.svgs
+            .iter()
+            .map(|(file, _)| file.as_str())
+            .chain(std::iter::once(self.csv.0.as_str()))
+    }
+}
+
+/// A study figure: its data in `summary.json` (under `figures`, by kind) and its files.
+pub struct StudyFigure {
+    pub kind: &'static str,
+    pub data: FigureData,
+    pub files: FigureFiles,
+}
+
+/// What a run leaves besides the log: the summary (`summary.json`: [`Summary`] for the
+/// learning studies, [`maze::Summary`] for a maze) and the figure files.
+pub struct Outputs<S> {
+    pub summary: S,
     /// In writing order.
     pub figures: Vec<FigureFiles>,
 }
 
 /// Builds the summary and every figure's data.
-pub fn summarize<'a>(input: &Input<'a>) -> Outputs<'a> {
+pub fn summarize<'a>(input: &Input<'a>) -> Outputs<Summary<'a>> {
     let studies = studies::summaries(input);
     let mut figures = Vec::new();
     figures.push(curves::learning_curve(input));
@@ -176,10 +198,8 @@ pub fn summarize<'a>(input: &Input<'a>) -> Outputs<'a> {
     figures.extend(context::context_generalisation(input));
     figures.extend(curves::compare_curve(input));
     figures.extend(controller::figures(input));
-    let data: serde_json::Map<String, Value> = figures
-        .iter()
-        .map(|f| (f.kind.to_string(), f.data.clone()))
-        .collect();
+    let data: BTreeMap<&'static str, FigureData> =
+        figures.iter().map(|f| (f.kind, f.data.clone())).collect();
     let not_here = not_drawn_here(input.experiment, &data);
     let experiment = input.experiment;
     Outputs {
@@ -196,11 +216,14 @@ pub fn summarize<'a>(input: &Input<'a>) -> Outputs<'a> {
             figures: data,
             figures_not_drawn_here: not_here,
         },
-        figures,
+        figures: figures.into_iter().map(|f| f.files).collect(),
     }
 }
 
-fn not_drawn_here(experiment: &Experiment, drawn: &serde_json::Map<String, Value>) -> Vec<String> {
+fn not_drawn_here(
+    experiment: &Experiment,
+    drawn: &BTreeMap<&'static str, FigureData>,
+) -> Vec<String> {
     experiment
         .figures
         .iter()
@@ -333,15 +356,6 @@ pub fn sense_name(sense: Sense) -> &'static str {
     match sense {
         Sense::Maximize => "maximize",
         Sense::Minimize => "minimize",
-    }
-}
-
-/// A JSON number, `null` when not finite.
-pub fn num(v: f64) -> Value {
-    if v.is_finite() {
-        serde_json::json!(v)
-    } else {
-        Value::Null
     }
 }
 

@@ -1,10 +1,10 @@
 //! The maze stage: the accuracy map, cBO policy vs g over a grid of targets (Fig. 11).
 
 use super::*;
+use crate::spec::ContextSpec;
 
 pub(super) struct AccuracyMap {
-    pub(super) summary: AccuracySummary,
-    pub(super) figure: Figure,
+    pub(super) errors: AccuracyErrors,
     pub(super) records: Vec<TrialRecord>,
     /// g's prediction of every accuracy-map execution (cBO's θ and g's own), with what the
     /// simulator did: held-out steps for the calibration.
@@ -52,6 +52,10 @@ pub(super) fn observation(experiment: &Experiment, record: &TrialRecord) -> Opti
     })
 }
 
+/// One accuracy-map execution: study (`accuracy/cbo` or `accuracy/g`), target index, target,
+/// θ.
+type TargetJob = (String, usize, Point2, Vec<f64>);
+
 #[allow(clippy::too_many_arguments)]
 pub(super) fn accuracy_map(
     reused: &Reused,
@@ -65,6 +69,53 @@ pub(super) fn accuracy_map(
     pool: &Pool,
 ) -> Result<AccuracyMap, MazeError> {
     let curve = &reused.experiment;
+    let (context, extent) = target_box(curve, main)?;
+    let targets = target_grid(extent, plan_spec.grid);
+    let jobs = target_jobs(curve, main, training, g, &targets, seed)?;
+    let names: Vec<String> = context.dims.iter().map(|d| d.name.clone()).collect();
+    let results = pool.map(
+        &jobs,
+        || steps_of.flat_evaluator(),
+        |evaluator, job| execute_target(evaluator, job, &names, steps_of),
+    );
+    let error_of = |r: &TrialRecord| r.objectives.first().copied().unwrap_or(f64::NAN);
+    let (cbo_records, g_records) = results.split_at(targets.len());
+    let errors = AccuracyErrors {
+        grid: plan_spec.grid,
+        extent_mm: extent,
+        cbo: cbo_records.iter().map(error_of).collect(),
+        g: g_records.iter().map(error_of).collect(),
+        reachable: reachable_targets(data, &targets),
+        train_targets: context
+            .train
+            .iter()
+            .filter_map(|t| match t.as_slice() {
+                [x, y] => Some((*x, *y)),
+                _ => None,
+            })
+            .collect(),
+    };
+    let (predictions, outcomes): (Vec<StepPrediction>, Vec<StepOutcome>) = jobs
+        .iter()
+        .zip(&results)
+        .filter_map(|((_, _, _, theta), record)| {
+            executed_step(record).map(|o| (g.predict(theta), o))
+        })
+        .unzip();
+    Ok(AccuracyMap {
+        errors,
+        records: results,
+        predictions,
+        outcomes,
+    })
+}
+
+/// The data experiment's 2-D target context and the half-width of the largest square round
+/// the origin inside it (the map covers `x ∈ [0, e]`, `y ∈ [−e, e]`).
+fn target_box<'e>(
+    curve: &'e Experiment,
+    main: &run_plan::StudyPlan,
+) -> Result<(&'e ContextSpec, f64), MazeError> {
     let context = curve
         .context
         .as_ref()
@@ -85,7 +136,18 @@ pub(super) fn accuracy_map(
             "the target context box does not contain the origin".into(),
         ));
     }
-    let targets = target_grid(extent, plan_spec.grid);
+    Ok((context, extent))
+}
+
+/// Every target's θ from the cBO policy (rebuilt and told the training trials), then from g.
+fn target_jobs(
+    curve: &Experiment,
+    main: &run_plan::StudyPlan,
+    training: &[TrialRecord],
+    g: &LearnedPrimitives,
+    targets: &[Point2],
+    seed: u64,
+) -> Result<Vec<TargetJob>, MazeError> {
     let problem = crate::run::executor::problem(curve, main);
     let seed0 = main.seeds.first().copied().unwrap_or(curve.seed);
     let mut cbo = crate::opt::build(&main.optimizer, problem, seed0)?;
@@ -94,7 +156,7 @@ pub(super) fn accuracy_map(
             cbo.tell(obs);
         }
     }
-    let mut jobs: Vec<(String, usize, Point2, Vec<f64>)> = Vec::new();
+    let mut jobs: Vec<TargetJob> = Vec::new();
     for (i, target) in targets.iter().enumerate() {
         let theta = cbo.recommend(&[target.x, target.y])?;
         jobs.push(("accuracy/cbo".into(), i, *target, theta));
@@ -103,136 +165,56 @@ pub(super) fn accuracy_map(
         let solution = solve_target(g, *target, run_plan::splitmix64(seed ^ i as u64))?;
         jobs.push(("accuracy/g".into(), i, *target, solution.theta));
     }
-    let names: Vec<String> = context.dims.iter().map(|d| d.name.clone()).collect();
-    let results = pool.map(
-        &jobs,
-        || steps_of.flat_evaluator(),
-        |evaluator, (study, i, target, theta)| {
-            let mut record = TrialRecord {
-                study: study.clone(),
-                repeat: 0,
+    Ok(jobs)
+}
+
+/// One target executed on flat ground: its trial line, the error `|(dx, dy) − target|` (mm)
+/// as its objective; a failed or non-finite execution is a failed trial.
+fn execute_target(
+    evaluator: &mut Result<HexapodEvaluator, MazeError>,
+    (study, i, target, theta): &TargetJob,
+    names: &[String],
+    steps_of: &StepMapper,
+) -> TrialRecord {
+    let mut record = TrialRecord {
+        study: study.clone(),
+        repeat: 0,
+        trial: *i,
+        params: steps_of.values(theta),
+        context: names.iter().cloned().zip([target.x, target.y]).collect(),
+        metrics: BTreeMap::new(),
+        objectives: Vec::new(),
+        status: Status::Ok,
+        error: None,
+        seconds: 0.0,
+    };
+    let started = Instant::now();
+    let outcome = match evaluator {
+        Ok(ev) => ev
+            .run(&TrialInput {
                 trial: *i,
-                params: steps_of.values(theta),
-                context: names.iter().cloned().zip([target.x, target.y]).collect(),
-                metrics: BTreeMap::new(),
-                objectives: Vec::new(),
-                status: Status::Ok,
-                error: None,
-                seconds: 0.0,
-            };
-            let started = Instant::now();
-            let outcome = match evaluator {
-                Ok(ev) => ev
-                    .run(&TrialInput {
-                        trial: *i,
-                        params: record.params.clone(),
-                        context: record.context.clone(),
-                    })
-                    .map_err(|e| e.to_string()),
-                Err(e) => Err(e.to_string()),
-            };
-            record.seconds = (started.elapsed().as_secs_f64() * 1000.0).round() / 1000.0;
-            match outcome {
-                Ok(result) => {
-                    let error = (result.metrics.dx - target.x).hypot(result.metrics.dy - target.y);
-                    record.metrics = result.metrics.to_values();
-                    if error.is_finite() {
-                        record.objectives = vec![error];
-                    } else {
-                        record.status = Status::Failed;
-                        record.error = Some("non-finite error".into());
-                    }
-                }
-                Err(e) => {
-                    record.status = Status::Failed;
-                    record.error = Some(e);
-                }
-            }
-            record
-        },
-    );
-    let n = plan_spec.grid;
-    let error_of = |r: &TrialRecord| r.objectives.first().copied().unwrap_or(f64::NAN);
-    let (cbo_records, g_records) = results.split_at(targets.len());
-    let errors_cbo: Vec<f64> = cbo_records.iter().map(error_of).collect();
-    let errors_g: Vec<f64> = g_records.iter().map(error_of).collect();
-    let grid_of = |errors: &[f64]| -> Vec<Vec<f64>> {
-        errors.chunks(n.max(1)).map(|row| row.to_vec()).collect()
-    };
-    let axis = |lo: f64, hi: f64| -> Vec<f64> {
-        if n == 1 {
-            vec![hi]
-        } else {
-            (0..n)
-                .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-                .collect()
-        }
-    };
-    let figure = Figure::Heatmaps(Heatmaps {
-        title: "Target error in the simulator: cBO policy vs learned primitives".into(),
-        x_label: "target Δx (mm)".into(),
-        y_label: "target Δy (mm)".into(),
-        value_label: "error (mm)".into(),
-        x: axis(0.0, extent),
-        y: axis(-extent, extent),
-        panels: vec![
-            HeatmapPanel {
-                title: "cBO policy".into(),
-                values: grid_of(&errors_cbo),
-            },
-            HeatmapPanel {
-                title: "learned model g".into(),
-                values: grid_of(&errors_g),
-            },
-        ],
-        targets: context
-            .train
-            .iter()
-            .filter_map(|t| match t.as_slice() {
-                [x, y] => Some((*x, *y)),
-                _ => None,
+                params: record.params.clone(),
+                context: record.context.clone(),
             })
-            .collect(),
-    });
-    let mean = |v: &[f64]| -> Option<f64> {
-        let finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-        (!finite.is_empty()).then(|| finite.iter().sum::<f64>() / finite.len() as f64)
+            .map_err(|e| e.to_string()),
+        Err(e) => Err(e.to_string()),
     };
-    let reachable = reachable_targets(data, &targets);
-    let median_over = |errors: &[f64]| -> Option<f64> {
-        report::median(&reachable.iter().map(|&i| errors[i]).collect::<Vec<_>>())
-    };
-    let (predictions, outcomes): (Vec<StepPrediction>, Vec<StepOutcome>) = jobs
-        .iter()
-        .zip(&results)
-        .filter_map(|((_, _, _, theta), record)| {
-            executed_step(record).map(|o| (g.predict(theta), o))
-        })
-        .unzip();
-    let summary = AccuracySummary {
-        grid: n,
-        extent_mm: extent,
-        median_error_mm_cbo: report::median(&errors_cbo),
-        median_error_mm_g: report::median(&errors_g),
-        mean_error_mm_cbo: mean(&errors_cbo),
-        mean_error_mm_g: mean(&errors_g),
-        g_better_count: errors_cbo
-            .iter()
-            .zip(&errors_g)
-            .filter(|(c, g)| g < c)
-            .count(),
-        targets: targets.len(),
-        failed_cbo: errors_cbo.iter().filter(|e| !e.is_finite()).count(),
-        failed_g: errors_g.iter().filter(|e| !e.is_finite()).count(),
-        reachable_targets: reachable.len(),
-        median_error_mm_cbo_reachable: median_over(&errors_cbo),
-        median_error_mm_g_reachable: median_over(&errors_g),
-    };
-    Ok(AccuracyMap {
-        summary,
-        figure,
-        records: results,
-        predictions,
-        outcomes,
-    })
+    record.seconds = (started.elapsed().as_secs_f64() * 1000.0).round() / 1000.0;
+    match outcome {
+        Ok(result) => {
+            let error = (result.metrics.dx - target.x).hypot(result.metrics.dy - target.y);
+            record.metrics = result.metrics.to_values();
+            if error.is_finite() {
+                record.objectives = vec![error];
+            } else {
+                record.status = Status::Failed;
+                record.error = Some("non-finite error".into());
+            }
+        }
+        Err(e) => {
+            record.status = Status::Failed;
+            record.error = Some(e);
+        }
+    }
+    record
 }
