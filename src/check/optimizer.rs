@@ -147,6 +147,14 @@ impl Cx {
         key: &ast::Ident,
         value: &ast::Value,
     ) {
+        if self.option_applies(spec.kind, key) {
+            self.set_optimizer_option(spec, key, value);
+        }
+    }
+
+    /// Whether `key` is an option of the optimizer `kind`; reports it when it is unknown or
+    /// belongs to another optimizer.
+    fn option_applies(&mut self, kind: OptimizerKind, key: &ast::Ident) -> bool {
         const OPTIONS: [&str; 9] = [
             "init",
             "iterations",
@@ -158,13 +166,12 @@ impl Cx {
             "candidates",
             "rho",
         ];
-        let k = spec.kind;
         let applicable = match key.name.as_str() {
             "iterations" | "batch" => true,
             "init" | "acquisition" | "kernel" | "design" | "beta" | "candidates" => {
-                k != OptimizerKind::Random
+                kind != OptimizerKind::Random
             }
-            "rho" => k == OptimizerKind::Parego,
+            "rho" => kind == OptimizerKind::Parego,
             _ => {
                 self.err(Error::UnknownName {
                     what: "optimizer option",
@@ -173,21 +180,30 @@ impl Cx {
                     help: did_you_mean(&key.name, OPTIONS)
                         .or_else(|| Some(format!("options: {}", OPTIONS.join(", ")))),
                 });
-                return;
+                return false;
             }
         };
         if !applicable {
             self.err(Error::OptionNotApplicable {
                 name: key.name.clone(),
-                optimizer: k.keyword().into(),
+                optimizer: kind.keyword().into(),
                 span: key.span.miette(),
                 help: Some(match key.name.as_str() {
                     "rho" => "rho is ParEGO's scalarisation weight".into(),
                     _ => "random search takes only `iterations` and `batch`".into(),
                 }),
             });
-            return;
         }
+        applicable
+    }
+
+    /// Checks an applicable option's value and sets it.
+    fn set_optimizer_option(
+        &mut self,
+        spec: &mut OptimizerSpec,
+        key: &ast::Ident,
+        value: &ast::Value,
+    ) {
         let what = format!("optimizer option '{}'", key.name);
         match key.name.as_str() {
             "init" | "iterations" | "candidates" | "batch" => {
