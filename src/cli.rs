@@ -47,7 +47,8 @@ enum Command {
         /// Base seed (overrides the spec's `seed`).
         #[arg(long)]
         seed: Option<u64>,
-        /// Parallel studies (default: number of CPUs).
+        /// Trials run at once: separate (study, repeat) units, and the points of a batch
+        /// (`optimizer { batch = q }`) (default: number of CPUs).
         #[arg(long, default_value_t = 0)]
         jobs: usize,
         /// Override a setting, e.g. --set repeat=3 (repeatable).

@@ -1,5 +1,6 @@
 //! The external evaluator (`evaluator command "CMD"`, docs/evaluator-protocol.md): one child
-//! process per study and repeat, spoken to in JSON lines.
+//! process per study, repeat and batch position (`optimizer { batch = q }` runs q), spoken to
+//! in JSON lines.
 //!
 //! flik writes `{"trial": 7, "params": {...}, "context": {...}}` to the child's stdin and reads
 //! exactly one line back: `{"metrics": {...}}` or `{"error": "..."}`. The child runs through

@@ -56,8 +56,8 @@ pub enum TrialFailure {
     Io(String),
 }
 
-/// Something that runs trials. One instance per study and repeat; `&mut self` so it may keep
-/// a process, a settled simulation world or a connection between trials.
+/// Something that runs trials. One instance per study, repeat and batch position; `&mut self`
+/// so it may keep a process, a settled simulation world or a connection between trials.
 pub trait Evaluator: Send {
     fn evaluate(&mut self, input: &TrialInput) -> Result<TrialOutput, TrialFailure>;
 }
