@@ -233,7 +233,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     md.push_str(&multi);
     if wanted.is_empty() {
-        std::fs::write(root.join("BENCHMARKS.md"), md)?;
+        // The sections written by hand (from the first heading that says so) are kept.
+        let path = root.join("BENCHMARKS.md");
+        let old = std::fs::read_to_string(&path).unwrap_or_default();
+        let by_hand = old.match_indices("\n## ").map(|(i, _)| i).find(|&i| {
+            old[i + 1..]
+                .lines()
+                .next()
+                .is_some_and(|heading| heading.contains("written by hand"))
+        });
+        if let Some(at) = by_hand {
+            md.push_str(&old[at..]);
+        }
+        std::fs::write(&path, md)?;
         std::fs::write(suite.join("curves.csv"), csv)?;
     } else {
         print!("{md}");
