@@ -93,8 +93,14 @@ impl Plan {
 
 /// Builds the plan; `seed` overrides the experiment's seed (`--seed`).
 pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
-    let base = seed.unwrap_or(experiment.seed);
-    let repeats = experiment.repeat.max(1);
+    let mut planner = Planner {
+        experiment,
+        base: seed.unwrap_or(experiment.seed),
+        repeats: experiment.repeat.max(1),
+        contextual: experiment.optimizer.kind == OptimizerKind::Cbo && experiment.context.is_some(),
+        studies: Vec::new(),
+        units: Vec::new(),
+    };
     let main_names: Vec<String> = if experiment.gaits.len() > 1 {
         experiment
             .gaits
@@ -105,41 +111,68 @@ pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
         vec![experiment.name.clone()]
     };
     let single = main_names.len() == 1;
-    let is_cbo = experiment.optimizer.kind == OptimizerKind::Cbo;
-    let has_context = experiment.context.is_some();
-    let wants_curve = experiment
-        .figures
-        .iter()
-        .any(|f| f.kind == FigureKind::LearningCurve);
-    let context_dims: Vec<String> = experiment
-        .context
-        .as_ref()
-        .map(|c| c.dims.iter().map(|d| d.name.clone()).collect())
-        .unwrap_or_default();
-
-    let mut studies = Vec::new();
-    let mut units = Vec::new();
     for (gait, main_name) in main_names.iter().enumerate() {
-        let seeds_of = |name: &str, n: usize| -> Vec<u64> {
-            (0..n).map(|r| derive_seed(base, name, r)).collect()
-        };
-        let main_seeds = seeds_of(main_name, repeats);
-        let main = studies.len();
-        studies.push(StudyPlan {
-            name: main_name.clone(),
+        planner.gait(gait, main_name, single);
+    }
+    Plan {
+        experiment: experiment.name.clone(),
+        seed: planner.base,
+        studies: planner.studies,
+        units: planner.units,
+    }
+}
+
+/// The plan under construction: studies and units in the order they are added.
+struct Planner<'a> {
+    experiment: &'a Experiment,
+    base: u64,
+    repeats: usize,
+    /// cBO over a declared context (policy and continued studies exist only then).
+    contextual: bool,
+    studies: Vec<StudyPlan>,
+    units: Vec<Unit>,
+}
+
+/// A compare study to add after its gait's main units: name, budget, context.
+type CompareStudy = (String, OptimizerSpec, Vec<f64>);
+
+impl Planner<'_> {
+    fn seeds_of(&self, name: &str, n: usize) -> Vec<u64> {
+        (0..n).map(|r| derive_seed(self.base, name, r)).collect()
+    }
+
+    fn push(&mut self, study: StudyPlan) -> usize {
+        self.studies.push(study);
+        self.studies.len() - 1
+    }
+
+    fn push_units(&mut self, study: usize, repeats: usize, riders: &[usize]) {
+        self.units.extend((0..repeats).map(|repeat| Unit {
+            study,
+            repeat,
+            riders: riders.to_vec(),
+        }));
+    }
+
+    /// One gait's studies: the main study with its riders (policy, continued cBO), its
+    /// units, then the compare studies and the random baseline.
+    fn gait(&mut self, gait: usize, main_name: &str, single: bool) {
+        let experiment = self.experiment;
+        let main_seeds = self.seeds_of(main_name, self.repeats);
+        let main = self.push(StudyPlan {
+            name: main_name.to_string(),
             role: StudyRole::Main,
             gait,
             optimizer: experiment.optimizer.clone(),
-            contextual: is_cbo && has_context,
+            contextual: self.contextual,
             fixed_context: None,
             trials: experiment.optimizer.trials(),
             seeds: main_seeds.clone(),
         });
         let mut riders = Vec::new();
         let test_points = experiment.context.as_ref().map_or(0, |c| c.test.len());
-        if is_cbo && test_points > 0 {
-            riders.push(studies.len());
-            studies.push(StudyPlan {
+        if experiment.optimizer.kind == OptimizerKind::Cbo && test_points > 0 {
+            riders.push(self.push(StudyPlan {
                 name: format!("{main_name}/policy"),
                 role: StudyRole::Policy { main },
                 gait,
@@ -148,23 +181,52 @@ pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
                 fixed_context: None,
                 trials: test_points,
                 seeds: main_seeds.clone(),
-            });
+            }));
         }
         let prefix = if single {
             String::new()
         } else {
             format!("{main_name}/")
         };
-        let mut compares = Vec::new();
+        let compares = self.continued(gait, main, &prefix, &main_seeds, &mut riders);
+        self.push_units(main, self.repeats, &riders);
+        for compare in compares {
+            self.compare(gait, main, compare);
+        }
+        let wants_curve = experiment
+            .figures
+            .iter()
+            .any(|f| f.kind == FigureKind::LearningCurve);
+        if wants_curve && experiment.optimizer.kind != OptimizerKind::Random {
+            self.random_baseline(gait, main, main_name);
+        }
+    }
+
+    /// Per compare point: the main cBO continued there (a rider, when contextual), and the
+    /// compare study to add after the main units.
+    fn continued(
+        &mut self,
+        gait: usize,
+        main: usize,
+        prefix: &str,
+        main_seeds: &[u64],
+        riders: &mut Vec<usize>,
+    ) -> Vec<CompareStudy> {
+        let experiment = self.experiment;
+        let context_dims: Vec<String> = experiment
+            .context
+            .as_ref()
+            .map(|c| c.dims.iter().map(|d| d.name.clone()).collect())
+            .unwrap_or_default();
         let at_texts = compare_labels(&context_dims, &experiment.compare);
+        let mut compares = Vec::new();
         for (compare, at_text) in experiment.compare.iter().zip(at_texts) {
             let budget = OptimizerSpec {
                 kind: compare.optimizer,
                 ..experiment.optimizer.clone()
             };
-            if is_cbo && has_context {
-                riders.push(studies.len());
-                studies.push(StudyPlan {
+            if self.contextual {
+                riders.push(self.push(StudyPlan {
                     name: format!("{prefix}cbo@{at_text}"),
                     role: StudyRole::Continued {
                         main,
@@ -175,8 +237,8 @@ pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
                     contextual: true,
                     fixed_context: Some(compare.at.clone()),
                     trials: budget.trials(),
-                    seeds: main_seeds.clone(),
-                });
+                    seeds: main_seeds.to_vec(),
+                }));
             }
             compares.push((
                 format!("{prefix}{}@{at_text}", kind_name(compare.optimizer)),
@@ -184,67 +246,50 @@ pub fn plan(experiment: &Experiment, seed: Option<u64>) -> Plan {
                 compare.at.clone(),
             ));
         }
-        for repeat in 0..repeats {
-            units.push(Unit {
-                study: main,
-                repeat,
-                riders: riders.clone(),
-            });
-        }
-        for (name, budget, at) in compares {
-            let index = studies.len();
-            let seeds = seeds_of(&name, repeats);
-            studies.push(StudyPlan {
-                name,
-                role: StudyRole::Compare {
-                    main,
-                    at: at.clone(),
-                },
-                gait,
-                contextual: budget.kind == OptimizerKind::Cbo && has_context,
-                trials: budget.trials(),
-                optimizer: budget,
-                fixed_context: Some(at),
-                seeds,
-            });
-            units.extend((0..repeats).map(|repeat| Unit {
-                study: index,
-                repeat,
-                riders: Vec::new(),
-            }));
-        }
-        if wants_curve && experiment.optimizer.kind != OptimizerKind::Random {
-            let name = format!("{main_name}/random");
-            let n = repeats.min(RANDOM_BASELINE_REPEATS);
-            let trials = experiment.optimizer.trials();
-            let index = studies.len();
-            studies.push(StudyPlan {
-                seeds: seeds_of(&name, n),
-                name,
-                role: StudyRole::RandomBaseline { main },
-                gait,
-                optimizer: OptimizerSpec {
-                    kind: OptimizerKind::Random,
-                    init: 0,
-                    iterations: trials,
-                    ..experiment.optimizer.clone()
-                },
-                contextual: false,
-                fixed_context: None,
-                trials,
-            });
-            units.extend((0..n).map(|repeat| Unit {
-                study: index,
-                repeat,
-                riders: Vec::new(),
-            }));
-        }
+        compares
     }
-    Plan {
-        experiment: experiment.name.clone(),
-        seed: base,
-        studies,
-        units,
+
+    /// A compare study (its own optimizer at a fixed context) and its units.
+    fn compare(&mut self, gait: usize, main: usize, (name, budget, at): CompareStudy) {
+        let seeds = self.seeds_of(&name, self.repeats);
+        let contextual = budget.kind == OptimizerKind::Cbo && self.experiment.context.is_some();
+        let index = self.push(StudyPlan {
+            name,
+            role: StudyRole::Compare {
+                main,
+                at: at.clone(),
+            },
+            gait,
+            contextual,
+            trials: budget.trials(),
+            optimizer: budget,
+            fixed_context: Some(at),
+            seeds,
+        });
+        self.push_units(index, self.repeats, &[]);
+    }
+
+    /// Random search at the main study's budget, for the learning curve's baseline.
+    fn random_baseline(&mut self, gait: usize, main: usize, main_name: &str) {
+        let name = format!("{main_name}/random");
+        let n = self.repeats.min(RANDOM_BASELINE_REPEATS);
+        let trials = self.experiment.optimizer.trials();
+        let index = self.push(StudyPlan {
+            seeds: self.seeds_of(&name, n),
+            name,
+            role: StudyRole::RandomBaseline { main },
+            gait,
+            optimizer: OptimizerSpec {
+                kind: OptimizerKind::Random,
+                init: 0,
+                iterations: trials,
+                ..self.experiment.optimizer.clone()
+            },
+            contextual: false,
+            fixed_context: None,
+            trials,
+        });
+        self.push_units(index, n, &[]);
     }
 }
 
