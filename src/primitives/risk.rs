@@ -139,7 +139,25 @@ struct Scorer<'a, M: ?Sized> {
     fail_cost: f64,
 }
 
-impl<M: PrimitiveModel + ?Sized> Scorer<'_, M> {
+impl<'a, M: PrimitiveModel + ?Sized> Scorer<'a, M> {
+    fn new(model: &'a M, maze: &'a Maze, options: &'a RiskOptions) -> Self {
+        let field = GoalField::new(maze, options.clearance_mm, options.geodesic_cell_mm);
+        let start_cost = {
+            let goal = maze.goal.center;
+            (maze.start.x - goal.x).hypot(maze.start.y - goal.y)
+        };
+        let mut scorer = Scorer {
+            model,
+            maze,
+            options,
+            field,
+            fail_cost: f64::INFINITY,
+        };
+        // A failed particle costs more than any position that stays clear.
+        scorer.fail_cost = 2.0 * scorer.to_goal(maze.start).max(start_cost) + 1000.0;
+        scorer
+    }
+
     fn to_goal(&self, p: Pose2) -> f64 {
         let goal = self.maze.goal.center;
         let d = (p.x - goal.x).hypot(p.y - goal.y);
@@ -289,6 +307,70 @@ pub fn plan_risk_aware<M: PrimitiveModel + ?Sized>(
     seed: u64,
     options: &RiskOptions,
 ) -> Result<RiskPlan, PlanError> {
+    let bounds = check_inputs(model, maze, spec, options)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let proposals = options.proposals.as_deref();
+    let candidates: Vec<Vec<Vec<f64>>> = (0..spec.candidates)
+        .map(|_| {
+            (0..spec.steps)
+                .map(|_| draw_candidate(&mut rng, &bounds, proposals, options.proposal_jitter))
+                .collect()
+        })
+        .collect();
+    let scorer = Scorer::new(model, maze, options);
+    let mut noise_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0C0F_FEE0_5EED_u64);
+    let z = normals(&mut noise_rng, options.particles, spec.steps);
+    let search = best_candidate(&scorer, &candidates, &z)?;
+    let (best_thetas, best_value) = refine(
+        &scorer,
+        &bounds,
+        candidates[search.index].clone(),
+        search.value,
+        &z,
+        seed,
+    );
+
+    // Fresh particles for the reported probabilities.
+    let mut eval_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0E7A_1CA7_E5EE_u64);
+    let z_eval = normals(
+        &mut eval_rng,
+        options.evaluation_particles,
+        best_thetas.len(),
+    );
+    let steps = model.predict_batch(&best_thetas);
+    let tally = scorer.tally(&steps, &z_eval);
+    let n = options.evaluation_particles as f64;
+    let (alive, success, _) = tally.prefixes.last().copied().unwrap_or((0, 0, 0.0));
+    let in_goal = tally.in_goal_ignoring_walls.last().copied().unwrap_or(0);
+    let plan = mean_plan(
+        maze,
+        &best_thetas,
+        &steps,
+        options.arc_segments,
+        spec.candidates,
+        search.clear,
+        search.reached,
+    );
+    Ok(RiskPlan {
+        plan,
+        success_probability: success as f64 / n,
+        clear_probability: alive as f64 / n,
+        goal_probability: in_goal as f64 / n,
+        search_success_probability: best_value.success as f64 / options.particles as f64,
+        risk: options.risk,
+        meets_risk: 1.0 - alive as f64 / n <= options.risk,
+        particles: options.particles,
+        evaluation_particles: options.evaluation_particles,
+    })
+}
+
+/// The spec, options and start a plan needs, checked; the model's bounds.
+fn check_inputs<M: PrimitiveModel + ?Sized>(
+    model: &M,
+    maze: &Maze,
+    spec: &PlanSpec,
+    options: &RiskOptions,
+) -> Result<Vec<(f64, f64)>, PlanError> {
     if spec.steps == 0 {
         return Err(PlanError::NoSteps);
     }
@@ -313,35 +395,25 @@ pub fn plan_risk_aware<M: PrimitiveModel + ?Sized>(
             clearance_mm: options.clearance_mm,
         });
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let proposals = options.proposals.as_deref();
-    let candidates: Vec<Vec<Vec<f64>>> = (0..spec.candidates)
-        .map(|_| {
-            (0..spec.steps)
-                .map(|_| draw_candidate(&mut rng, &bounds, proposals, options.proposal_jitter))
-                .collect()
-        })
-        .collect();
-    let field = GoalField::new(maze, options.clearance_mm, options.geodesic_cell_mm);
-    let start_cost = {
-        let goal = maze.goal.center;
-        (maze.start.x - goal.x).hypot(maze.start.y - goal.y)
-    };
-    let mut scorer = Scorer {
-        model,
-        maze,
-        options,
-        field,
-        fail_cost: f64::INFINITY,
-    };
-    // A failed particle costs more than any position that stays clear.
-    scorer.fail_cost = 2.0 * scorer.to_goal(maze.start).max(start_cost) + 1000.0;
-    let mut noise_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0C0F_FEE0_5EED_u64);
-    let z = normals(&mut noise_rng, options.particles, spec.steps);
+    Ok(bounds)
+}
 
+/// The best candidate under the search particles, and how many were clear or reached the goal.
+struct Search {
+    index: usize,
+    value: Value,
+    clear: usize,
+    reached: usize,
+}
+
+fn best_candidate<M: PrimitiveModel + ?Sized>(
+    scorer: &Scorer<'_, M>,
+    candidates: &[Vec<Vec<f64>>],
+    z: &[Vec<[f64; 3]>],
+) -> Result<Search, PlanError> {
     let values: Vec<Option<Value>> = candidates
         .par_iter()
-        .map(|c| scorer.best_prefix(c, &z))
+        .map(|c| scorer.best_prefix(c, z))
         .collect();
     let mut best: Option<(usize, Value)> = None;
     for (i, v) in values.iter().enumerate() {
@@ -351,30 +423,42 @@ pub fn plan_risk_aware<M: PrimitiveModel + ?Sized>(
             }
         }
     }
-    let Some((best_index, mut best_value)) = best else {
+    let Some((index, value)) = best else {
         return Err(PlanError::NonFiniteModel {
-            tried: spec.candidates,
+            tried: candidates.len(),
         });
     };
-    let candidates_clear = values
-        .iter()
-        .filter(|v| v.is_some_and(|v| v.feasible))
-        .count();
-    let candidates_reached = values
-        .iter()
-        .filter(|v| v.is_some_and(|v| v.success > 0))
-        .count();
-    let mut best_thetas = candidates[best_index].clone();
+    let count = |keep: fn(&Value) -> bool| {
+        values
+            .iter()
+            .filter(|v| v.is_some_and(|v| keep(&v)))
+            .count()
+    };
+    Ok(Search {
+        index,
+        value,
+        clear: count(|v| v.feasible),
+        reached: count(|v| v.success > 0),
+    })
+}
 
-    // Local refinement as in `plan_with`: shrinking Gaussian perturbations, alternating all
-    // steps and one step; only improvements under the same particles are kept.
+/// Local refinement as in `plan_with`: shrinking Gaussian perturbations, alternating all steps
+/// and one step; only improvements under the same particles are kept. Returns the steps cut
+/// to the best prefix, and its value.
+fn refine<M: PrimitiveModel + ?Sized>(
+    scorer: &Scorer<'_, M>,
+    bounds: &[(f64, f64)],
+    mut best_thetas: Vec<Vec<f64>>,
+    mut best_value: Value,
+    z: &[Vec<[f64; 3]>],
+    seed: u64,
+) -> (Vec<Vec<f64>>, Value) {
     let mut refine_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_9A7E_u64);
-    let rounds = options.refine_rounds;
+    let rounds = scorer.options.refine_rounds;
     for round in 0..rounds {
         let fraction = 0.1 - 0.09 * round as f64 / rounds.max(1) as f64;
-        let trial =
-            super::planner::perturb(&best_thetas, &bounds, round, fraction, &mut refine_rng);
-        if let Some(v) = scorer.best_prefix(&trial, &z) {
+        let trial = super::planner::perturb(&best_thetas, bounds, round, fraction, &mut refine_rng);
+        if let Some(v) = scorer.best_prefix(&trial, z) {
             if v.better(&best_value) {
                 best_thetas = trial;
                 best_value = v;
@@ -382,39 +466,7 @@ pub fn plan_risk_aware<M: PrimitiveModel + ?Sized>(
         }
     }
     best_thetas.truncate(best_value.len);
-
-    // Fresh particles for the reported probabilities.
-    let mut eval_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0E7A_1CA7_E5EE_u64);
-    let z_eval = normals(
-        &mut eval_rng,
-        options.evaluation_particles,
-        best_thetas.len(),
-    );
-    let steps = model.predict_batch(&best_thetas);
-    let tally = scorer.tally(&steps, &z_eval);
-    let n = options.evaluation_particles as f64;
-    let (alive, success, _) = tally.prefixes.last().copied().unwrap_or((0, 0, 0.0));
-    let in_goal = tally.in_goal_ignoring_walls.last().copied().unwrap_or(0);
-    let plan = mean_plan(
-        maze,
-        &best_thetas,
-        &steps,
-        options.arc_segments,
-        spec.candidates,
-        candidates_clear,
-        candidates_reached,
-    );
-    Ok(RiskPlan {
-        plan,
-        success_probability: success as f64 / n,
-        clear_probability: alive as f64 / n,
-        goal_probability: in_goal as f64 / n,
-        search_success_probability: best_value.success as f64 / options.particles as f64,
-        risk: options.risk,
-        meets_risk: 1.0 - alive as f64 / n <= options.risk,
-        particles: options.particles,
-        evaluation_particles: options.evaluation_particles,
-    })
+    (best_thetas, best_value)
 }
 
 /// The chosen steps' mean path with first-order propagated sd (for figures and execution).
