@@ -197,6 +197,34 @@ struct Evaluator<'a, M: ?Sized> {
 }
 
 impl<M: PrimitiveModel + ?Sized> Evaluator<'_, M> {
+    /// Refines the best candidate ([`refine_steps`]); accepted steps are clear by
+    /// construction. Refinement works on the whole candidate, so a better plan may also use
+    /// more of its steps than the best prefix did; the plan keeps the best prefix at the end.
+    fn refine(
+        &self,
+        best_thetas: Vec<Vec<f64>>,
+        best_scored: Scored,
+        bounds: &[(f64, f64)],
+        seed: u64,
+    ) -> (Vec<Vec<f64>>, Scored) {
+        let (mut thetas, scored) = refine_steps(
+            best_thetas,
+            best_scored,
+            bounds,
+            self.options.refine_rounds,
+            seed,
+            |trial| {
+                self.evaluate(trial).map(|s| Scored {
+                    fully_clear: true,
+                    ..s
+                })
+            },
+            |a, b| a.score < b.score,
+        );
+        thetas.truncate(scored.len);
+        (thetas, scored)
+    }
+
     fn step_clear(&self, pose: Pose2, step: &StepPrediction) -> bool {
         let arc = step_arc(pose, step, self.options.arc_segments);
         let margin = self.options.clearance_mm + arc_sagitta(step, self.options.arc_segments);
@@ -359,58 +387,27 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
     seed: u64,
     options: &PlanOptions,
 ) -> Result<Plan, PlanError> {
-    if spec.steps == 0 {
-        return Err(PlanError::NoSteps);
-    }
-    if spec.candidates == 0 {
-        return Err(PlanError::NoCandidates);
-    }
-    if !(options.clearance_mm.is_finite() && options.clearance_mm >= 0.0) {
-        return Err(PlanError::BadOption(format!(
-            "clearance {} mm",
-            options.clearance_mm
-        )));
-    }
     if !(options.uncertainty_weight.is_finite() && options.uncertainty_weight >= 0.0) {
         return Err(PlanError::BadOption(format!(
             "uncertainty weight {}",
             options.uncertainty_weight
         )));
     }
-    let bounds = checked_bounds(model)?;
-    let start = Point2 {
-        x: maze.start.x,
-        y: maze.start.y,
-    };
-    if !path_clear(&[start], &maze.walls, options.clearance_mm) {
-        return Err(PlanError::StartBlocked {
-            clearance_mm: options.clearance_mm,
-        });
-    }
-
-    let proposals = match &options.proposals {
-        Some(p) if p.is_empty() || p.iter().any(|t| t.len() != bounds.len()) => {
-            return Err(PlanError::BadOption(
-                "proposals must be non-empty, one value per parameter".into(),
-            ));
-        }
-        Some(_) if !(options.proposal_jitter.is_finite() && options.proposal_jitter >= 0.0) => {
-            return Err(PlanError::BadOption(format!(
-                "proposal jitter {}",
-                options.proposal_jitter
-            )));
-        }
-        Some(p) => Some(p.as_slice()),
-        None => None,
-    };
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let candidates: Vec<Vec<Vec<f64>>> = (0..spec.candidates)
-        .map(|_| {
-            (0..spec.steps)
-                .map(|_| draw_candidate(&mut rng, &bounds, proposals, options.proposal_jitter))
-                .collect()
-        })
-        .collect();
+    let bounds = check_plan_inputs(
+        model,
+        maze,
+        spec,
+        options.clearance_mm,
+        options.proposals.as_deref(),
+        options.proposal_jitter,
+    )?;
+    let candidates = draw_candidates(
+        seed,
+        spec,
+        &bounds,
+        options.proposals.as_deref(),
+        options.proposal_jitter,
+    );
     let field = match options.geodesic_cell_mm {
         Some(cell) if !(cell.is_finite() && cell > 0.0) => {
             return Err(PlanError::BadOption(format!("geodesic cell {cell} mm")));
@@ -446,31 +443,13 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
             tried: spec.candidates,
         });
     };
-    // Refinement works on the whole candidate, so a better plan may also use more of its
-    // steps than the best prefix did; the plan keeps the best prefix at the end.
-    let mut best_thetas = candidates[best_index].clone();
-    let mut best_scored = best_scored.clone();
     let shooting_distance = best_scored.distance;
-
-    // Local refinement: Gaussian perturbations shrinking from 10% to 1% of each parameter's
-    // range; even rounds perturb every step, odd rounds one step drawn at random (in many
-    // dimensions a joint perturbation rarely improves). Only improvements are kept.
-    let mut refine_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_9A7E_u64);
-    let rounds = options.refine_rounds;
-    for round in 0..rounds {
-        let fraction = 0.1 - 0.09 * round as f64 / rounds.max(1) as f64;
-        let trial = perturb(&best_thetas, &bounds, round, fraction, &mut refine_rng);
-        if let Some(s) = evaluator.evaluate(&trial) {
-            if s.score < best_scored.score {
-                best_thetas = trial;
-                best_scored = Scored {
-                    fully_clear: true,
-                    ..s
-                };
-            }
-        }
-    }
-    best_thetas.truncate(best_scored.len);
+    let (best_thetas, best_scored) = evaluator.refine(
+        candidates[best_index].clone(),
+        best_scored.clone(),
+        &bounds,
+        seed,
+    );
     Ok(evaluator.build(
         &best_thetas,
         &best_scored,
@@ -479,6 +458,91 @@ pub fn plan_with<M: PrimitiveModel + ?Sized>(
         clear,
         reached,
     ))
+}
+
+/// The checks every planner makes: steps and candidates, the clearance, the proposals and
+/// their jitter, and a start clear of the walls. Returns the model's bounds.
+pub(crate) fn check_plan_inputs<M: PrimitiveModel + ?Sized>(
+    model: &M,
+    maze: &Maze,
+    spec: &PlanSpec,
+    clearance_mm: f64,
+    proposals: Option<&[Vec<f64>]>,
+    jitter: f64,
+) -> Result<Vec<(f64, f64)>, PlanError> {
+    if spec.steps == 0 {
+        return Err(PlanError::NoSteps);
+    }
+    if spec.candidates == 0 {
+        return Err(PlanError::NoCandidates);
+    }
+    if !(clearance_mm.is_finite() && clearance_mm >= 0.0) {
+        return Err(PlanError::BadOption(format!("clearance {clearance_mm} mm")));
+    }
+    let bounds = checked_bounds(model)?;
+    let start = Point2 {
+        x: maze.start.x,
+        y: maze.start.y,
+    };
+    if !path_clear(&[start], &maze.walls, clearance_mm) {
+        return Err(PlanError::StartBlocked { clearance_mm });
+    }
+    if let Some(p) = proposals {
+        if p.is_empty() || p.iter().any(|t| t.len() != bounds.len()) {
+            return Err(PlanError::BadOption(
+                "proposals must be non-empty, one value per parameter".into(),
+            ));
+        }
+        if !(jitter.is_finite() && jitter >= 0.0) {
+            return Err(PlanError::BadOption(format!("proposal jitter {jitter}")));
+        }
+    }
+    Ok(bounds)
+}
+
+/// The random-shooting candidates: `spec.candidates` sequences of `spec.steps` parameter
+/// vectors, drawn from `seed` (uniform in the bounds, or around the proposals).
+pub(crate) fn draw_candidates(
+    seed: u64,
+    spec: &PlanSpec,
+    bounds: &[(f64, f64)],
+    proposals: Option<&[Vec<f64>]>,
+    jitter: f64,
+) -> Vec<Vec<Vec<f64>>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..spec.candidates)
+        .map(|_| {
+            (0..spec.steps)
+                .map(|_| draw_candidate(&mut rng, bounds, proposals, jitter))
+                .collect()
+        })
+        .collect()
+}
+
+/// Local refinement shared by the planners: `rounds` Gaussian perturbations ([`perturb`]) of
+/// the best steps so far, shrinking from 10% to 1% of each parameter's range; `score` rates a
+/// trial (`None`: rejected) and it is kept when `better(trial, best)`.
+pub(crate) fn refine_steps<S>(
+    mut best: Vec<Vec<f64>>,
+    mut best_score: S,
+    bounds: &[(f64, f64)],
+    rounds: usize,
+    seed: u64,
+    mut score: impl FnMut(&[Vec<f64>]) -> Option<S>,
+    better: impl Fn(&S, &S) -> bool,
+) -> (Vec<Vec<f64>>, S) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_9A7E_u64);
+    for round in 0..rounds {
+        let fraction = 0.1 - 0.09 * round as f64 / rounds.max(1) as f64;
+        let trial = perturb(&best, bounds, round, fraction, &mut rng);
+        if let Some(s) = score(&trial) {
+            if better(&s, &best_score) {
+                best = trial;
+                best_score = s;
+            }
+        }
+    }
+    (best, best_score)
 }
 
 /// One local-refinement proposal: Gaussian perturbations of `fraction` of each parameter's

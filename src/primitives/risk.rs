@@ -25,7 +25,7 @@
 
 use super::field::GoalField;
 use super::geometry::{arc_sagitta, compose, path_clear, position_sd, propagate, step_arc};
-use super::planner::{checked_bounds, draw_candidate};
+use super::planner::{check_plan_inputs, draw_candidates};
 use super::{Plan, PlanError, PrimitiveModel, StepPrediction, FOOTPRINT_RADIUS_MM};
 use crate::spec::{Maze, PlanSpec, Point2, Pose2};
 use rand::{Rng, SeedableRng};
@@ -307,16 +307,17 @@ pub fn plan_risk_aware<M: PrimitiveModel + ?Sized>(
     seed: u64,
     options: &RiskOptions,
 ) -> Result<RiskPlan, PlanError> {
-    let bounds = check_inputs(model, maze, spec, options)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    check_options(options)?;
     let proposals = options.proposals.as_deref();
-    let candidates: Vec<Vec<Vec<f64>>> = (0..spec.candidates)
-        .map(|_| {
-            (0..spec.steps)
-                .map(|_| draw_candidate(&mut rng, &bounds, proposals, options.proposal_jitter))
-                .collect()
-        })
-        .collect();
+    let bounds = check_plan_inputs(
+        model,
+        maze,
+        spec,
+        options.clearance_mm,
+        proposals,
+        options.proposal_jitter,
+    )?;
+    let candidates = draw_candidates(seed, spec, &bounds, proposals, options.proposal_jitter);
     let scorer = Scorer::new(model, maze, options);
     let mut noise_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0C0F_FEE0_5EED_u64);
     let z = normals(&mut noise_rng, options.particles, spec.steps);
@@ -364,40 +365,6 @@ pub fn plan_risk_aware<M: PrimitiveModel + ?Sized>(
     })
 }
 
-/// The spec, options and start a plan needs, checked; the model's bounds.
-fn check_inputs<M: PrimitiveModel + ?Sized>(
-    model: &M,
-    maze: &Maze,
-    spec: &PlanSpec,
-    options: &RiskOptions,
-) -> Result<Vec<(f64, f64)>, PlanError> {
-    if spec.steps == 0 {
-        return Err(PlanError::NoSteps);
-    }
-    if spec.candidates == 0 {
-        return Err(PlanError::NoCandidates);
-    }
-    check_options(options)?;
-    let bounds = checked_bounds(model)?;
-    if let Some(p) = &options.proposals {
-        if p.is_empty() || p.iter().any(|t| t.len() != bounds.len()) {
-            return Err(PlanError::BadOption(
-                "proposals must be non-empty, one value per parameter".into(),
-            ));
-        }
-    }
-    let start = Point2 {
-        x: maze.start.x,
-        y: maze.start.y,
-    };
-    if !path_clear(&[start], &maze.walls, options.clearance_mm) {
-        return Err(PlanError::StartBlocked {
-            clearance_mm: options.clearance_mm,
-        });
-    }
-    Ok(bounds)
-}
-
 /// The best candidate under the search particles, and how many were clear or reached the goal.
 struct Search {
     index: usize,
@@ -442,31 +409,27 @@ fn best_candidate<M: PrimitiveModel + ?Sized>(
     })
 }
 
-/// Local refinement as in `plan_with`: shrinking Gaussian perturbations, alternating all steps
-/// and one step; only improvements under the same particles are kept. Returns the steps cut
-/// to the best prefix, and its value.
+/// Local refinement ([`super::planner::refine_steps`]) under the search particles; returns
+/// the steps cut to the best prefix, and its value.
 fn refine<M: PrimitiveModel + ?Sized>(
     scorer: &Scorer<'_, M>,
     bounds: &[(f64, f64)],
-    mut best_thetas: Vec<Vec<f64>>,
-    mut best_value: Value,
+    best_thetas: Vec<Vec<f64>>,
+    best_value: Value,
     z: &[Vec<[f64; 3]>],
     seed: u64,
 ) -> (Vec<Vec<f64>>, Value) {
-    let mut refine_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_9A7E_u64);
-    let rounds = scorer.options.refine_rounds;
-    for round in 0..rounds {
-        let fraction = 0.1 - 0.09 * round as f64 / rounds.max(1) as f64;
-        let trial = super::planner::perturb(&best_thetas, bounds, round, fraction, &mut refine_rng);
-        if let Some(v) = scorer.best_prefix(&trial, z) {
-            if v.better(&best_value) {
-                best_thetas = trial;
-                best_value = v;
-            }
-        }
-    }
-    best_thetas.truncate(best_value.len);
-    (best_thetas, best_value)
+    let (mut thetas, value) = super::planner::refine_steps(
+        best_thetas,
+        best_value,
+        bounds,
+        scorer.options.refine_rounds,
+        seed,
+        |trial| scorer.best_prefix(trial, z),
+        |a, b| a.better(b),
+    );
+    thetas.truncate(value.len);
+    (thetas, value)
 }
 
 /// The chosen steps' mean path with first-order propagated sd (for figures and execution).
