@@ -419,28 +419,8 @@ pub fn check_merge(
     let Some(first) = shards.first() else {
         return Err(MergeErrors(vec![MergeError::NoShards]));
     };
-    let mut errors = Vec::new();
     let count = first.shard.count();
-    for s in &shards[1..] {
-        if s.fingerprint != first.fingerprint {
-            errors.push(MergeError::FingerprintMismatch {
-                folder: s.folder.clone(),
-                fingerprint: s.fingerprint.clone(),
-                reference: first.folder.clone(),
-                expected: first.fingerprint.clone(),
-            });
-        }
-    }
-    for s in &shards[1..] {
-        if s.shard.count() != count {
-            errors.push(MergeError::CountMismatch {
-                folder: s.folder.clone(),
-                shard: s.shard,
-                reference: first.folder.clone(),
-                expected: count,
-            });
-        }
-    }
+    let mut errors = same_run(first, &shards[1..]);
     if !errors.is_empty() {
         return Err(MergeErrors(errors));
     }
@@ -450,7 +430,56 @@ pub fn check_merge(
             units: canonical.len(),
         });
     }
+    let by_index = shard_set(shards, count, &mut errors);
+    let position: BTreeMap<&UnitKey, usize> =
+        canonical.iter().enumerate().map(|(k, u)| (u, k)).collect();
+    for s in shards {
+        shard_units(s, canonical, &position, count, &mut errors);
+    }
+    if !errors.is_empty() {
+        return Err(MergeErrors(errors));
+    }
+    let source = (0..canonical.len())
+        .map(|k| by_index[&(k % count)][0])
+        .collect();
+    Ok(MergePlan {
+        fingerprint: first.fingerprint.clone(),
+        count,
+        source,
+    })
+}
 
+/// The other shards against the first: one fingerprint and one shard count.
+fn same_run(first: &ShardFolder, others: &[ShardFolder]) -> Vec<MergeError> {
+    let count = first.shard.count();
+    let fingerprints = others
+        .iter()
+        .filter(|s| s.fingerprint != first.fingerprint)
+        .map(|s| MergeError::FingerprintMismatch {
+            folder: s.folder.clone(),
+            fingerprint: s.fingerprint.clone(),
+            reference: first.folder.clone(),
+            expected: first.fingerprint.clone(),
+        });
+    let counts =
+        others
+            .iter()
+            .filter(|s| s.shard.count() != count)
+            .map(|s| MergeError::CountMismatch {
+                folder: s.folder.clone(),
+                shard: s.shard,
+                reference: first.folder.clone(),
+                expected: count,
+            });
+    fingerprints.chain(counts).collect()
+}
+
+/// The folders of each shard index; a doubled or missing shard is an error.
+fn shard_set(
+    shards: &[ShardFolder],
+    count: usize,
+    errors: &mut Vec<MergeError>,
+) -> BTreeMap<usize, Vec<usize>> {
     let mut by_index: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
     for (i, s) in shards.iter().enumerate() {
         by_index.entry(s.shard.index()).or_default().push(i);
@@ -473,63 +502,56 @@ pub fn check_merge(
             });
         }
     }
+    by_index
+}
 
-    let position: BTreeMap<&UnitKey, usize> =
-        canonical.iter().enumerate().map(|(k, u)| (u, k)).collect();
-    for s in shards {
-        let mut held = vec![false; canonical.len()];
-        for unit in &s.units {
-            match position.get(&unit.key) {
-                Some(&k) if s.shard.owns(k) => {
-                    held[k] = true;
-                    if !unit.complete {
-                        errors.push(MergeError::IncompleteUnit {
-                            folder: s.folder.clone(),
-                            shard: s.shard,
-                            unit: unit.key.clone(),
-                            trials: unit.trials,
-                        });
-                    }
+/// One shard's units: each one it holds is its own and complete, and it holds all of its own.
+fn shard_units(
+    s: &ShardFolder,
+    canonical: &[UnitKey],
+    position: &BTreeMap<&UnitKey, usize>,
+    count: usize,
+    errors: &mut Vec<MergeError>,
+) {
+    let mut held = vec![false; canonical.len()];
+    for unit in &s.units {
+        let foreign = |owner: String| MergeError::ForeignUnit {
+            folder: s.folder.clone(),
+            shard: s.shard,
+            unit: unit.key.clone(),
+            owner,
+        };
+        match position.get(&unit.key) {
+            Some(&k) if s.shard.owns(k) => {
+                held[k] = true;
+                if !unit.complete {
+                    errors.push(MergeError::IncompleteUnit {
+                        folder: s.folder.clone(),
+                        shard: s.shard,
+                        unit: unit.key.clone(),
+                        trials: unit.trials,
+                    });
                 }
-                Some(&k) => errors.push(MergeError::ForeignUnit {
-                    folder: s.folder.clone(),
-                    shard: s.shard,
-                    unit: unit.key.clone(),
-                    owner: Shard {
-                        index: k % count,
-                        count,
-                    }
-                    .to_string(),
-                }),
-                None => errors.push(MergeError::ForeignUnit {
-                    folder: s.folder.clone(),
-                    shard: s.shard,
-                    unit: unit.key.clone(),
-                    owner: "none (no such unit in this run)".into(),
-                }),
             }
-        }
-        for (k, unit) in canonical.iter().enumerate() {
-            if s.shard.owns(k) && !held[k] {
-                errors.push(MergeError::MissingUnit {
-                    folder: s.folder.clone(),
-                    shard: s.shard,
-                    unit: unit.clone(),
-                });
-            }
+            Some(&k) => errors.push(foreign(
+                Shard {
+                    index: k % count,
+                    count,
+                }
+                .to_string(),
+            )),
+            None => errors.push(foreign("none (no such unit in this run)".into())),
         }
     }
-    if !errors.is_empty() {
-        return Err(MergeErrors(errors));
+    for (k, unit) in canonical.iter().enumerate() {
+        if s.shard.owns(k) && !held[k] {
+            errors.push(MergeError::MissingUnit {
+                folder: s.folder.clone(),
+                shard: s.shard,
+                unit: unit.clone(),
+            });
+        }
     }
-    let source = (0..canonical.len())
-        .map(|k| by_index[&(k % count)][0])
-        .collect();
-    Ok(MergePlan {
-        fingerprint: first.fingerprint.clone(),
-        count,
-        source,
-    })
 }
 
 #[cfg(test)]
