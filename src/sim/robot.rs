@@ -230,6 +230,50 @@ pub const HORIZONTAL_AXIS: JointAxis = JointAxis::LinX;
 pub const LATERAL_AXIS: JointAxis = JointAxis::LinY;
 pub const VERTICAL_AXIS: JointAxis = JointAxis::LinZ;
 
+/// Leg `leg`'s joint to the chassis at `anchor`: rotations locked, the vertical and
+/// horizontal motors, and the lateral spring on the front and back legs (locked on the middle
+/// ones).
+fn leg_joint(model: &RobotModel, leg: usize, anchor: Vector) -> GenericJoint {
+    let f = |v: f64| v as f32;
+    let mut locked = JointAxesMask::ANG_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
+    if !model.has_lateral_dof(leg) {
+        locked |= JointAxesMask::LIN_Y;
+    }
+    // No joint limits: the set-points never leave [0, travel] and the stiff motors hold the
+    // legs there (no self-collision with the chassis).
+    let mut joint = GenericJointBuilder::new(locked)
+        .local_anchor1(anchor)
+        .local_anchor2(Vector::ZERO)
+        .motor_model(HORIZONTAL_AXIS, MotorModel::ForceBased)
+        .motor_model(VERTICAL_AXIS, MotorModel::ForceBased)
+        .motor_position(
+            HORIZONTAL_AXIS,
+            0.0,
+            f(model.horizontal_kp),
+            f(model.horizontal_kd),
+        )
+        .motor_max_force(HORIZONTAL_AXIS, f(model.horizontal_max_force))
+        .motor_position(
+            VERTICAL_AXIS,
+            0.0,
+            f(model.vertical_kp),
+            f(model.vertical_kd),
+        )
+        .motor_max_force(VERTICAL_AXIS, f(model.vertical_max_force));
+    if model.has_lateral_dof(leg) {
+        // The lateral spring: a motor held at zero, without a force cap.
+        joint = joint
+            .motor_model(LATERAL_AXIS, MotorModel::ForceBased)
+            .motor_position(
+                LATERAL_AXIS,
+                0.0,
+                f(model.lateral_stiffness),
+                f(model.lateral_damping),
+            );
+    }
+    joint.build()
+}
+
 /// Inserts the robot with its chassis above `(x, y)` (sim m), facing `yaw`, feet on the
 /// ground, all legs at zero extension.
 pub fn build_robot(
@@ -292,44 +336,7 @@ pub fn build_robot(
             leg_body,
             bodies,
         );
-        let mut locked = JointAxesMask::ANG_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
-        if !model.has_lateral_dof(leg) {
-            locked |= JointAxesMask::LIN_Y;
-        }
-        // No joint limits: the set-points never leave [0, travel] and the stiff motors hold
-        // the legs there (no self-collision with the chassis).
-        let mut joint = GenericJointBuilder::new(locked)
-            .local_anchor1(anchor)
-            .local_anchor2(Vector::ZERO);
-        joint = joint
-            .motor_model(HORIZONTAL_AXIS, MotorModel::ForceBased)
-            .motor_model(VERTICAL_AXIS, MotorModel::ForceBased)
-            .motor_position(
-                HORIZONTAL_AXIS,
-                0.0,
-                f(model.horizontal_kp),
-                f(model.horizontal_kd),
-            )
-            .motor_max_force(HORIZONTAL_AXIS, f(model.horizontal_max_force))
-            .motor_position(
-                VERTICAL_AXIS,
-                0.0,
-                f(model.vertical_kp),
-                f(model.vertical_kd),
-            )
-            .motor_max_force(VERTICAL_AXIS, f(model.vertical_max_force));
-        if model.has_lateral_dof(leg) {
-            // The lateral spring: a motor held at zero, without a force cap.
-            joint = joint
-                .motor_model(LATERAL_AXIS, MotorModel::ForceBased)
-                .motor_position(
-                    LATERAL_AXIS,
-                    0.0,
-                    f(model.lateral_stiffness),
-                    f(model.lateral_damping),
-                );
-        }
-        let joint = joint.build();
+        let joint = leg_joint(model, leg, anchor);
         let handle = impulse_joints.insert(chassis, leg_body, joint, true);
         legs.push(leg_body);
         feet.push(foot);
