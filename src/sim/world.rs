@@ -74,6 +74,10 @@ pub struct StepReport {
     pub new_wall_contacts: usize,
 }
 
+/// (increment, target, target velocity) of each leg's vertical and horizontal motor in one
+/// step, m and m/s of extension.
+type Moves = [[(f64, f64, f64); 2]; 6];
+
 /// One robot in one terrain, ready to step.
 pub struct World {
     pub model: RobotModel,
@@ -202,9 +206,47 @@ impl World {
 
     /// One rapier step toward `commands` (fractions of travel, clamped to [0, 1]; NaN → 0).
     pub fn step(&mut self, commands: &[LegSetpoint; 6]) -> Result<StepReport, SimError> {
+        let moves = self.set_motors(commands)?;
+        let dt = self.stepping.dt;
+        self.pipeline.step(
+            self.gravity,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd_solver,
+            &(),
+            &(),
+        );
+        self.time += dt;
+        let work = self.motor_work(&moves)?;
+        let state = self.body_state()?;
+        if state.speed > 1e3 {
+            return Err(SimError::Diverged(format!(
+                "chassis speed {:.3e} m/s",
+                state.speed
+            )));
+        }
+        let (feet_down, chassis_on_ground, new_wall_contacts) = self.contacts();
+        Ok(StepReport {
+            work,
+            feet_down,
+            chassis_on_ground,
+            new_wall_contacts,
+        })
+    }
+
+    /// Rate-limits `commands` (fractions of travel, clamped to [0, 1]; NaN → 0) into each
+    /// motor's target and target velocity; returns (increment, target, target velocity) per
+    /// leg and motor, for the work after the step.
+    fn set_motors(&mut self, commands: &[LegSetpoint; 6]) -> Result<Moves, SimError> {
         let dt = self.stepping.dt;
         let m = &self.model;
-        // (increment, target, target velocity) per leg and motor, for the work after the step.
         let mut moves = [[(0.0, 0.0, 0.0); 2]; 6];
         for (leg, command) in commands.iter().enumerate() {
             let axes = [
@@ -253,30 +295,11 @@ impl World {
                 );
             }
         }
-        self.pipeline.step(
-            self.gravity,
-            &self.params,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd_solver,
-            &(),
-            &(),
-        );
-        self.time += dt;
-        let work = self.motor_work(&moves)?;
-        let state = self.body_state()?;
-        if state.speed > 1e3 {
-            return Err(SimError::Diverged(format!(
-                "chassis speed {:.3e} m/s",
-                state.speed
-            )));
-        }
+        Ok(moves)
+    }
+
+    /// Feet down, chassis on the ground, and walls newly touched, from the narrow phase.
+    fn contacts(&mut self) -> (usize, bool, usize) {
         let ground = self.terrain.ground;
         // Touching = a contact point within CONTACT_GAP. rapier's solver contacts include
         // speculative ones up to its prediction distance (2 cm here, 0.2 mm real), which
@@ -304,19 +327,14 @@ impl World {
             }
             self.wall_touching[i] = now;
         }
-        Ok(StepReport {
-            work,
-            feet_down,
-            chassis_on_ground,
-            new_wall_contacts,
-        })
+        (feet_down, chassis_on_ground, new_wall_contacts)
     }
 
     /// Positive work of the step's set-point increments. rapier's motor is implicit: the force
     /// it applied over the step is the motor law at the END of the step, so the post-step joint
     /// state is used (the pre-step state adds a lag term `kp · v · dt` that does not vanish
     /// as fast as dt).
-    fn motor_work(&self, moves: &[[(f64, f64, f64); 2]; 6]) -> Result<f64, SimError> {
+    fn motor_work(&self, moves: &Moves) -> Result<f64, SimError> {
         let m = &self.model;
         let mut work = 0.0;
         for (leg, leg_moves) in moves.iter().enumerate() {
