@@ -111,6 +111,27 @@ fn ehvi_step(c: &mut Criterion) {
     });
 }
 
+/// The ehvi ask at n = 101 after one at n = 100: the step of a running loop, warm-starting
+/// both GPs from the cold fits the ask at 100 made.
+fn ehvi_step_warm(c: &mut Criterion) {
+    let problem = Problem::new(vec![(0.0, 1.0); 6], vec![Sense::Minimize, Sense::Minimize]);
+    let spec = default_spec(OptimizerKind::Ehvi, 10, 90);
+    let told = history(101, 6, |x| zdt1(x).to_vec());
+    let mut fresh = Ehvi::new(&spec, problem, 0).unwrap();
+    for o in &told[..100] {
+        fresh.tell(o.clone());
+    }
+    fresh.ask(&[]).unwrap();
+    fresh.tell(told[100].clone());
+    c.bench_function("ehvi_step_warm_n101_d6", |b| {
+        b.iter_batched(
+            || fresh.clone(),
+            |mut p| p.ask(&[]).unwrap(),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
 fn benches(c: &mut Criterion) {
     bo_step(c, 50, 4);
     bo_step_after(c, 51, 4, "warm");
@@ -121,6 +142,7 @@ fn benches(c: &mut Criterion) {
     bo_step_after(c, 505, 6, "warm");
     parego_step(c);
     ehvi_step(c);
+    ehvi_step_warm(c);
 }
 
 criterion_group! {
