@@ -25,11 +25,11 @@
 //! Impulse joints, not a multibody (issue 11, unreleased). The legs were links of one
 //! reduced-coordinate multibody (22 DOFs) until the convergence study below: that model spent
 //! about two thirds of each step in rapier's multibody solver (the 22 × 22 mass matrix and
-//! one LU solve per constraint), 18.7 ms per 1-s trial at dt 1/240 × 2. With impulse joints
-//! the joints are solved with the contacts by the same PGS/TGS solver: 3.8 ms per 1-s trial at
-//! 1/240 × 2 and 6.3 ms at 1/480 × 2 (minimum of 41 trials, load ≈ 3; side by side with the
-//! multibody in one sitting at load ≈ 7, medians 14.0 ms against 39.5 ms at 1/240 × 2), with
-//! the same convergence behaviour at equal dt (the tables below) and every property of
+//! one LU solve per constraint). With impulse joints the joints are solved with the contacts
+//! by the same PGS/TGS solver: 3.7 ms per 1-s trial at 1/240 × 2 and 6.3 ms at 1/480 × 2,
+//! against the multibody's 18.8 ms at 1/240 × 2 (medians of 41 trials, side by side in one
+//! sitting on a quiet machine), with the same convergence behaviour at equal dt (the tables
+//! below) and every property of
 //! tests/sim_robot.rs kept (walks on its feet, turns, climbs 15°, no NaN, bit-identical).
 //! rapier also writes an impulse joint's motor impulses back (`JointMotor::impulse`), which a
 //! multibody does not.
