@@ -17,10 +17,9 @@
 
 use super::acquisition::{log_h, log_normal_cdf};
 use super::batch::Believer;
-use super::design::initial_design;
 use super::maximize::{finite_or_worst, maximize_objective, Objective, Space};
 use super::model::{cold_anchor, fit_gp, to_max, training_set, Settings, TrainingSet};
-use super::random::best_observed;
+use super::random::recommend_observed;
 use super::{batch_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem};
 use crate::gp::{Gp, Hyperparameters};
 use crate::spec::{OptimizerSpec, Sense};
@@ -53,13 +52,7 @@ impl Ehvi {
             )));
         }
         let settings = Settings::from_spec(spec);
-        let design = initial_design(
-            settings.design,
-            settings.init,
-            &problem.bounds,
-            &problem.constraints,
-            seed,
-        )?;
+        let design = settings.initial_design(&problem, seed)?;
         Ok(Ehvi {
             problem,
             settings,
@@ -467,8 +460,7 @@ impl Optimizer for Ehvi {
 
     /// The told point best in the first objective (the contract's multi-objective rule).
     fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
-        self.problem.check_context(context)?;
-        match best_observed(&self.observations, self.problem.senses[0], context) {
+        match recommend_observed(&self.problem, &self.observations, context)? {
             Some(x) => Ok(x),
             None => self.ask(context),
         }

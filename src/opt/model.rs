@@ -22,6 +22,17 @@ pub(crate) struct Settings {
 }
 
 impl Settings {
+    /// The initial design these settings ask for on `problem`.
+    pub fn initial_design(&self, problem: &Problem, seed: u64) -> Result<Vec<Vec<f64>>, OptError> {
+        initial_design(
+            self.design,
+            self.init,
+            &problem.bounds,
+            &problem.constraints,
+            seed,
+        )
+    }
+
     pub fn from_spec(spec: &OptimizerSpec) -> Self {
         Settings {
             // A GP needs a few points; the spec's `init` is honoured when larger.
@@ -230,13 +241,7 @@ impl SingleObjective {
             )));
         }
         let settings = Settings::from_spec(spec);
-        let design = initial_design(
-            settings.design,
-            settings.init,
-            &problem.bounds,
-            &problem.constraints,
-            seed,
-        )?;
+        let design = settings.initial_design(&problem, seed)?;
         Ok(SingleObjective {
             problem,
             settings,

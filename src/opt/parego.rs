@@ -19,15 +19,14 @@ use rand_distr::{Distribution, Exp1};
 
 use super::acquisition::Acquisition;
 use super::batch::Believer;
-use super::design::initial_design;
 use super::maximize::{maximize, Score, Space};
 use super::model::{cold_anchor, fit_gp, to_max, training_set, Settings, TrainingSet};
-use super::random::best_observed;
+use super::random::recommend_observed;
 use super::{
     ask_rng, batch_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem,
 };
 use crate::gp::{Gp, Hyperparameters};
-use crate::spec::{OptimizerSpec, Sense};
+use crate::spec::OptimizerSpec;
 
 /// Lattice resolution `s` of the weight vectors.
 pub const LATTICE_STEPS: usize = 10;
@@ -62,13 +61,7 @@ impl Parego {
         // The scalarisation is an expected-improvement problem whatever the spec says for
         // single-objective BO; ParEGO is defined with EI.
         settings.acquisition = Acquisition::from_spec(crate::spec::AcquisitionKind::Ei, spec.beta);
-        let design = initial_design(
-            settings.design,
-            settings.init,
-            &problem.bounds,
-            &problem.constraints,
-            seed,
-        )?;
+        let design = settings.initial_design(&problem, seed)?;
         Ok(Parego {
             problem,
             settings,
@@ -352,9 +345,7 @@ impl Optimizer for Parego {
 
     /// The told point best in the first objective (the contract's multi-objective rule).
     fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
-        self.problem.check_context(context)?;
-        let first: Sense = self.problem.senses[0];
-        match best_observed(&self.observations, first, context) {
+        match recommend_observed(&self.problem, &self.observations, context)? {
             Some(x) => Ok(x),
             None => self.ask(context),
         }

@@ -25,6 +25,17 @@ impl RandomSearch {
 
 /// The best told point by the first objective (at `context` when any observation has exactly
 /// that context, else over all observations).
+/// A model-free recommendation at `context` (checked): the told point best in the first
+/// objective, `None` when nothing there succeeded (the caller asks instead).
+pub(crate) fn recommend_observed(
+    problem: &Problem,
+    observations: &[Observation],
+    context: &[f64],
+) -> Result<Option<Vec<f64>>, OptError> {
+    problem.check_context(context)?;
+    Ok(best_observed(observations, problem.senses[0], context))
+}
+
 pub(crate) fn best_observed(
     observations: &[Observation],
     sense: Sense,
@@ -89,8 +100,7 @@ impl Optimizer for RandomSearch {
     }
 
     fn recommend(&mut self, context: &[f64]) -> Result<Vec<f64>, OptError> {
-        self.problem.check_context(context)?;
-        match best_observed(&self.observations, self.problem.senses[0], context) {
+        match recommend_observed(&self.problem, &self.observations, context)? {
             Some(x) => Ok(x),
             None => self.ask(context),
         }
