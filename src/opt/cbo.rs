@@ -26,13 +26,14 @@ impl Cbo {
         })
     }
 
-    /// The GP over (θ, c) on everything told (maximisation form); `None` while fewer than two
-    /// usable values have been told.
+    /// The GP over (θ, c) on everything told (warped maximisation form, `opt::warp`); `None`
+    /// while fewer than two usable values have been told.
     pub fn model(&mut self) -> Result<Option<&Gp>, OptError> {
         self.inner.model()
     }
 
-    /// The model's prediction of the objective (maximisation form) at `theta` in `context`.
+    /// The model's prediction of the objective (warped maximisation form) at `theta` in
+    /// `context`.
     pub fn predict(
         &mut self,
         theta: &[f64],

@@ -23,8 +23,13 @@
 //! - [`build`] turns an [`OptimizerSpec`] into [`RandomSearch`], [`Bo`], [`Cbo`] or
 //!   [`Parego`]. The model-based ones propose their initial design (`init` points from the
 //!   seed alone, [`design`]) first, then one acquisition maximisation per ask ([`maximize`]).
-//! - Internally every objective is maximised (minimised ones are negated); GP models exposed
-//!   by `Bo::model` / `Cbo::model` are in that form.
+//! - Internally every objective is maximised (minimised ones are negated). BO and cBO fit
+//!   their GP to those values after a Yeo–Johnson output warp ([`warp`]), so the GP models
+//!   exposed by `Bo::model` / `Cbo::model` / `Cbo::predict` are in warped, maximisation units
+//!   (the same order as the values, not their scale).
+//! - Every optimizer's GP takes MAP hyperparameters under the dimension-scaled log-normal
+//!   lengthscale prior of Hvarfner et al. 2024 ([`crate::gp::LogNormalPrior::dimension_scaled`]).
+//!   Both were measured in BENCHMARKS.md ("How the model was chosen").
 //! - Failures (and non-finite values, which are treated as failures): `Skip` and `Abort`
 //!   keep them out of the GP and never propose a point within 1e-6 (unit-scaled) of one
 //!   again; `Penalize` gives the GP the worst value seen minus 10% of the observed range
@@ -131,6 +136,7 @@ mod parego;
 pub mod pareto;
 mod qp;
 mod random;
+mod warp;
 
 pub use bo::Bo;
 pub use cbo::Cbo;

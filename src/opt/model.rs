@@ -8,7 +8,7 @@ use super::design::{initial_design, uniform_feasible};
 use super::maximize::{maximize, MaximizeConfig, Score, Space};
 use super::random::best_observed;
 use super::{ask_rng, batch_rng, splitmix64, Observation, OptError, Outcome, Problem};
-use crate::gp::{Gp, GpConfig, Hyperparameters};
+use crate::gp::{Gp, GpConfig, Hyperparameters, LogNormalPrior};
 use crate::spec::{FailurePolicy, InitialDesign, KernelKind, OptimizerSpec, Sense};
 
 /// Optimizer settings taken from the spec.
@@ -179,6 +179,8 @@ fn last_fit(told: usize, kind: FitKind) -> usize {
         .unwrap_or(0)
 }
 
+/// A GP on `set` with MAP hyperparameters under the dimension-scaled lengthscale prior: a
+/// cold multi-start fit, or a short local one from `initial`.
 pub(crate) fn fit_gp(
     set: &TrainingSet,
     bounds: &[(f64, f64)],
@@ -198,6 +200,7 @@ pub(crate) fn fit_gp(
         max_iterations,
         seed,
         initial,
+        lengthscale_prior: Some(LogNormalPrior::dimension_scaled(bounds.len())),
         ..defaults
     };
     Gp::fit(&set.z, &set.y, bounds, &config).map_err(|e| OptError::Numerical(e.to_string()))
@@ -271,7 +274,7 @@ impl SingleObjective {
         z
     }
 
-    /// The training set from the first `told` observations.
+    /// The training set from the first `told` observations, values warped ([`super::warp`]).
     fn data_at(&self, told: usize) -> TrainingSet {
         let sense = self.problem.senses[0];
         let items = self.observations[..told]
@@ -284,7 +287,9 @@ impl SingleObjective {
                 (self.gp_input(&o.x, &o.context), value)
             })
             .collect();
-        training_set(items, self.problem.on_failure)
+        let mut set = training_set(items, self.problem.on_failure);
+        set.y = super::warp::yeo_johnson(&set.y);
+        set
     }
 
     fn fit_seed(&self, told: usize) -> u64 {
