@@ -58,7 +58,13 @@ impl Done {
 #[test]
 fn check_accepts_every_shipped_spec() {
     let mut args = vec!["check".to_string()];
-    for dir in ["specs", "examples/specs"] {
+    for dir in [
+        "specs",
+        "examples/specs",
+        "examples/suite",
+        "examples/suite/outside",
+        "examples/suite/batch_wall",
+    ] {
         let mut files: Vec<_> = std::fs::read_dir(dir)
             .unwrap()
             .map(|e| e.unwrap().path())
