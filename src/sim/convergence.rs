@@ -88,10 +88,10 @@ pub fn full_cases() -> Vec<Case> {
         out.push(case(gait, "best walk", (53.0, -1.3, 1.0, 1.0), 0.0));
         out.push(case(gait, "best wave", (60.0, -1.0, 1.0, 1.0), 0.0));
         let found = match gait {
-            "tripod" => Some((60.0, -1.47, 1.0, 1.0)),
-            "ripple" => Some((40.9, -0.70, 1.0, 1.0)),
-            "wave" => Some((51.2, -0.36, 1.0, 1.0)),
-            "four_two" => Some((45.7, -0.39, 1.0, 1.0)),
+            "tripod" => Some((60.0, -1.51, 1.0, 1.0)),
+            "ripple" => Some((40.3, -0.69, 1.0, 1.0)),
+            "wave" => Some((56.1, -0.31, 1.0, 1.0)),
+            "four_two" => Some((46.5, -0.45, 1.0, 1.0)),
             _ => None,
         };
         if let Some(point) = found {
@@ -101,10 +101,10 @@ pub fn full_cases() -> Vec<Case> {
     out.push(case(
         "tripod",
         "found curve",
-        (36.9, -0.17, 0.58, 0.68),
+        (37.1, -0.55, 0.54, 0.67),
         0.0,
     ));
-    out.push(case("tripod", "found 12°", (58.5, -1.26, 1.0, 1.0), 12.0));
+    out.push(case("tripod", "found 12°", (57.4, -1.31, 1.0, 1.0), 12.0));
     out.push(case("tripod", "best turn", (45.0, -0.5, 1.0, 0.6), 0.0));
     out.push(case("tripod", "slow", (20.0, -1.5, 0.5, 0.5), 0.0));
     out.push(case("tripod", "incline 15°", (60.0, -1.0, 1.0, 1.0), 15.0));
