@@ -21,8 +21,7 @@ impl Bo {
     }
 
     /// The GP on everything told (maximisation form: minimised objectives are negated, then
-    /// warped, `opt::warp`);
-    /// `None` while fewer than two usable values have been told.
+    /// warped, `opt::warp`); `None` while fewer than two usable values have been told.
     pub fn model(&mut self) -> Result<Option<&Gp>, OptError> {
         self.inner.model()
     }
