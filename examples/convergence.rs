@@ -19,8 +19,9 @@ fn parse_dt(s: &str) -> f64 {
     }
 }
 
-fn time_one_trial(stepping: Stepping, n: usize) {
+fn time_one_trial(model: RobotModel, stepping: Stepping, n: usize) {
     let setup = flik::sim::TrialSetup {
+        model,
         stepping,
         ..flik::sim::TrialSetup::flat()
     };
@@ -91,6 +92,10 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|");
     let model = RobotModel::with_overrides(&overrides).unwrap();
+    if let Some(n) = time_trials {
+        time_one_trial(model, stepping, n);
+        return;
+    }
     let (mut coarse, mut fine) = (
         Robots::new(model.clone(), stepping),
         Robots::new(model, reference),
@@ -102,10 +107,6 @@ fn main() {
     };
     for c in cases.iter_mut() {
         c.params.freq += perturb;
-    }
-    if let Some(n) = time_trials {
-        time_one_trial(stepping, n);
-        return;
     }
     let mut worst: Vec<(String, f64, String)> = Vec::new();
     let (mut failed, t0) = (0, std::time::Instant::now());

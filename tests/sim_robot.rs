@@ -188,9 +188,9 @@ fn speed_energy_and_turning_converge_when_dt_halves() {
         100.0 * rel(ta.heading, tb.heading)
     );
     assert!(rel(a.speed, b.speed) < 0.05);
-    // Energy converges slowest (issue 11, the `sim` module docs): 7.9 % here at 1/480 vs
-    // 1/960, so this pins that it does not get worse than 10 %.
-    assert!(rel(a.energy, b.energy) < 0.10);
+    // Energy converged slowest (issue 11, the `sim` module docs): 7.9 % here at 1/480 vs
+    // 1/960 with the earlier motor, 2.4 % with the softer, aimed one.
+    assert!(rel(a.energy, b.energy) < 0.05);
     assert!(rel(ta.heading, tb.heading) < 0.10);
 }
 
@@ -515,8 +515,9 @@ fn zero_amplitude_stands_still_without_falling() {
 /// reference at a quarter of the step. The full table is
 /// `cargo run --release --example convergence`.
 ///
-/// Ignored: the model does not meet it yet at any affordable step (see the `sim` module
-/// docs, "Step-size convergence"); run by hand with `-- --ignored`.
+/// Ignored: pointwise, free best walk's dy still misses (−0.32 vs −0.07 mm, chaotic; the
+/// `sim` module docs, "Step-size convergence", judge it on neighbourhood means); run by hand
+/// with `-- --ignored`.
 #[test]
 #[ignore]
 fn reduced_set_is_converged_at_the_model_step() {

@@ -16,7 +16,8 @@
 //! ×100 scale, 7 rigid bodies: the chassis and one body per leg, each leg on one rapier
 //! impulse joint (a generic joint with the three rotations locked) whose free translations
 //! are driven by rapier's implicit force-based joint motors (`set_motor`, set-points
-//! rate-limited 3 m/s extending / 10 m/s retracting). Besides the vertical and horizontal
+//! rate-limited 3 m/s extending / 10 m/s retracting, aimed per [`world::aim_lead`]; vertical
+//! kp 5e4 N/m, chosen for step-size convergence, below). Besides the vertical and horizontal
 //! DOFs, the front and back legs have a passive lateral spring (2e4 N/m, 2e3 N·s/m, a motor
 //! with a fixed zero set-point). It is what makes turning physical: a yawing body needs its
 //! stance feet to move sideways by `x_hip × Δyaw`; without the spring the only way is foot
@@ -38,8 +39,12 @@
 //! experiment: at 1/240 the errors against a quarter step were about twice those at 1/480
 //! (full table below), and 1/480 × 2 is the finest step within the 10-ms budget of a 1-s
 //! trial (1/960 × 1 costs 9.0 ms, 1/720 × 1 6.9 ms, with more failing cases than 1/480 × 2 at
-//! 1/720 × 1 and only 6 fewer at 1/960 × 1). Joints have no limit constraints: set-points
-//! never leave [0, travel] and the stiff motors hold the legs there.
+//! 1/720 × 1 and only 6 fewer at 1/960 × 1; measured on the earlier kp-1e6 motor). On the
+//! current motor 1/480 × 2 fails 5 of 64 cases, 1/600 × 2 3 and 1/720 × 2 1 (four-two's
+//! 60-rad/s corner speed, 1.18), at 1.19 and 1.43 times the instructions of a 1/480 × 2 trial
+//! (callgrind, 79 M per 1-s tripod trial at 1/480 × 2, the same as the earlier motor's): about
+//! 7.5 and 9.0 ms, not yet timed on a quiet machine. Joints have no limit constraints:
+//! set-points never leave [0, travel] and the motors hold the legs there.
 //!
 //! Collision groups: robot colliders only meet terrain colliders. The feet hang 1 cm (sim)
 //! outside the chassis walls, inside rapier's 2 cm prediction distance, so every foot had a
@@ -47,16 +52,88 @@
 //! filtering them cut about 8 % of a trial's CPU time with the multibody (results change in
 //! the chaotic way described below, not systematically).
 //!
-//! # Step-size convergence (issue 11; not yet achieved)
+//! # Step-size convergence (issue 11; 5 of 64 cases left)
 //!
-//! Current model (impulse joints, dt 1/480 × 2, `--average 2`: means of 5 neighbouring
-//! points), full table against 1/1920 × 2, worst err/tol per gait: tripod 5.56 (60-rad/s corner
-//! speed), ripple 3.47 (corner heading), wave 4.26 (corner speed), four-two 3.75 (best wave
-//! point, speed), free 9.99 (corner speed); 40 of 64 cases fail (35 of the 58 that predate
-//! the "found" points of the re-run on this model). At 1/240 × 2 (against 1/960) 59 of 64
-//! fail. The "found" points, where the optimizer went on this model, are within 5 % in speed
-//! on flat ground (tripod 3.3 %, ripple 2.4 %, wave 1.1 %, four-two 4.2 %, curve's turning
-//! tripod 2.0 %) but miss on dy by up to 0.3 mm and the 12° climb by 11 %.
+//! Current model (vertical motor kp 5e4 / kd 700, set-points aimed per [`world::aim_lead`],
+//! dt 1/480 × 2, `--average 2`: means of 5 neighbouring points), full table against
+//! 1/1920 × 2, worst err/tol per gait: tripod 1.23 (1-rad/s corner energy), ripple 0.78
+//! (corner dx), wave 0.84 (corner dx), four-two 1.83 (60-rad/s corner speed), free 1.01 (best
+//! walk dy); 5 of 64 cases fail (37 with the earlier kp 1e6 / kd 1e4 and end-of-step aim):
+//!
+//! | case | err/tol | why (as far as measured) |
+//! |---|---|---|
+//! | tripod corner (1, −π, 0.2, 0.2) | 1.23 energy (3.25 vs 3.06 J) | a 3-J trial: the drop from the settled full extension to amplitude 0.2 is most of it, an impact |
+//! | four-two corner (60, π, 0.2, 0.2) | 1.30 energy | −6.5 %; the other four-two 60-rad/s points are within 5 % in energy |
+//! | four-two corner (60, π, 1, 1) | 1.83 speed (0.296 vs 0.260 cm/s) | four-two at 60 rad/s walks +6 to +14 % fast at 1/480 at every phase tried |
+//! | four-two best wave (60, −1, 1, 1) | 1.17 dx | the same four-two bias |
+//! | free best walk (53, −1.3, 1, 1) | 1.01 dy (−0.27 vs −0.07 mm) | chaotic dy (below); 0.8–1.3 over kd 600–850 |
+//!
+//! The same model at 1/480 × 3 substeps fails 4 (four-two's three and the free 60-rad/s
+//! corner), at 1/600 × 2 (against 1/2400) 3 (ripple corner dx 1.04, four-two corner energy
+//! 1.05 and speed 1.30). Pointwise (`--average 0`), the reduced set of tests/sim_robot.rs fails
+//! only free best walk dy (−0.32 vs −0.07 mm).
+//!
+//! What fixed most of it, both on the full table (1/480 × 2 vs 1/1920 × 2, `--average 2`,
+//! cases failing of 64, in brackets those failing on speed, dx, dy or heading):
+//!
+//! | model | failing |
+//! |---|---|
+//! | earlier default: vertical kp 1e6 / kd 1e4, set-point aimed at the step's end | 37 (29) |
+//! | + rates extend 2 / retract 3 m/s | 56 (31) |
+//! | + rates 2 / 3 and horizontal 1e4 / 1e3 | 51 (28) |
+//! | + `horizontal_max_force` 5000 | 59 (34) |
+//! | vertical 2e5 / 2e3 | 31 (25) |
+//! | vertical 2e5 / 2e3, horizontal 1e4 / 1e3 | 25 (22) |
+//! | vertical 2e5 / 2e3, `vertical_max_force` 4000 / 1e4 | 36 (31) / 42 (36) |
+//! | vertical 2e5 / 2e3, rates 2 / 3 | 48 (27) |
+//! | vertical 2e5 / 2e3, 3 substeps | 32 (26) |
+//! | vertical 2e5 / 200, horizontal 5e3 / 100 (kd · rate ≪ max force) | 50 (38) |
+//! | vertical 1e5 / 1e3 | 32 (17) |
+//! | vertical 1e5 / 2e3 | 32 (22) |
+//! | vertical 1e5 / 1e3, horizontal 1e4 / 1e3 | 20 (16) |
+//! | vertical 5e4 / 500 | 39 (8) |
+//! | vertical 5e4 / 500, horizontal 1e4 / 1e3 | 34 (10) |
+//! | **aimed per `aim_lead`** (1/4 into the step): vertical 5e4 / 500 | 7 (7) |
+//! | aimed at the step's start, vertical 5e4 / 500 | 12 |
+//! | aimed per `aim_lead`: vertical 5e4 / 500, horizontal 1e4 / 1e3 | 7 |
+//! | aimed: vertical 3e4 / 300, 3e4 / 420 | 6, 7 |
+//! | aimed: vertical 5e4 / 600, **5e4 / 700**, 5e4 / 850, 5e4 / 1000 | 7, **5**, 5, 8 |
+//! | aimed: vertical 7e4 / 1000 | 13 |
+//! | aimed: vertical 1e5 / 1e3, horizontal 1e4 / 1e3 | 23 |
+//! | aimed: vertical 5e4 / 700, horizontal 1e4 / 1e3 | 5 |
+//!
+//! So: a softer vertical motor fixes the kinematics (29 → 8 kinematic failures from 1e6 to
+//! 5e4 N/m), but energy stayed first-order low (−5 to −10 % at 1/480, 37 energy failures);
+//! aiming the set-point so rapier's implicit spring is on time within the step
+//! ([`world::aim_lead`]) removes that bias. With the earlier aim every energy measure tried
+//! (below) drifted alike (at kp 5e4: 10 747, 11 223, 11 469, 11 602 J at 1/480, 1/960, 1/1920,
+//! 1/3840 for the tripod's best walk, a clean first order), so it was the dynamics, not the
+//! measure: the end-of-step aim made the spring pull `kp · v · 0.75 dt` ahead on average.
+//! The softer motor matters too because that timing error scales with kp and because a
+//! 1e6-N/m leg loads and unloads a foot within a step or two. Faster/slower rates and force
+//! caps did not help; the docs' reduced-set result for rates 2 / 3 m/s did not carry over
+//! to the full table. Why 5e4 / 700: lowest failing count of the kd scan at 5e4; 13 mm of
+//! sag on a tripod's three legs (of 60 mm travel), body bounce damping ratio about 0.2.
+//!
+//! Energy measures tried on the aimed model (item 2 of issue 11's plan), none adopted:
+//! set-point work with the step-average joint velocity in the motor law's damping term: same
+//! 7 failing at 5e4 / 500 (worst energy 0.86 against 0.95), 4 against 5 at 5e4 / 700 (the
+//! four-two corner passes, the 1-rad/s tripod corner worsens 1.23 → 1.63); motor-law or
+//! written-back-impulse force times the joint's MEASURED displacement (positive extension
+//! only): 30 % off on the slow corners, where a loaded stance leg's micro-vibration integrates
+//! as positive work. The set-point work (`world`) is kept.
+//!
+//! Also measured on single cases (old model; speed at 1/480 against 1/1920, no change in
+//! the errors): rapier's allowed linear error 5e-4 (was 5e-3), static contact softness
+//! 240 Hz, joint warm-starting, 4 PGS iterations.
+//!
+//! ## History: the earlier (kp 1e6, end-of-step aim) model
+//!
+//! Impulse joints, dt 1/480 × 2, `--average 2`, full table against 1/1920 × 2, worst err/tol
+//! per gait: tripod 5.56 (60-rad/s corner speed), ripple 3.47 (corner heading), wave 4.26
+//! (corner speed), four-two 3.75 (best wave point, speed), free 9.99 (corner speed); 37 of 64
+//! cases fail (re-measured for this study; these docs said 40 before). At 1/240 × 2 (against 1/960) 59 of 64
+//! failed.
 //!
 //! Tried on the impulse-joint model, not kept (reduced set, 1/480 × 2, means of 5):
 //! - acceleration-limited set-points (a trapezoidal tracker at 200, 500 or 2000 m/s², so a
@@ -151,7 +228,7 @@
 //! reduced set converges on average at 1/480, and what is left is energy, low by 5–9 % at
 //! 1/480 and 3–8 % at 1/960, i.e. first order. Solver and contact settings do not matter.
 //!
-//! ## The leading suspect: the motor law (not proven)
+//! ## The motor law (the suspect of the earlier model; resolved by `aim_lead`, above)
 //!
 //! rapier's force-based multibody motor (`unit_joint_motor_constraint`,
 //! `MotorModel::combine_coefficients`) is implicit Euler: the impulse it applies over a step is
@@ -171,13 +248,11 @@
 //! (`F⁺ × Δtarget`, F from the same law) inherits it; that fits an error that falls about
 //! linearly and is chaotic from point to point, but it is not proven to be the cause.
 //!
-//! Next to try (not done), each a change of the robot that moves every result, so the
-//! lead's call: a motor law that is rarely at its cap at the set-point rates (softer kp with
-//! kd · rate ≪ max_force, or slower strokes: with extend 2 / retract 3 m/s every kinematic
-//! metric of the reduced set converges on average at 1/480, above); set-points fed to rapier
-//! as a consistent pair (start-of-step `x_t` with `v_t`) together with an energy measure
-//! that does not hinge on the capped force (e.g. the legs' mechanical work on the body);
-//! and judging dy and heading on neighbourhood means (`--average`).
+//! What was then listed to try, and what came of it (full table, above): motor laws rarely at
+//! their cap (softer kp, kd · rate ≪ max force, slower strokes) — softer kp helped the
+//! kinematics, the cap and rate changes did not; a consistent aim — the start-of-step aim of
+//! the table above is consistent only at one substep, [`world::aim_lead`] at any; other
+//! energy measures — none better than the set-point work once the aim is right.
 //!
 //! Multibody model, full table with `--average 2` (means of 5 points), worst err per gait, 58
 //! cases:

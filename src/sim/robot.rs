@@ -41,8 +41,13 @@ pub struct RobotModel {
     /// Coulomb friction, foot and chassis against ground and walls (silicon on a flat substrate;
     /// 0.8 holds a standing robot to 38.7°, above the paper's 30° incline range).
     pub friction: f64,
-    /// Vertical motor: stiff so stance legs hold the body (design §3: kp 1e6 N/m, kd 1e4 N·s/m,
-    /// 2000 N ≈ 1.2 × the weight, so one tripod can lift the robot but not throw it).
+    /// Vertical motor: kp 5e4 N/m, kd 700 N·s/m, 2000 N ≈ 1.2 × the weight, so one tripod can
+    /// lift the robot but not throw it. The stiffness is the step-size convergence's (issue 11,
+    /// the `sim` module docs): design §3's 1e6 / 1e4 loaded and unloaded a foot within a step or
+    /// two and failed 29 of 64 convergence cases on speed, dx, dy or heading, 5e4 fails 8 (5 in
+    /// all with the set-point aim of `world::aim_lead`); 5e4 / 700 had the fewest failures of
+    /// the kd scan 500–1000. A tripod's three legs sag 13 mm under the weight (of 60 mm
+    /// travel); the body's bounce on them is damped at a ratio of about 0.2.
     pub vertical_kp: f64,
     pub vertical_kd: f64,
     pub vertical_max_force: f64,
@@ -80,8 +85,8 @@ impl Default for RobotModel {
             foot_radius: 0.03,
             foot_clearance: 0.03,
             friction: 0.8,
-            vertical_kp: 1e6,
-            vertical_kd: 1e4,
+            vertical_kp: 5e4,
+            vertical_kd: 700.0,
             vertical_max_force: 2000.0,
             horizontal_kp: 2e4,
             horizontal_kd: 2e3,

@@ -1,7 +1,9 @@
 //! The rapier world of one robot on one terrain: building, settling, cloning, stepping with
 //! motor set-points, and reading the robot's state (pose, contacts, motor work).
 //!
-//! Motors are rapier's implicit impulse-joint motors (`set_motor`, force-based). The work a
+//! Motors are rapier's implicit impulse-joint motors (`set_motor`, force-based), their position
+//! set-point handed over a quarter of the way into the step at 2 substeps ([`aim_lead`], so the
+//! implicit spring is on time on average over the substeps). The work a
 //! motor does is reconstructed from the motor law it runs: `F = clamp(kp (target − x) + kd (v_target − v), ±max)`, times
 //! the positive increment of the commanded set-point (design §3: this "set-point work" is the
 //! energy measure that converges as dt shrinks; F × measured Δx did not).
@@ -72,6 +74,23 @@ pub struct StepReport {
     pub chassis_on_ground: bool,
     /// Walls newly touched this step.
     pub new_wall_contacts: usize,
+}
+
+/// Where in the step, as a fraction of dt, the position set-point handed to rapier's motors
+/// lies: `(substeps − 1) / (2 · substeps)`, 1/4 at 2 substeps.
+///
+/// rapier's force-based motor is implicit Euler over each solver substep `h = dt / substeps`:
+/// its spring pulls toward `target_pos + h · target_vel` at the substep's end, with
+/// `target_pos` fixed over the whole step. Within the step the rate-limited set-point moves
+/// linearly, so substep `k` (ending at `k h`) should aim at the set-point there; a fixed
+/// `target_pos` at `c · h` into the step makes substep `k` aim `(c + 1 − k) h` ahead of it,
+/// and `c = (substeps − 1) / 2` makes those timing errors average zero over the step. The
+/// end-of-step set-point passed before aimed 1.5 h ahead on average (0.75 dt at 2 substeps),
+/// a spring force `kp · v · 0.75 dt` that is first order in dt and was the largest single
+/// source of the step-size errors of issue 11 (the `sim` module docs).
+pub fn aim_lead(substeps: usize) -> f64 {
+    let s = substeps.max(1) as f64;
+    (s - 1.0) / (2.0 * s)
 }
 
 /// (increment, target, target velocity) of each leg's vertical and horizontal motor in one
@@ -246,6 +265,7 @@ impl World {
     /// leg and motor, for the work after the step.
     fn set_motors(&mut self, commands: &[LegSetpoint; 6]) -> Result<Moves, SimError> {
         let dt = self.stepping.dt;
+        let lead = aim_lead(self.stepping.substeps);
         let m = &self.model;
         let mut moves = [[(0.0, 0.0, 0.0); 2]; 6];
         for (leg, command) in commands.iter().enumerate() {
@@ -286,13 +306,9 @@ impl World {
                 let target_vel = (target - previous) / dt;
                 moves[leg][k] = (target - previous, target, target_vel);
                 self.targets[leg][k] = target;
-                data.set_motor(
-                    axis,
-                    -target as f32,
-                    -target_vel as f32,
-                    kp as f32,
-                    kd as f32,
-                );
+                // The set-point rapier's spring aims from (see [`aim_lead`]).
+                let aim = previous + lead * (target - previous);
+                data.set_motor(axis, -aim as f32, -target_vel as f32, kp as f32, kd as f32);
             }
         }
         Ok(moves)
