@@ -41,7 +41,7 @@
 //! trial (1/960 × 1 costs 9.0 ms, 1/720 × 1 6.9 ms, with more failing cases than 1/480 × 2 at
 //! 1/720 × 1 and only 6 fewer at 1/960 × 1; measured on the earlier kp-1e6 motor). On the
 //! current motor 1/480 × 2 fails 5 of 64 cases, 1/600 × 2 3 and 1/720 × 2 1 (four-two's
-//! 60-rad/s corner speed, 1.18), at 1.19 and 1.43 times the instructions of a 1/480 × 2 trial
+//! 60-rad/s corner speed, 1.18; also the only one at kd 850, 1.28), at 1.19 and 1.43 times the instructions of a 1/480 × 2 trial
 //! (callgrind, 79 M per 1-s tripod trial at 1/480 × 2, the same as the earlier motor's): about
 //! 7.5 and 9.0 ms, not yet timed on a quiet machine. Joints have no limit constraints:
 //! set-points never leave [0, travel] and the motors hold the legs there.
