@@ -72,10 +72,10 @@ fn case(gait: &str, label: &str, p: (f64, f64, f64, f64), slope_deg: f64) -> Cas
 /// corners alternate them), its centre, and the best parameters the experiments found
 /// (walk_straight's fast gaits at 53–60 rad/s, curve's turning tripod, incline's climb), on the
 /// earlier model and, as "found", the medians over repeats of the best points of the re-run on
-/// this model (walk_straight per gait, curve, incline at 12°). Walk and 12° are from the runs
-/// with the kp 5e4 vertical motor (61ef35a; 12°: the median of the continued cBO's and BO's
-/// best points, one repeat each); curve's is still the issue-13 runs' (stiff motor), as its
-/// 61ef35a run's cBO stalled past 96 training points.
+/// this model (walk_straight per gait, curve, incline at 12°), from the paper runs with the kp
+/// 5e4 vertical motor (8513433). 12°: the median of the continued cBO's and BO's best points
+/// (one repeat each); curve: the median of the continued cBO's and BO's best points at the
+/// unseen target (10 repeats each).
 pub fn full_cases() -> Vec<Case> {
     let mut out = Vec::new();
     for gait in GAITS {
@@ -104,10 +104,10 @@ pub fn full_cases() -> Vec<Case> {
     out.push(case(
         "tripod",
         "found curve",
-        (37.1, -0.55, 0.54, 0.67),
+        (37.4, -0.44, 0.57, 0.71),
         0.0,
     ));
-    out.push(case("tripod", "found 12°", (58.3, -1.19, 1.0, 1.0), 12.0));
+    out.push(case("tripod", "found 12°", (57.9, -1.17, 1.0, 1.0), 12.0));
     out.push(case("tripod", "best turn", (45.0, -0.5, 1.0, 0.6), 0.0));
     out.push(case("tripod", "slow", (20.0, -1.5, 0.5, 0.5), 0.0));
     out.push(case("tripod", "incline 15°", (60.0, -1.0, 1.0, 1.0), 15.0));
