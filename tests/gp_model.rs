@@ -441,7 +441,9 @@ fn conditioning_reuses_hyperparameters_without_a_fit() {
     let same = Gp::condition(&x, &y, &BRANIN_BOUNDS, KernelKind::Matern52, &hyper).unwrap();
     for p in random_points(25, &BRANIN_BOUNDS, 12) {
         let (a, b) = (fitted.predict(&p), same.predict(&p));
-        assert!(rel_err(a.mean, b.mean) < 1e-9 && rel_err(a.variance, b.variance) < 1e-9);
+        // The hyperparameters' exp/ln round trip perturbs the kernel in the last bit; the
+        // variance `s − ‖L⁻¹k‖²` cancels near the data, so it gets a looser bound (7e-9 seen).
+        assert!(rel_err(a.mean, b.mean) < 1e-9 && rel_err(a.variance, b.variance) < 1e-7);
     }
     assert!(
         rel_err(

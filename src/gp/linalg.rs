@@ -1,6 +1,12 @@
-//! Dense symmetric-positive-definite kernels for the GP on flat row-major buffers: Cholesky
-//! with jitter retry, triangular inverse, the SPD inverse from it. Written as contiguous dot
-//! products and axpys (they vectorise) because they run once per likelihood evaluation.
+//! Dense symmetric-positive-definite algebra for the GP, through faer: the Cholesky factor of
+//! a kernel matrix (with jitter retry), solves with it, `K⁻¹` and `L⁻¹`. They run once per
+//! likelihood evaluation, so their O(n³) work goes to faer's blocked, vectorised kernels
+//! (sequential: `--jobs` already keeps the cores busy). Kernel matrices come in as flat
+//! row-major buffers of which only the lower triangle is read.
+
+use faer::linalg::matmul::triangular::BlockStructure;
+use faer::linalg::solvers::{DenseSolveCore, Llt, Solve};
+use faer::{Accum, Col, Mat, MatRef, Par, Side};
 
 /// `Σ a_i b_i` with four independent accumulators (lets the compiler vectorise).
 #[inline]
@@ -23,135 +29,158 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-/// In-place lower Cholesky of the row-major `n × n` matrix `a` (upper triangle ignored and
-/// zeroed). `false` when a pivot is not positive.
-pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
-    for i in 0..n {
-        for j in 0..=i {
-            let (head, row_i) = a.split_at_mut(i * n);
-            let row_i = &mut row_i[..n];
-            let s = if j < i {
-                let row_j = &head[j * n..j * n + j];
-                row_i[j] - dot(&row_i[..j], row_j)
-            } else {
-                row_i[i] - dot(&row_i[..i], &row_i[..i])
-            };
-            if j == i {
-                if s <= 0.0 || !s.is_finite() {
-                    return false;
+/// The lower Cholesky factor `L` of a kernel matrix `K = L Lᵀ`.
+pub(crate) struct Cholesky {
+    llt: Llt<f64>,
+}
+
+impl Cholesky {
+    /// The factor of the symmetric `n × n` matrix whose row-major lower triangle is `k` (the
+    /// upper triangle is not read), with diagonal jitter `0, 1e-10 … 1e-4 × signal` tried in
+    /// turn; with the jitter used. `None` when no jitter makes it positive definite, or the
+    /// factor is not finite.
+    pub(crate) fn with_jitter(k: &[f64], n: usize, signal: f64) -> Option<(Self, f64)> {
+        const JITTERS: [f64; 7] = [0.0, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-4];
+        debug_assert_eq!(k.len(), n * n, "kernel matrix has the wrong size");
+        for jitter in JITTERS {
+            let add = jitter * signal;
+            let a = Mat::from_fn(n, n, |i, j| {
+                if j > i {
+                    0.0
+                } else if i == j {
+                    k[i * n + i] + add
+                } else {
+                    k[i * n + j]
                 }
-                row_i[i] = s.sqrt();
-            } else {
-                row_i[j] = s / head[j * n + j];
+            });
+            let Ok(llt) = Llt::new(a.as_ref(), Side::Lower) else {
+                continue;
+            };
+            let l = llt.L();
+            if (0..n).all(|i| l[(i, i)].is_finite() && l[(i, i)] > 0.0) {
+                return Some((Cholesky { llt }, add));
             }
         }
-        for v in &mut a[i * n + i + 1..(i + 1) * n] {
-            *v = 0.0;
-        }
+        None
     }
-    true
-}
 
-/// Cholesky of `k` with diagonal jitter `0, 1e-10 … 1e-4 × signal` tried in turn.
-/// Returns the factor and the jitter used.
-pub(crate) fn cholesky_with_jitter(k: &[f64], n: usize, signal: f64) -> Option<(Vec<f64>, f64)> {
-    const JITTERS: [f64; 7] = [0.0, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-4];
-    let mut l = k.to_vec();
-    for jitter in JITTERS {
-        if jitter > 0.0 {
-            l.copy_from_slice(k);
-            for i in 0..n {
-                l[i * n + i] += jitter * signal;
+    /// `½ ln det K = Σ ln L_ii`.
+    pub(crate) fn log_det_half(&self) -> f64 {
+        let l = self.llt.L();
+        (0..l.nrows()).map(|i| l[(i, i)].ln()).sum()
+    }
+
+    /// `K⁻¹ b`.
+    pub(crate) fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let mut x = Col::from_fn(b.len(), |i| b[i]);
+        self.llt.solve_in_place(x.as_mat_mut());
+        x.iter().copied().collect()
+    }
+
+    /// `K⁻¹`, full.
+    pub(crate) fn inverse(&self) -> Mat<f64> {
+        self.llt.inverse()
+    }
+
+    /// `X = L⁻¹` stored column-major (column `k` contiguous at `[k n, (k+1) n)`, zero above
+    /// the diagonal), which is also `Xᵀ` row-major.
+    pub(crate) fn inverse_factor_columns(&self) -> Vec<f64> {
+        let l = self.llt.L();
+        let n = l.nrows();
+        let mut x = Mat::<f64>::zeros(n, n);
+        faer::linalg::triangular_inverse::invert_lower_triangular(x.as_mut(), l, Par::Seq);
+        let mut out = vec![0.0; n * n];
+        for c in 0..n {
+            for r in c..n {
+                out[c * n + r] = x[(r, c)];
             }
         }
-        if cholesky_in_place(&mut l, n) {
-            return Some((l, jitter * signal));
-        }
+        out
     }
-    None
 }
 
-/// Solves `L x = b` (forward substitution), `L` row-major lower.
-pub(crate) fn solve_lower(l: &[f64], n: usize, b: &[f64]) -> Vec<f64> {
-    let mut x = vec![0.0; n];
-    for i in 0..n {
-        let row = &l[i * n..i * n + i];
-        x[i] = (b[i] - dot(row, &x[..i])) / l[i * n + i];
-    }
-    x
-}
-
-/// Solves `Lᵀ x = b` (back substitution), `L` row-major lower.
-pub(crate) fn solve_lower_transpose(l: &[f64], n: usize, b: &[f64]) -> Vec<f64> {
-    let mut x = b.to_vec();
-    for i in (0..n).rev() {
-        x[i] /= l[i * n + i];
-        let xi = x[i];
-        for (xm, lim) in x[..i].iter_mut().zip(&l[i * n..i * n + i]) {
-            *xm -= lim * xi;
-        }
-    }
-    x
-}
-
-/// `X = L⁻¹` stored column-major (column `k` contiguous at `[k n, (k+1) n)`, zero above the
-/// diagonal), which is also `Xᵀ` row-major.
-pub(crate) fn inverse_lower_columns(l: &[f64], n: usize) -> Vec<f64> {
-    let mut xt = vec![0.0; n * n];
-    for k in 0..n {
-        let col = &mut xt[k * n..(k + 1) * n];
-        col[k] = 1.0 / l[k * n + k];
-        for i in k + 1..n {
-            let s = dot(&l[i * n + k..i * n + i], &col[k..i]);
-            col[i] = -s / l[i * n + i];
-        }
-    }
-    xt
-}
-
-/// `K⁻¹ = Xᵀ X` from [`inverse_lower_columns`], full row-major (the fit forms its entries
-/// on the fly; this is the reference for tests).
-#[cfg(test)]
-pub(crate) fn spd_inverse(xt: &[f64], n: usize) -> Vec<f64> {
-    let mut inv = vec![0.0; n * n];
-    for a in 0..n {
-        for b in 0..=a {
-            let v = dot(&xt[a * n + a..(a + 1) * n], &xt[b * n + a..(b + 1) * n]);
-            inv[a * n + b] = v;
-            inv[b * n + a] = v;
-        }
-    }
-    inv
+/// `X B` for a lower-triangular column-major `n × n` matrix `X` (its upper triangle is not
+/// read) and a column-major `n × m` matrix `B`: half the work of a full product.
+pub(crate) fn lower_times(x: &[f64], b: &[f64], n: usize, m: usize) -> Mat<f64> {
+    // Copied into faer's own (aligned) storage, so that the kernels' arithmetic cannot
+    // depend on where the caller's buffers happen to sit: the same bytes on every run.
+    let x = MatRef::from_column_major_slice(x, n, n).to_owned();
+    let b = MatRef::from_column_major_slice(b, n, m).to_owned();
+    let mut out = Mat::<f64>::zeros(n, m);
+    faer::linalg::matmul::triangular::matmul(
+        out.as_mut(),
+        BlockStructure::Rectangular,
+        Accum::Replace,
+        x,
+        BlockStructure::TriangularLower,
+        b,
+        BlockStructure::Rectangular,
+        1.0,
+        Par::Seq,
+    );
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// Small and large (faer blocks from a few dozen rows on), with only the lower triangle
+    /// filled, as `kernel_matrix` fills it.
     #[test]
     fn inverse_and_solves_agree() {
-        let n = 7;
-        let mut k = vec![0.0; n * n];
+        for n in [1, 7, 64, 130, 250] {
+            inverse_and_solves_agree_at(n);
+        }
+    }
+
+    fn inverse_and_solves_agree_at(n: usize) {
+        let entry = |i: usize, j: usize| {
+            let d = i as f64 - j as f64;
+            (-0.1 * d * d).exp() + if i == j { 0.1 } else { 0.0 }
+        };
+        let k: Vec<f64> = (0..n * n).map(|p| entry(p / n, p % n)).collect();
+        let lower: Vec<f64> = (0..n * n)
+            .map(|p| if p % n <= p / n { k[p] } else { 0.0 })
+            .collect();
+        let (chol, jitter) = Cholesky::with_jitter(&lower, n, 1.0).unwrap();
+        assert_eq!(jitter, 0.0);
+        let inv = chol.inverse();
+        let xt = chol.inverse_factor_columns();
         for i in 0..n {
             for j in 0..n {
-                let d = i as f64 - j as f64;
-                k[i * n + j] = (-0.1 * d * d).exp() + if i == j { 0.1 } else { 0.0 };
+                let e: f64 = (0..n).map(|m| k[i * n + m] * inv[(m, j)]).sum();
+                assert!((e - if i == j { 1.0 } else { 0.0 }).abs() < 1e-8, "n = {n}");
+                // K⁻¹ = Xᵀ X.
+                let from_x: f64 = (0..n).map(|m| xt[i * n + m] * xt[j * n + m]).sum();
+                assert!((from_x - inv[(i, j)]).abs() < 1e-8, "n = {n}");
             }
         }
-        let (l, jitter) = cholesky_with_jitter(&k, n, 1.0).unwrap();
-        assert_eq!(jitter, 0.0);
-        let inv = spd_inverse(&inverse_lower_columns(&l, n), n);
-        for i in 0..n {
-            for j in 0..n {
-                let e: f64 = (0..n).map(|m| k[i * n + m] * inv[m * n + j]).sum();
-                assert!((e - if i == j { 1.0 } else { 0.0 }).abs() < 1e-10);
+        // X times a 3-column block agrees with the dense product.
+        let m = 3;
+        let block: Vec<f64> = (0..n * m).map(|p| (p % 7) as f64 - 3.0).collect();
+        let xb = lower_times(&xt, &block, n, m);
+        for c in 0..m {
+            for r in 0..n {
+                let e: f64 = (0..n).map(|q| xt[q * n + r] * block[c * n + q]).sum();
+                assert!((e - xb[(r, c)]).abs() < 1e-9, "n = {n}");
             }
         }
         let b: Vec<f64> = (0..n).map(|i| i as f64 - 2.0).collect();
-        let x = solve_lower_transpose(&l, n, &solve_lower(&l, n, &b));
+        let x = chol.solve(&b);
         for i in 0..n {
             let e: f64 = (0..n).map(|m| k[i * n + m] * x[m]).sum();
-            assert!((e - b[i]).abs() < 1e-10);
+            assert!((e - b[i]).abs() < 1e-8, "n = {n}");
         }
+        if n == 1 {
+            assert!((chol.log_det_half() - 0.5 * 1.1f64.ln()).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn not_positive_definite_is_refused() {
+        // [[1, 2], [2, 1]] has eigenvalue −1: no jitter up to 1e-4 helps.
+        assert!(Cholesky::with_jitter(&[1.0, 0.0, 2.0, 1.0], 2, 1.0).is_none());
+        assert!(Cholesky::with_jitter(&[f64::NAN, 0.0, 0.0, 1.0], 2, 1.0).is_none());
     }
 }

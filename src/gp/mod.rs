@@ -5,8 +5,8 @@
 //! coordinates for acquisition maximisation; [`MultiGp`] is one GP per output (learned motor
 //! primitives). Owns everything under `src/gp/`.
 //!
-//! Cost: one likelihood evaluation is a Cholesky, a triangular inverse and an O(n² d) pass
-//! (≈ 0.05 ms at n = 50, ≈ 4 ms at n = 250). A cold fit (`restarts = 2`: three starts) takes
+//! Cost: one likelihood evaluation is a Cholesky, `K⁻¹` (both through faer, `linalg`) and
+//! an O(n² d) pass (≈ 1.5 ms at n = 250). A cold fit (`restarts = 2`: three starts) takes
 //! tens of evaluations per start; in a BO loop refit with `initial: Some(previous
 //! hyperparameters)` and `restarts: 0` (a few evaluations), adding restarts only now and then.
 
@@ -211,24 +211,22 @@ impl Training {
         let signal = theta[d].exp();
         let noise = theta[d + 1].exp();
         let (k, values, slopes) = self.kernel_matrix(theta);
-        let (l, _) = linalg::cholesky_with_jitter(&k, n, signal)?;
-        let alpha =
-            linalg::solve_lower_transpose(&l, n, &linalg::solve_lower(&l, n, self.y.as_slice()));
-        let log_det_half: f64 = (0..n).map(|i| l[i * n + i].ln()).sum();
+        let (chol, _) = linalg::Cholesky::with_jitter(&k, n, signal)?;
+        let alpha = chol.solve(self.y.as_slice());
         let lml = -0.5 * linalg::dot(self.y.as_slice(), &alpha)
-            - log_det_half
+            - chol.log_det_half()
             - 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln();
-        // W = α αᵀ − K⁻¹; dLML/dθ = ½ tr(W dK/dθ). K⁻¹ = Xᵀ X with X = L⁻¹ (column-major).
-        let xt = linalg::inverse_lower_columns(&l, n);
+        // W = α αᵀ − K⁻¹; dLML/dθ = ½ tr(W dK/dθ).
+        let k_inv = chol.inverse();
         let inv_l2: Vec<f64> = theta[..d].iter().map(|t| (-2.0 * t).exp()).collect();
         let mut gradient = vec![0.0; d + 2];
         let mut signal_sum = 0.0;
         let mut p = 0;
         for b in 0..n {
-            let col_b = &xt[b * n + b..(b + 1) * n];
+            // Column b of the symmetric K⁻¹ is contiguous: rows a < b are its upper part.
+            let k_inv_b = k_inv.col(b);
             for a in 0..b {
-                let k_inv = linalg::dot(&xt[a * n + b..(a + 1) * n], col_b);
-                let w = alpha[a] * alpha[b] - k_inv;
+                let w = alpha[a] * alpha[b] - k_inv_b[a];
                 // Off-diagonal pairs count twice in the trace; the ½ cancels one.
                 signal_sum += w * values[p];
                 let ws = -2.0 * w * slopes[p] * signal;
@@ -242,12 +240,7 @@ impl Training {
         for j in 0..d {
             gradient[j] *= inv_l2[j];
         }
-        let trace_w: f64 = (0..n)
-            .map(|i| {
-                let col = &xt[i * n + i..(i + 1) * n];
-                alpha[i] * alpha[i] - linalg::dot(col, col)
-            })
-            .sum();
+        let trace_w: f64 = (0..n).map(|i| alpha[i] * alpha[i] - k_inv[(i, i)]).sum();
         gradient[d] = signal * (signal_sum + 0.5 * trace_w);
         gradient[d + 1] = 0.5 * noise * trace_w;
         Some(Evaluation { lml, gradient })
@@ -602,18 +595,13 @@ impl Gp {
         for i in exact.0..n {
             k[i * n + i] = signal + noise.min(1e-6 * signal);
         }
-        let (l, _) =
-            linalg::cholesky_with_jitter(&k, n, signal).ok_or(GpError::NotPositiveDefinite)?;
-        let alpha = linalg::solve_lower_transpose(
-            &l,
-            n,
-            &linalg::solve_lower(&l, n, training.y.as_slice()),
-        );
-        let log_det_half: f64 = (0..n).map(|i| l[i * n + i].ln()).sum();
+        let (chol, _) =
+            linalg::Cholesky::with_jitter(&k, n, signal).ok_or(GpError::NotPositiveDefinite)?;
+        let alpha = chol.solve(training.y.as_slice());
         let lml = -0.5 * linalg::dot(training.y.as_slice(), &alpha)
-            - log_det_half
+            - chol.log_det_half()
             - 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln();
-        let chol_inv = DMatrix::from_column_slice(n, n, &linalg::inverse_lower_columns(&l, n));
+        let chol_inv = DMatrix::from_column_slice(n, n, &chol.inverse_factor_columns());
         let hyper = Hyperparameters {
             lengthscales: theta[..d].iter().map(|t| t.exp()).collect(),
             signal_variance: signal,
@@ -773,9 +761,9 @@ impl Gp {
                 }
             }
             let means = kstar.tr_mul(&self.alpha);
-            let v = &self.chol_inv * &kstar;
+            let v = linalg::lower_times(self.chol_inv.as_slice(), kstar.as_slice(), self.n, m);
             for c in 0..m {
-                let var_s = (s - v.column(c).norm_squared()).max(0.0);
+                let var_s = (s - v.col(c).squared_norm_l2()).max(0.0);
                 out.push(self.unstandardise(means[c], var_s));
             }
         }
