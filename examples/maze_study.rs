@@ -132,7 +132,8 @@ impl Steps {
         }
     }
 
-    /// Executes a sequence from `start`: per-step executed poses (start first), contacts, end.
+    /// Executes a sequence from `start`: per-step executed poses (the settled start first),
+    /// contacts.
     fn execute(
         &self,
         setup: &TrialSetup,
@@ -145,7 +146,7 @@ impl Steps {
             .collect::<Result<Vec<_>, _>>()?;
         let seconds = self.curve.trial_seconds;
         let result = flik::sim::simulate_sequence(setup, start, &cpgs, seconds)?;
-        let mut poses = vec![start];
+        let mut poses = vec![result.start_pose];
         for k in 1..=thetas.len() {
             let t = k as f64 * seconds;
             let nearest = result

@@ -492,6 +492,42 @@ fn sequence_carries_state_over_and_counts_wall_contacts() {
 }
 
 #[test]
+fn a_sequence_step_is_measured_from_the_settled_start_as_a_trial_is() {
+    // A one-step sequence from a start away from the origin, turned: its end relative to the
+    // settled start pose is the single trial's (dx, dy, heading), which is what the primitive
+    // model g is fitted on (up to f32 rounding of the moved, turned world: 0.01 mm, 0.01°);
+    // the nominal start is not where the settled body stands.
+    let start = spec::Pose2 {
+        x: 20.0,
+        y: -10.0,
+        heading: 0.7,
+    };
+    let params = tripod(4.0, 1.0, 0.8);
+    let seq = simulate_sequence(&TrialSetup::flat(), start, &[params], 1.0).unwrap();
+    let trial = Hexapod::new(&TrialSetup::flat())
+        .unwrap()
+        .simulate(&params, 1.0)
+        .unwrap();
+    let (a, b) = (seq.start_pose, seq.end_pose);
+    let (s, c) = a.heading.sin_cos();
+    let (ex, ey) = (b.x - a.x, b.y - a.y);
+    let (dx, dy) = (c * ex + s * ey, -s * ex + c * ey);
+    let dh = (b.heading - a.heading).to_degrees();
+    let m = trial.metrics;
+    assert!((dx - m.dx).abs() < 1e-2, "dx {dx} vs trial {}", m.dx);
+    assert!((dy - m.dy).abs() < 1e-2, "dy {dy} vs trial {}", m.dy);
+    assert!(
+        (dh - m.heading).abs() < 1e-2,
+        "heading {dh} vs trial {}",
+        m.heading
+    );
+    let offset = (a.x - start.x).hypot(a.y - start.y);
+    assert!(offset > 0.1, "settling moves the body {offset} mm");
+    let t0 = seq.trajectory[0];
+    assert_eq!((t0.x_mm, t0.y_mm, t0.heading_rad), (a.x, a.y, a.heading));
+}
+
+#[test]
 fn zero_amplitude_stands_still_without_falling() {
     let hex = Hexapod::new(&TrialSetup::flat()).unwrap();
     for amp in [0.0, 0.1] {

@@ -96,6 +96,10 @@ pub struct SequenceResult {
     /// Body poses at 60 Hz in the WORLD frame (real mm, rad; heading = start heading + change).
     pub trajectory: Vec<PoseSample>,
     pub wall_contacts: usize,
+    /// The settled body's pose the first step starts from (world frame, real mm, rad): the
+    /// requested start moved by settling (about 1 mm forward for the default model). A step's
+    /// displacement is measured from here, as a single trial's is from its settled start.
+    pub start_pose: spec::Pose2,
     pub end_pose: spec::Pose2,
     pub fell: bool,
 }
@@ -217,7 +221,8 @@ pub fn simulate_controller(
 }
 
 /// Runs the controllers one after the other, `seconds_each`, the robot's state carrying over;
-/// the robot starts standing at `start` (real mm, world frame).
+/// the robot is built at `start` (real mm, world frame) and settled, and starts standing at
+/// [`SequenceResult::start_pose`].
 pub fn simulate_controller_sequence(
     setup: &TrialSetup,
     start: spec::Pose2,
@@ -234,6 +239,11 @@ pub fn simulate_controller_sequence(
     .map_err(to_failure)?;
     let mut world = hexapod.world();
     let state = world.body_state().map_err(to_failure)?;
+    let start_pose = spec::Pose2 {
+        x: sim_to_mm(state.x),
+        y: sim_to_mm(state.y),
+        heading: state.yaw,
+    };
     let mut recorder = Recorder::new(state.x, state.y, state.yaw, state.yaw, false);
     recorder.record(0.0, &state, None);
     for controller in controllers.iter_mut() {
@@ -244,6 +254,7 @@ pub fn simulate_controller_sequence(
         return Err(TrialFailure::Fell);
     }
     Ok(SequenceResult {
+        start_pose,
         end_pose: spec::Pose2 {
             x: sim_to_mm(end.x),
             y: sim_to_mm(end.y),

@@ -27,7 +27,9 @@ pub(super) fn goal_distance(maze: &Maze, pose: &Pose2) -> f64 {
     (pose.x - maze.goal.center.x).hypot(pose.y - maze.goal.center.y)
 }
 
-/// Executes `steps` from the maze's start; poses after each step from the trajectory.
+/// Executes `steps` from the maze's start; the settled start pose, then the pose after each
+/// step from the trajectory (so the first step is measured from where the settled robot
+/// stands, as g's training trials are, not from the nominal start ~1 mm behind it).
 pub(super) fn simulate_steps(
     setup: &TrialSetup,
     maze: &Maze,
@@ -41,7 +43,7 @@ pub(super) fn simulate_steps(
         .collect::<Result<Vec<_>, _>>()?;
     let result = crate::sim::simulate_sequence(setup, maze.start, &cpgs, seconds)
         .map_err(|e| MazeError::Sim(e.to_string()))?;
-    let mut poses = vec![maze.start];
+    let mut poses = vec![result.start_pose];
     for k in 1..=steps.len() {
         let t = k as f64 * seconds;
         let nearest = result
