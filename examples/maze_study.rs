@@ -12,7 +12,11 @@
 //! (e.g. the `data-curve/` folder `flik run specs/maze.flik --seed S` makes on a fresh
 //! checkout). Options: `--curve FILE` (default `specs/curve.flik`), `--risk R` (0.05),
 //! `--candidates N` (the spec's), `--no-replan`, `--accuracy` (also execute g's solutions
-//! over the reachable part of the 9 × 9 target grid, and score their calibration).
+//! over the reachable part of the 9 × 9 target grid, and score their calibration),
+//! `--steps-csv FILE` (one row per open-loop plan step: g's prediction and sd, the step as
+//! executed in the chain, the same θ from rest on flat ground (a fresh settled robot, as the
+//! curve trials start), and the same θ after a 5-s walk of itself (steady gait); diagnoses
+//! the chained-step calibration).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use flik::eval::{TrialInput, Values};
@@ -37,6 +41,7 @@ struct Args {
     candidates: Option<usize>,
     replan: bool,
     accuracy: bool,
+    steps_csv: Option<PathBuf>,
 }
 
 fn parse_args() -> Result<Args, Error> {
@@ -49,6 +54,7 @@ fn parse_args() -> Result<Args, Error> {
         candidates: None,
         replan: true,
         accuracy: false,
+        steps_csv: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -66,6 +72,7 @@ fn parse_args() -> Result<Args, Error> {
             "--candidates" => args.candidates = Some(value()?.parse()?),
             "--no-replan" => args.replan = false,
             "--accuracy" => args.accuracy = true,
+            "--steps-csv" => args.steps_csv = Some(value()?.into()),
             _ => args.mazes.push(a.into()),
         }
     }
@@ -179,6 +186,18 @@ impl Steps {
         )?;
         Ok(relative(poses[0], poses[1]))
     }
+
+    /// The same θ walked twice on flat ground: its second step (steady gait, no start-up).
+    fn steady(&self, theta: &[f64]) -> Result<StepOutcome, Error> {
+        let setup = TrialSetup::from_overrides(&Default::default(), Vec::new())?;
+        let origin = Pose2 {
+            x: 0.0,
+            y: 0.0,
+            heading: 0.0,
+        };
+        let (poses, _) = self.execute(&setup, origin, &[theta.to_vec(), theta.to_vec()])?;
+        Ok(relative(poses[1], poses[2]))
+    }
 }
 
 /// The displacement from `a` to `b` in `a`'s frame.
@@ -199,7 +218,7 @@ fn goal_distance(maze: &Maze, p: Pose2) -> f64 {
 fn print_calibration(c: &Calibration) {
     println!(
         "  calibration [{}], n = {}: 1-sd {:.0}/{:.0}/{:.0} %  2-sd {:.0}/{:.0}/{:.0} % (dx/dy/heading); \
-         2-D Mahalanobis 1-sd {:.0} %, 2-sd {:.0} %; rms z {:.2}/{:.2}/{:.2}; median error {:.1} mm vs median sd {:.1} mm",
+         2-D Mahalanobis 1-sd {:.0} %, 2-sd {:.0} %; rms z {:.2}/{:.2}/{:.2}; mean z {:+.2}/{:+.2}/{:+.2}; median error {:.1} mm vs median sd {:.1} mm",
         c.source,
         c.samples,
         100.0 * c.dx.within_1sd,
@@ -213,6 +232,9 @@ fn print_calibration(c: &Calibration) {
         c.dx.rms_z,
         c.dy.rms_z,
         c.heading.rms_z,
+        c.dx.mean_z,
+        c.dy.mean_z,
+        c.heading.mean_z,
         c.position.median_error_mm,
         c.position.median_sd_mm,
     );
@@ -240,6 +262,12 @@ fn main() -> Result<(), Error> {
     let mut executed_obs: Vec<StepOutcome> = Vec::new();
     let mut map_pred: Vec<StepPrediction> = Vec::new();
     let mut map_obs: Vec<StepOutcome> = Vec::new();
+    let mut csv = String::from(
+        "seed,maze,k,freq,phase,amp_l,amp_r,p_dx,p_dy,p_dh,sd_dx,sd_dy,sd_dh,\
+         c_dx,c_dy,c_dh,r_dx,r_dy,r_dh,s_dx,s_dy,s_dh\n",
+    );
+    let mut rest_obs: Vec<StepOutcome> = Vec::new();
+    let mut steady_obs: Vec<StepOutcome> = Vec::new();
     for &seed in &args.seeds {
         let dir = PathBuf::from(args.data.replace("{seed}", &seed.to_string()));
         let jsonl = std::fs::read_to_string(dir.join("trials.jsonl"))?;
@@ -299,8 +327,27 @@ fn main() -> Result<(), Error> {
             let end = *poses.last().ok_or("no pose")?;
             let planned_end = *plan.plan.predicted.last().ok_or("no prediction")?;
             for (k, theta) in plan.plan.steps.iter().enumerate() {
-                executed_pred.push(g.predict(theta));
-                executed_obs.push(relative(poses[k], poses[k + 1]));
+                let p = g.predict(theta);
+                let c = relative(poses[k], poses[k + 1]);
+                executed_pred.push(p);
+                executed_obs.push(c);
+                if args.steps_csv.is_some() {
+                    let r = steps_of.single(theta)?;
+                    let st = steps_of.steady(theta)?;
+                    rest_obs.push(r);
+                    steady_obs.push(st);
+                    let nums = theta
+                        .iter()
+                        .copied()
+                        .chain([p.dx, p.dy, p.dheading])
+                        .chain([p.var_dx.sqrt(), p.var_dy.sqrt(), p.var_dheading.sqrt()])
+                        .chain([c.dx, c.dy, c.dheading, r.dx, r.dy, r.dheading])
+                        .chain([st.dx, st.dy, st.dheading])
+                        .map(|v| format!("{v}"))
+                        .collect::<Vec<_>>()
+                        .join(",");
+                    csv.push_str(&format!("{seed},{},{k},{nums}\n", experiment.name));
+                }
             }
             let open_reached = goal_distance(&maze, end) <= maze.goal.radius;
             let replanned = if args.replan && !(open_reached && contacts == 0) {
@@ -387,6 +434,19 @@ fn main() -> Result<(), Error> {
         &executed_pred,
         &executed_obs,
     ));
+    if let Some(path) = &args.steps_csv {
+        std::fs::write(path, &csv)?;
+        print_calibration(&calibration(
+            "the same plan steps, each from rest on flat ground",
+            &executed_pred,
+            &rest_obs,
+        ));
+        print_calibration(&calibration(
+            "the same plan steps, each after a 5-s walk of itself",
+            &executed_pred,
+            &steady_obs,
+        ));
+    }
     if !map_pred.is_empty() {
         print_calibration(&calibration(
             "accuracy-map executions (reachable targets)",
