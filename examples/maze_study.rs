@@ -22,9 +22,9 @@
 use flik::eval::{TrialInput, Values};
 use flik::gp::GpConfig;
 use flik::primitives::{
-    calibration, compose, cross_validated, plan_risk_aware, reachable_targets, solve_target,
-    target_grid, Calibration, LearnedPrimitives, MetricNames, PrimitiveData, PrimitiveModel,
-    RiskOptions, StepOutcome, StepPrediction,
+    calibration, compose, cross_validated, plan_risk_aware, reachable_targets, relative_step,
+    solve_target, target_grid, Calibration, LearnedPrimitives, MetricNames, PrimitiveData,
+    PrimitiveModel, RiskOptions, StepOutcome, StepPrediction,
 };
 use flik::sim::{HexapodEvaluator, TrialSetup};
 use flik::spec::{EvaluatorSpec, Experiment, Maze, Pose2, RobotSpec, Terrain};
@@ -153,22 +153,7 @@ impl Steps {
             .collect::<Result<Vec<_>, _>>()?;
         let seconds = self.curve.trial_seconds;
         let result = flik::sim::simulate_sequence(setup, start, &cpgs, seconds)?;
-        let mut poses = vec![result.start_pose];
-        for k in 1..=thetas.len() {
-            let t = k as f64 * seconds;
-            let nearest = result
-                .trajectory
-                .iter()
-                .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
-            poses.push(match (k == thetas.len(), nearest) {
-                (false, Some(s)) => Pose2 {
-                    x: s.x_mm,
-                    y: s.y_mm,
-                    heading: s.heading_rad,
-                },
-                _ => result.end_pose,
-            });
-        }
+        let poses = result.step_poses(thetas.len(), seconds);
         Ok((poses, result.wall_contacts))
     }
 
@@ -184,7 +169,7 @@ impl Steps {
             },
             &[theta.to_vec()],
         )?;
-        Ok(relative(poses[0], poses[1]))
+        Ok(relative_step(poses[0], poses[1]))
     }
 
     /// The same θ walked twice on flat ground: its second step (steady gait, no start-up).
@@ -196,18 +181,7 @@ impl Steps {
             heading: 0.0,
         };
         let (poses, _) = self.execute(&setup, origin, &[theta.to_vec(), theta.to_vec()])?;
-        Ok(relative(poses[1], poses[2]))
-    }
-}
-
-/// The displacement from `a` to `b` in `a`'s frame.
-fn relative(a: Pose2, b: Pose2) -> StepOutcome {
-    let (s, c) = a.heading.sin_cos();
-    let (ex, ey) = (b.x - a.x, b.y - a.y);
-    StepOutcome {
-        dx: c * ex + s * ey,
-        dy: -s * ex + c * ey,
-        dheading: b.heading - a.heading,
+        Ok(relative_step(poses[1], poses[2]))
     }
 }
 
@@ -328,7 +302,7 @@ fn main() -> Result<(), Error> {
             let planned_end = *plan.plan.predicted.last().ok_or("no prediction")?;
             for (k, theta) in plan.plan.steps.iter().enumerate() {
                 let p = g.predict(theta);
-                let c = relative(poses[k], poses[k + 1]);
+                let c = relative_step(poses[k], poses[k + 1]);
                 executed_pred.push(p);
                 executed_obs.push(c);
                 if args.steps_csv.is_some() {

@@ -104,6 +104,30 @@ pub struct SequenceResult {
     pub fell: bool,
 }
 
+impl SequenceResult {
+    /// The poses between `steps` controllers of `seconds_each`: the settled start, the
+    /// trajectory sample nearest each step's end, and the end pose last (world frame).
+    pub fn step_poses(&self, steps: usize, seconds_each: f64) -> Vec<spec::Pose2> {
+        let mut poses = vec![self.start_pose];
+        for k in 1..=steps {
+            let t = k as f64 * seconds_each;
+            let nearest = self
+                .trajectory
+                .iter()
+                .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
+            poses.push(match (k == steps, nearest) {
+                (false, Some(s)) => spec::Pose2 {
+                    x: s.x_mm,
+                    y: s.y_mm,
+                    heading: s.heading_rad,
+                },
+                _ => self.end_pose,
+            });
+        }
+        poses
+    }
+}
+
 /// Settling posture and time: legs fully down (the CPG's stance hold at amplitude 1), stride
 /// centred; long enough to come to rest. Settling lower would launch the body at the start of
 /// every full-amplitude trial (extending 3 m/s under a 2000 N limit is a hop); lowering the

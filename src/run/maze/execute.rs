@@ -43,23 +43,7 @@ pub(super) fn simulate_steps(
         .collect::<Result<Vec<_>, _>>()?;
     let result = crate::sim::simulate_sequence(setup, maze.start, &cpgs, seconds)
         .map_err(|e| MazeError::Sim(e.to_string()))?;
-    let mut poses = vec![result.start_pose];
-    for k in 1..=steps.len() {
-        let t = k as f64 * seconds;
-        let nearest = result
-            .trajectory
-            .iter()
-            .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
-        let pose = match (k == steps.len(), nearest) {
-            (true, _) | (_, None) => result.end_pose,
-            (false, Some(s)) => Pose2 {
-                x: s.x_mm,
-                y: s.y_mm,
-                heading: s.heading_rad,
-            },
-        };
-        poses.push(pose);
-    }
+    let poses = result.step_poses(steps.len(), seconds);
     Ok((result, poses))
 }
 
