@@ -26,7 +26,7 @@ use flik::primitives::{
     solve_target, target_grid, Calibration, LearnedPrimitives, MetricNames, PrimitiveData,
     PrimitiveModel, RiskOptions, StepOutcome, StepPrediction,
 };
-use flik::sim::{HexapodEvaluator, TrialSetup};
+use flik::sim::{settled_pose, HexapodEvaluator, Transition, TrialSetup};
 use flik::spec::{EvaluatorSpec, Experiment, Maze, Pose2, RobotSpec, Terrain};
 use std::path::{Path, PathBuf};
 
@@ -139,22 +139,31 @@ impl Steps {
         }
     }
 
-    /// Executes a sequence from `start`: per-step executed poses (the settled start first),
-    /// contacts.
+    /// Executes a sequence from `start` as the maze does (legs re-centred after every step):
+    /// per-step executed poses (the settled start first), contacts.
     fn execute(
         &self,
         setup: &TrialSetup,
         start: Pose2,
         thetas: &[Vec<f64>],
     ) -> Result<(Vec<Pose2>, usize), Error> {
+        self.execute_with(setup, start, thetas, Transition::Recentre)
+    }
+
+    fn execute_with(
+        &self,
+        setup: &TrialSetup,
+        start: Pose2,
+        thetas: &[Vec<f64>],
+        transition: Transition,
+    ) -> Result<(Vec<Pose2>, usize), Error> {
         let cpgs = thetas
             .iter()
             .map(|t| self.evaluator.cpg_params(&self.input(t)))
             .collect::<Result<Vec<_>, _>>()?;
         let seconds = self.curve.trial_seconds;
-        let result = flik::sim::simulate_sequence(setup, start, &cpgs, seconds)?;
-        let poses = result.step_poses(thetas.len(), seconds);
-        Ok((poses, result.wall_contacts))
+        let result = flik::sim::simulate_sequence(setup, start, &cpgs, seconds, transition)?;
+        Ok((result.step_poses, result.wall_contacts))
     }
 
     /// One flat-ground trial: its (dx, dy, heading change).
@@ -172,7 +181,8 @@ impl Steps {
         Ok(relative_step(poses[0], poses[1]))
     }
 
-    /// The same θ walked twice on flat ground: its second step (steady gait, no start-up).
+    /// The same θ walked twice on flat ground without re-centring in between: its second step
+    /// (steady gait, no start-up).
     fn steady(&self, theta: &[f64]) -> Result<StepOutcome, Error> {
         let setup = TrialSetup::from_overrides(&Default::default(), Vec::new())?;
         let origin = Pose2 {
@@ -180,7 +190,12 @@ impl Steps {
             y: 0.0,
             heading: 0.0,
         };
-        let (poses, _) = self.execute(&setup, origin, &[theta.to_vec(), theta.to_vec()])?;
+        let (poses, _) = self.execute_with(
+            &setup,
+            origin,
+            &[theta.to_vec(), theta.to_vec()],
+            Transition::Continue,
+        )?;
         Ok(relative_step(poses[1], poses[2]))
     }
 }
@@ -293,10 +308,15 @@ fn main() -> Result<(), Error> {
                 proposals: Some(data.theta.clone()),
                 ..RiskOptions::default()
             };
-            let t0 = std::time::Instant::now();
-            let plan = plan_risk_aware(&g, &maze, &plan_spec, seed, &options)?;
-            let plan_s = t0.elapsed().as_secs_f64();
             let setup = TrialSetup::from_overrides(&robot.overrides, maze.walls.clone())?;
+            // Plans start where the settled robot stands, as the main job's do.
+            let planning = Maze {
+                start: settled_pose(&setup, maze.start)?,
+                ..maze.clone()
+            };
+            let t0 = std::time::Instant::now();
+            let plan = plan_risk_aware(&g, &planning, &plan_spec, seed, &options)?;
+            let plan_s = t0.elapsed().as_secs_f64();
             let (poses, contacts) = steps_of.execute(&setup, maze.start, &plan.plan.steps)?;
             let end = *poses.last().ok_or("no pose")?;
             let planned_end = *plan.plan.predicted.last().ok_or("no prediction")?;
@@ -326,7 +346,14 @@ fn main() -> Result<(), Error> {
             let open_reached = goal_distance(&maze, end) <= maze.goal.radius;
             let replanned = if args.replan && !(open_reached && contacts == 0) {
                 Some(replan(
-                    &g, &maze, &plan_spec, seed, &options, &setup, &steps_of,
+                    &g,
+                    &maze,
+                    &plan_spec,
+                    seed,
+                    &options,
+                    &setup,
+                    &steps_of,
+                    planning.start,
                 )?)
             } else {
                 None
@@ -433,6 +460,7 @@ fn main() -> Result<(), Error> {
 
 /// Closed loop: plan from the observed pose, execute its first step, repeat (at most twice
 /// the plan's steps). Returns (reached, contacts, steps, end distance).
+#[allow(clippy::too_many_arguments)]
 fn replan(
     g: &LearnedPrimitives,
     maze: &Maze,
@@ -441,9 +469,10 @@ fn replan(
     options: &RiskOptions,
     setup: &TrialSetup,
     steps_of: &Steps,
+    start: Pose2,
 ) -> Result<(bool, usize, usize, f64), Error> {
     let mut executed: Vec<Vec<f64>> = Vec::new();
-    let mut pose = maze.start;
+    let mut pose = start;
     let mut contacts = 0;
     while executed.len() < 2 * spec.steps && goal_distance(maze, pose) > maze.goal.radius {
         let here = Maze {

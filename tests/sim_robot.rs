@@ -8,7 +8,8 @@ use std::f64::consts::{PI, TAU};
 use flik::cpg::{builtin_gait, CpgParams};
 use flik::eval::{Evaluator, TrialInput};
 use flik::sim::{
-    simulate_sequence, Hexapod, HexapodEvaluator, RobotModel, SimError, Stepping, TrialSetup,
+    simulate_sequence, Hexapod, HexapodEvaluator, RobotModel, SimError, Stepping, Transition,
+    TrialSetup,
 };
 use flik::spec;
 use rand::{Rng, SeedableRng};
@@ -471,7 +472,14 @@ fn sequence_carries_state_over_and_counts_wall_contacts() {
         heading: 0.0,
     };
     let steps = [tripod(6.0, 1.0, 1.0), tripod(6.0, 0.5, 1.0)];
-    let open = simulate_sequence(&TrialSetup::flat(), start, &steps, 1.0).unwrap();
+    let open = simulate_sequence(
+        &TrialSetup::flat(),
+        start,
+        &steps,
+        1.0,
+        Transition::Continue,
+    )
+    .unwrap();
     assert_eq!(open.wall_contacts, 0);
     assert!(open.end_pose.x > 10.0, "{:?}", open.end_pose);
     assert!(open.end_pose.heading > 0.05, "the second step turns left");
@@ -486,9 +494,47 @@ fn sequence_carries_state_over_and_counts_wall_contacts() {
     );
 
     let long = [tripod(6.0, 1.0, 1.0); 4];
-    let blocked = simulate_sequence(&setup, start, &long, 1.0).unwrap();
+    let blocked = simulate_sequence(&setup, start, &long, 1.0, Transition::Continue).unwrap();
     assert!(blocked.wall_contacts >= 1);
     assert!(blocked.end_pose.x < 14.0, "{:?}", blocked.end_pose);
+}
+
+/// `b` relative to `a`, in `a`'s frame: (dx, dy, heading change).
+fn relative(a: spec::Pose2, b: spec::Pose2) -> [f64; 3] {
+    let (s, c) = a.heading.sin_cos();
+    let (ex, ey) = (b.x - a.x, b.y - a.y);
+    [c * ex + s * ey, -s * ex + c * ey, b.heading - a.heading]
+}
+
+#[test]
+fn a_recentred_step_goes_where_the_same_step_from_rest_goes() {
+    // g is fitted on steps from rest; a maze chains them. Re-centring the legs after each step
+    // makes the second step of a chain repeat the same step run alone (rest to rest), where
+    // switching straight from the first step's walk does not.
+    let (first, second) = (tripod(8.0, 1.0, 0.6), tripod(6.0, 0.9, 1.0));
+    let start = spec::Pose2 {
+        x: 0.0,
+        y: 0.0,
+        heading: 0.0,
+    };
+    let flat = TrialSetup::flat();
+    let run = |steps: &[CpgParams], t| simulate_sequence(&flat, start, steps, 1.0, t).unwrap();
+    let alone = run(&[second], Transition::Recentre);
+    let alone = relative(alone.step_poses[0], alone.step_poses[1]);
+    let chained = run(&[first, second], Transition::Recentre);
+    assert_eq!(chained.step_poses.len(), 3);
+    assert_eq!(chained.step_poses[2], chained.end_pose);
+    let recentred = relative(chained.step_poses[1], chained.step_poses[2]);
+    let continued = run(&[first, second], Transition::Continue);
+    let continued = relative(continued.step_poses[1], continued.step_poses[2]);
+    let error = |s: [f64; 3]| (s[0] - alone[0]).hypot(s[1] - alone[1]);
+    eprintln!("alone {alone:?} recentred {recentred:?} continued {continued:?}");
+    assert!(error(recentred) < 0.5, "{recentred:?} vs alone {alone:?}");
+    assert!((recentred[2] - alone[2]).abs() < 0.02);
+    assert!(
+        error(continued) > 2.0 * error(recentred),
+        "continued {continued:?}, recentred {recentred:?}, alone {alone:?}"
+    );
 }
 
 #[test]
@@ -503,7 +549,14 @@ fn a_sequence_step_is_measured_from_the_settled_start_as_a_trial_is() {
         heading: 0.7,
     };
     let params = tripod(4.0, 1.0, 0.8);
-    let seq = simulate_sequence(&TrialSetup::flat(), start, &[params], 1.0).unwrap();
+    let seq = simulate_sequence(
+        &TrialSetup::flat(),
+        start,
+        &[params],
+        1.0,
+        Transition::Continue,
+    )
+    .unwrap();
     let trial = Hexapod::new(&TrialSetup::flat())
         .unwrap()
         .simulate(&params, 1.0)

@@ -7,6 +7,7 @@
 //! | [`world`] | the rapier world: build, settle, clone, step, motor work |
 //! | [`metrics`] | trial metrics in real-robot units (table there), trajectories |
 //! | [`trial`] | [`Hexapod`] (settled world cloned per trial), [`simulate`], [`simulate_sequence`] |
+//! | [`transition`] | what the legs do between chained primitives: re-centre and rest ([`Transition`]) |
 //! | [`profile`] | a hand-written walking profile (CPG-free checks) |
 //! | [`evaluator`] | [`HexapodEvaluator`], the `eval::Evaluator` of the built-in robot |
 //! | [`convergence`] | the step-size convergence cases and tolerances (issue 11) |
@@ -274,6 +275,7 @@ pub mod metrics;
 pub mod profile;
 pub mod robot;
 pub mod terrain;
+pub mod transition;
 pub mod trial;
 pub mod world;
 
@@ -281,9 +283,10 @@ pub use evaluator::HexapodEvaluator;
 pub use metrics::{Metrics, PoseSample};
 pub use robot::RobotModel;
 pub use terrain::TerrainSetup;
+pub use transition::{Transition, RECENTRE_SECONDS};
 pub use trial::{
-    cpg_config, simulate, simulate_controller, simulate_controller_sequence, simulate_sequence,
-    CpgController, Hexapod, SequenceResult, TrialResult, TrialSetup,
+    cpg_config, settled_pose, simulate, simulate_controller, simulate_controller_sequence,
+    simulate_sequence, CpgController, Hexapod, SequenceResult, TrialResult, TrialSetup,
 };
 pub use world::{Controller, LegSetpoint, Stepping, World};
 

@@ -7,6 +7,7 @@ use crate::spec;
 use super::metrics::{Metrics, PoseSample, Recorder};
 use super::robot::RobotModel;
 use super::terrain::{mm_to_sim, sim_to_mm, TerrainSetup};
+use super::transition::{Recentre, Transition, RECENTRE_SECONDS};
 use super::world::{Controller, LegSetpoint, Stepping, World};
 use super::SimError;
 
@@ -100,39 +101,18 @@ pub struct SequenceResult {
     /// requested start moved by settling (about 1 mm forward for the default model). A step's
     /// displacement is measured from here, as a single trial's is from its settled start.
     pub start_pose: spec::Pose2,
+    /// The pose between steps (world frame): the settled start, then the pose after each
+    /// step and its transition ([`Transition`]), the end pose last.
+    pub step_poses: Vec<spec::Pose2>,
     pub end_pose: spec::Pose2,
     pub fell: bool,
-}
-
-impl SequenceResult {
-    /// The poses between `steps` controllers of `seconds_each`: the settled start, the
-    /// trajectory sample nearest each step's end, and the end pose last (world frame).
-    pub fn step_poses(&self, steps: usize, seconds_each: f64) -> Vec<spec::Pose2> {
-        let mut poses = vec![self.start_pose];
-        for k in 1..=steps {
-            let t = k as f64 * seconds_each;
-            let nearest = self
-                .trajectory
-                .iter()
-                .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
-            poses.push(match (k == steps, nearest) {
-                (false, Some(s)) => spec::Pose2 {
-                    x: s.x_mm,
-                    y: s.y_mm,
-                    heading: s.heading_rad,
-                },
-                _ => self.end_pose,
-            });
-        }
-        poses
-    }
 }
 
 /// Settling posture and time: legs fully down (the CPG's stance hold at amplitude 1), stride
 /// centred; long enough to come to rest. Settling lower would launch the body at the start of
 /// every full-amplitude trial (extending 3 m/s under a 2000 N limit is a hop); lowering the
 /// body for smaller amplitudes is only a gentle drop.
-const SETTLE_SETPOINT: LegSetpoint = LegSetpoint {
+pub(super) const SETTLE_SETPOINT: LegSetpoint = LegSetpoint {
     vertical: 1.0,
     horizontal: 0.5,
 };
@@ -244,14 +224,21 @@ pub fn simulate_controller(
         .run(controller, seconds)
 }
 
-/// Runs the controllers one after the other, `seconds_each`, the robot's state carrying over;
-/// the robot is built at `start` (real mm, world frame) and settled, and starts standing at
-/// [`SequenceResult::start_pose`].
+/// Where the robot built at `start` (real mm, world frame) stands once settled, the pose
+/// [`SequenceResult::start_pose`] of a sequence from there: plans start from it.
+pub fn settled_pose(setup: &TrialSetup, start: spec::Pose2) -> Result<spec::Pose2, TrialFailure> {
+    Ok(simulate_controller_sequence(setup, start, &mut [], 0.0, Transition::Continue)?.start_pose)
+}
+
+/// Runs the controllers one after the other, `seconds_each`, each followed by `transition`,
+/// the robot's state carrying over; the robot is built at `start` (real mm, world frame) and
+/// settled, and starts standing at [`SequenceResult::start_pose`].
 pub fn simulate_controller_sequence(
     setup: &TrialSetup,
     start: spec::Pose2,
     controllers: &mut [&mut dyn Controller],
     seconds_each: f64,
+    transition: Transition,
 ) -> Result<SequenceResult, TrialFailure> {
     if !(start.x.is_finite() && start.y.is_finite() && start.heading.is_finite()) {
         return Err(TrialFailure::Crashed("start pose is not finite".into()));
@@ -270,8 +257,19 @@ pub fn simulate_controller_sequence(
     };
     let mut recorder = Recorder::new(state.x, state.y, state.yaw, state.yaw, false);
     recorder.record(0.0, &state, None);
+    let mut step_poses = vec![start_pose];
     for controller in controllers.iter_mut() {
         run_steps(&mut world, &mut **controller, seconds_each, &mut recorder)?;
+        if transition == Transition::Recentre {
+            let mut recentre = Recentre::new(controller.setpoints());
+            run_steps(&mut world, &mut recentre, RECENTRE_SECONDS, &mut recorder)?;
+        }
+        let state = world.body_state().map_err(to_failure)?;
+        step_poses.push(spec::Pose2 {
+            x: sim_to_mm(state.x),
+            y: sim_to_mm(state.y),
+            heading: recorder.heading(),
+        });
     }
     let end = world.body_state().map_err(to_failure)?;
     if setup.fail_on_fall && recorder.fell() {
@@ -279,6 +277,7 @@ pub fn simulate_controller_sequence(
     }
     Ok(SequenceResult {
         start_pose,
+        step_poses,
         end_pose: spec::Pose2 {
             x: sim_to_mm(end.x),
             y: sim_to_mm(end.y),
@@ -344,18 +343,20 @@ pub fn simulate(
     simulate_controller(setup, &mut CpgController::new(params), seconds)
 }
 
-/// Runs one CPG per step, `seconds_each`, from `start` (real mm, world frame); the robot's
-/// state carries over, each step's CPG starts warmed up on its own limit cycle.
+/// Runs one CPG per step, `seconds_each`, each followed by `transition`, from `start` (real
+/// mm, world frame); the robot's state carries over, each step's CPG starts warmed up on its
+/// own limit cycle.
 pub fn simulate_sequence(
     setup: &TrialSetup,
     start: spec::Pose2,
     steps: &[CpgParams],
     seconds_each: f64,
+    transition: Transition,
 ) -> Result<SequenceResult, TrialFailure> {
     let mut controllers: Vec<CpgController> = steps.iter().map(CpgController::new).collect();
     let mut refs: Vec<&mut dyn Controller> = controllers
         .iter_mut()
         .map(|c| c as &mut dyn Controller)
         .collect();
-    simulate_controller_sequence(setup, start, &mut refs, seconds_each)
+    simulate_controller_sequence(setup, start, &mut refs, seconds_each, transition)
 }

@@ -27,9 +27,10 @@ pub(super) fn goal_distance(maze: &Maze, pose: &Pose2) -> f64 {
     (pose.x - maze.goal.center.x).hypot(pose.y - maze.goal.center.y)
 }
 
-/// Executes `steps` from the maze's start; the settled start pose, then the pose after each
-/// step from the trajectory (so the first step is measured from where the settled robot
-/// stands, as g's training trials are, not from the nominal start ~1 mm behind it).
+/// Executes `steps` from the maze's start, each followed by re-centring the legs
+/// ([`crate::sim::Transition::Recentre`], so every step starts as g's training trials did);
+/// the settled start pose, then the pose at rest after each step (so the first step is
+/// measured from where the settled robot stands, not from the nominal start ~1 mm behind it).
 pub(super) fn simulate_steps(
     setup: &TrialSetup,
     maze: &Maze,
@@ -41,9 +42,15 @@ pub(super) fn simulate_steps(
         .iter()
         .map(|t| steps_of.cpg(t))
         .collect::<Result<Vec<_>, _>>()?;
-    let result = crate::sim::simulate_sequence(setup, maze.start, &cpgs, seconds)
-        .map_err(|e| MazeError::Sim(e.to_string()))?;
-    let poses = result.step_poses(steps.len(), seconds);
+    let result = crate::sim::simulate_sequence(
+        setup,
+        maze.start,
+        &cpgs,
+        seconds,
+        crate::sim::Transition::Recentre,
+    )
+    .map_err(|e| MazeError::Sim(e.to_string()))?;
+    let poses = result.step_poses.clone();
     Ok((result, poses))
 }
 
@@ -138,12 +145,13 @@ pub(super) struct Replanned {
     pub(super) plan: Plan,
 }
 
-/// Closed loop: plan from the observed pose (risk-aware), execute the first step, repeat
-/// (module docs).
+/// Closed loop: plan from the observed pose (risk-aware; first the settled `start`), execute
+/// the first step, repeat (module docs).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
     setup: &TrialSetup,
     maze: &Maze,
+    start: Pose2,
     plan_spec: &PlanSpec,
     g: &M,
     steps_of: &StepMapper,
@@ -153,9 +161,9 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
 ) -> Result<Replanned, MazeError> {
     let max_steps = 2 * plan_spec.steps.max(1);
     let mut executed: Vec<Vec<f64>> = Vec::new();
-    let mut predicted = vec![maze.start];
+    let mut predicted = vec![start];
     let mut sds = vec![0.0];
-    let mut pose = maze.start;
+    let mut pose = start;
     let mut records = Vec::new();
     let mut last: Option<(crate::sim::SequenceResult, Vec<Pose2>)> = None;
     let mut contacts_before = 0;

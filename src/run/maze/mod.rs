@@ -23,7 +23,8 @@
 //! on steps it was not fitted on: its training trials by k-fold cross-validation, every
 //! accuracy-map execution, and the open-loop plan's steps as executed in a chain.
 //!
-//! Maze: the risk-aware planner (`plan_risk_aware`, [`RiskOptions`]) from the maze's start:
+//! Maze: the risk-aware planner (`plan_risk_aware`, [`RiskOptions`]) from where the robot
+//! settled at the maze's start ([`crate::sim::settled_pose`]):
 //! each of `plan.candidates` random sequences is scored by the probability, sampling g's
 //! posterior through the chained steps, that it ends inside the goal and touches no wall,
 //! under the chance constraint P(wall) ≤ `plan.risk`; among equally likely ones the shorter
@@ -31,7 +32,9 @@
 //! trained on 250 cBO trials clustered round five targets, knows little elsewhere. With
 //! `plan.refine = k`, the chosen plan is executed k times first (study `maze/refine`), its
 //! steps added to g's data, g refitted and the plan remade. Then the sequence runs in the
-//! simulator with the walls (open loop). If that misses the goal or touches a wall, a
+//! simulator with the walls (open loop), the legs re-centred and the robot at rest after
+//! every primitive ([`crate::sim::Transition::Recentre`]: each starts as its training trials
+//! did; steps are measured rest to rest). If that misses the goal or touches a wall, a
 //! closed-loop run replans (risk-aware) from the observed pose after each executed step
 //! (receding horizon, `plan.steps` ahead, at most `2 · plan.steps` steps in all); both are
 //! reported, and `reached_by` says which one reached the goal.
@@ -329,9 +332,16 @@ fn measure(
         None
     };
     stop_if_asked()?;
+    let setup = trial_setup(job.robot, job.maze.walls.clone())?;
+    let planning = Maze {
+        start: crate::sim::settled_pose(&setup, job.maze.start)
+            .map_err(|e| MazeError::Sim(e.to_string()))?,
+        ..job.maze.clone()
+    };
     let world = World {
         maze: &job.maze,
-        setup: trial_setup(job.robot, job.maze.walls.clone())?,
+        planning,
+        setup,
         steps_of,
         seconds: reused.experiment.trial_seconds,
     };

@@ -107,6 +107,9 @@ pub(super) fn run_accuracy_map(
 /// and the length of one step.
 pub(super) struct World<'a> {
     pub(super) maze: &'a Maze,
+    /// The maze with its start moved to where the settled robot stands
+    /// ([`crate::sim::settled_pose`]): plans start there.
+    pub(super) planning: Maze,
     pub(super) setup: TrialSetup,
     pub(super) steps_of: &'a StepMapper,
     pub(super) seconds: f64,
@@ -151,7 +154,7 @@ pub(super) fn make_plan(
         plan_spec.steps, plan_spec.candidates, plan_spec.risk
     ));
     if plan_spec.refine == 0 {
-        let risk_plan = plan_risk_aware(&fitted.g, world.maze, plan_spec, seed, planner)?;
+        let risk_plan = plan_risk_aware(&fitted.g, &world.planning, plan_spec, seed, planner)?;
         return Ok(Planned {
             model: None,
             risk_plan,
@@ -166,7 +169,7 @@ pub(super) fn make_plan(
     let refined = plan_refined(
         &fitted.data,
         &job.options.gp,
-        world.maze,
+        &world.planning,
         plan_spec,
         seed,
         planner,
@@ -261,6 +264,7 @@ pub(super) fn run_replanned(
     let closed = execute_replanned(
         &world.setup,
         world.maze,
+        world.planning.start,
         &job.plan_spec,
         model,
         world.steps_of,
