@@ -13,10 +13,12 @@
 //! checkout). Options: `--curve FILE` (default `specs/curve.flik`), `--risk R` (0.05),
 //! `--candidates N` (the spec's), `--no-replan`, `--accuracy` (also execute g's solutions
 //! over the reachable part of the 9 × 9 target grid, and score their calibration),
-//! `--steps-csv FILE` (one row per open-loop plan step: g's prediction and sd, the step as
-//! executed in the chain, the same θ from rest on flat ground (a fresh settled robot, as the
-//! curve trials start), and the same θ after a 5-s walk of itself (steady gait); diagnoses
-//! the chained-step calibration).
+//! `--jitter J` and `--refine-rounds R` (the planner's proposal jitter and local refinement
+//! rounds; default the maze stage's 0 and 0), `--steps-csv FILE` (one row per open-loop plan
+//! step: g's prediction and sd, the step as executed in the chain, the same θ from rest on
+//! flat ground (a fresh settled robot, as the curve trials start), and the same θ after a
+//! 5-s walk of itself without re-centring (steady gait); diagnoses the chained-step
+//! calibration).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use flik::eval::{TrialInput, Values};
@@ -42,6 +44,8 @@ struct Args {
     replan: bool,
     accuracy: bool,
     steps_csv: Option<PathBuf>,
+    jitter: Option<f64>,
+    refine_rounds: Option<usize>,
 }
 
 fn parse_args() -> Result<Args, Error> {
@@ -55,6 +59,8 @@ fn parse_args() -> Result<Args, Error> {
         replan: true,
         accuracy: false,
         steps_csv: None,
+        jitter: None,
+        refine_rounds: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -73,6 +79,8 @@ fn parse_args() -> Result<Args, Error> {
             "--no-replan" => args.replan = false,
             "--accuracy" => args.accuracy = true,
             "--steps-csv" => args.steps_csv = Some(value()?.into()),
+            "--jitter" => args.jitter = Some(value()?.parse()?),
+            "--refine-rounds" => args.refine_rounds = Some(value()?.parse()?),
             _ => args.mazes.push(a.into()),
         }
     }
@@ -303,10 +311,14 @@ fn main() -> Result<(), Error> {
             if let Some(c) = args.candidates {
                 plan_spec.candidates = c;
             }
+            // The maze stage's planner (`flik::run::maze::library_planner`), unless overridden.
+            let defaults = flik::run::maze::library_planner();
             let options = RiskOptions {
                 risk: args.risk,
                 proposals: Some(data.theta.clone()),
-                ..RiskOptions::default()
+                proposal_jitter: args.jitter.unwrap_or(defaults.proposal_jitter),
+                refine_rounds: args.refine_rounds.unwrap_or(defaults.refine_rounds),
+                ..defaults
             };
             let setup = TrialSetup::from_overrides(&robot.overrides, maze.walls.clone())?;
             // Plans start where the settled robot stands, as the main job's do.

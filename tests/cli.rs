@@ -61,6 +61,7 @@ fn check_accepts_every_shipped_spec() {
     for dir in [
         "specs",
         "examples/specs",
+        "examples/mazes",
         "examples/suite",
         "examples/suite/outside",
         "examples/suite/batch_wall",

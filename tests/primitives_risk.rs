@@ -150,6 +150,53 @@ fn risk_aware_plan_reaches_an_open_goal_and_is_deterministic() {
 }
 
 #[test]
+fn a_library_plan_uses_only_library_steps_and_refining_helps() {
+    // Proposals without jitter: every candidate step, and every step the refinement swaps
+    // in, is one of the library's θ (the trials the robot has walked).
+    let model = SyntheticPrimitives::new();
+    let bounds = model.bounds().to_vec();
+    let library: Vec<Vec<f64>> = (0..7)
+        .flat_map(|i| (0..7).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let at = |(lo, hi): (f64, f64), u: f64| lo + (hi - lo) * u;
+            vec![at(bounds[0], i as f64 / 6.0), at(bounds[1], j as f64 / 6.0)]
+        })
+        .collect();
+    let options = |rounds| RiskOptions {
+        proposals: Some(library.clone()),
+        proposal_jitter: 0.0,
+        refine_rounds: rounds,
+        ..quick()
+    };
+    // The goal 110 mm ahead in the open, and few candidates: refining has work to do.
+    let mut maze = detour();
+    maze.walls.pop();
+    let plain = plan_risk_aware(&model, &maze, &spec(6, 20), 5, &options(0)).unwrap();
+    let refined = plan_risk_aware(&model, &maze, &spec(6, 20), 5, &options(300)).unwrap();
+    let again = plan_risk_aware(&model, &maze, &spec(6, 20), 5, &options(300)).unwrap();
+    assert_eq!(refined, again);
+    for plan in [&plain, &refined] {
+        assert!(!plan.plan.steps.is_empty());
+        assert!(
+            plan.plan.steps.iter().all(|t| library.contains(t)),
+            "{plan:?}"
+        );
+    }
+    assert!(
+        refined.search_success_probability >= plain.search_success_probability,
+        "refined {} < plain {}",
+        refined.search_success_probability,
+        plain.search_success_probability
+    );
+    assert!(
+        refined.success_probability > plain.success_probability + 0.2,
+        "refined {} vs plain {}",
+        refined.success_probability,
+        plain.success_probability
+    );
+}
+
+#[test]
 fn an_unreachable_goal_has_zero_probability() {
     let mut maze = detour();
     // Goal sealed off by a ring of walls.

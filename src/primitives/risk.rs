@@ -18,8 +18,10 @@
 //!    `field.rs`; a failed particle counts as the field's largest value), which orders the
 //!    candidates that nobody reaches, so that the search still makes progress.
 //!
-//! The best prefix over all candidates is refined by local perturbation (as [`super::plan_with`]
-//! does). The reported probabilities are re-estimated for the chosen plan on
+//! The best prefix over all candidates is refined locally: with proposals and no jitter (a
+//! library of trials' θ) by swapping one step for another library entry per round, so every
+//! step stays one the model has seen; else by perturbation (as [`super::plan_with`] does).
+//! The reported probabilities are re-estimated for the chosen plan on
 //! [`RiskOptions::evaluation_particles`] fresh particles (a separate stream), so they are not
 //! biased upwards by the selection.
 
@@ -419,6 +421,9 @@ fn refine<M: PrimitiveModel + ?Sized>(
     z: &[Vec<[f64; 3]>],
     seed: u64,
 ) -> (Vec<Vec<f64>>, Value) {
+    if let (Some(library), 0.0) = (&scorer.options.proposals, scorer.options.proposal_jitter) {
+        return refine_in_library(scorer, library, best_thetas, best_value, z, seed);
+    }
     let (mut thetas, value) = super::planner::refine_steps(
         best_thetas,
         best_value,
@@ -430,6 +435,37 @@ fn refine<M: PrimitiveModel + ?Sized>(
     );
     thetas.truncate(value.len);
     (thetas, value)
+}
+
+/// Local refinement that stays in the library of proposed steps (proposals without jitter):
+/// each round replaces one step, drawn at random, of the best sequence so far by a random
+/// library entry, and keeps the change when its best prefix is better. A step may be
+/// replaced beyond the best prefix, so a sequence can grow. Returns the steps cut to the best
+/// prefix, and its value.
+fn refine_in_library<M: PrimitiveModel + ?Sized>(
+    scorer: &Scorer<'_, M>,
+    library: &[Vec<f64>],
+    mut best: Vec<Vec<f64>>,
+    mut best_value: Value,
+    z: &[Vec<[f64; 3]>],
+    seed: u64,
+) -> (Vec<Vec<f64>>, Value) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0011_B7A7_E5EE_u64);
+    if !library.is_empty() && !best.is_empty() {
+        for _ in 0..scorer.options.refine_rounds {
+            let mut trial = best.clone();
+            let k = rng.random_range(0..trial.len());
+            trial[k] = library[rng.random_range(0..library.len())].clone();
+            if let Some(v) = scorer.best_prefix(&trial, z) {
+                if v.better(&best_value) {
+                    best = trial;
+                    best_value = v;
+                }
+            }
+        }
+    }
+    best.truncate(best_value.len);
+    (best, best_value)
 }
 
 /// The chosen steps' mean path with first-order propagated sd (for figures and execution).

@@ -28,8 +28,10 @@
 //! each of `plan.candidates` random sequences is scored by the probability, sampling g's
 //! posterior through the chained steps, that it ends inside the goal and touches no wall,
 //! under the chance constraint P(wall) ≤ `plan.risk`; among equally likely ones the shorter
-//! wins. Candidate steps are drawn round the training θ (5 % of each range jitter): g,
-//! trained on 250 cBO trials clustered round five targets, knows little elsewhere. With
+//! wins. Every candidate step is the θ of one of g's training trials (the primitive library:
+//! no jitter, no local perturbation off the data; [`MazeOptions::default`]): g, trained on
+//! 250 cBO trials clustered round five targets, predicts best where it has seen the robot
+//! walk, and knows little elsewhere. With
 //! `plan.refine = k`, the chosen plan is executed k times first (study `maze/refine`), its
 //! steps added to g's data, g refitted and the plan remade. Then the sequence runs in the
 //! simulator with the walls (open loop), the legs re-centred and the robot at rest after
@@ -151,11 +153,26 @@ pub struct MazeOptions {
     pub planner: RiskOptions,
     /// Folds of the cross-validated calibration of g on its training trials.
     pub calibration_folds: usize,
-    /// Draw the planner's candidate steps around the training θ (jittered), not uniformly.
+    /// Draw the planner's candidate steps from the training θ (jittered by
+    /// `planner.proposal_jitter`), not uniformly.
     pub propose_from_data: bool,
     /// Closed-loop replanning when the open-loop execution misses the goal.
     pub replan: bool,
     pub gp: GpConfig,
+}
+
+/// The maze's planner settings: candidate steps are the training trials' θ themselves (no
+/// jitter), and the local refinement swaps steps for other training θ instead of perturbing
+/// them off the data (`primitives::plan_risk_aware`). Measured over 5 mazes x 5 data seeds
+/// (REPRODUCTION.md): jittering the steps by 5 % of each range and perturbing the plan, the
+/// previous settings, put the planner's steps where g's error is larger than it predicts
+/// (chained calibration 61 % / 80 %, open loop 18 of 25); on the trials' own θ g is
+/// calibrated (78 % / 91 %) and the open loop reaches the goal in 25 of 25.
+pub fn library_planner() -> RiskOptions {
+    RiskOptions {
+        proposal_jitter: 0.0,
+        ..RiskOptions::default()
+    }
 }
 
 impl Default for MazeOptions {
@@ -167,7 +184,7 @@ impl Default for MazeOptions {
             fresh: false,
             overrides_text: Vec::new(),
             data_dir: None,
-            planner: RiskOptions::default(),
+            planner: library_planner(),
             calibration_folds: 5,
             propose_from_data: true,
             replan: true,
