@@ -57,6 +57,9 @@ pub struct RiskOptions {
     /// Candidate steps drawn round these θ (jittered), else uniformly; see
     /// [`super::PlanOptions::proposals`].
     pub proposals: Option<Vec<Vec<f64>>>,
+    /// Jitter of a proposed step, a fraction of each parameter's range. 0 with proposals: the
+    /// steps are the proposals themselves (a library), and the refinement swaps library
+    /// entries instead of perturbing steps off them.
     pub proposal_jitter: f64,
 }
 
