@@ -28,16 +28,17 @@ pub(super) fn goal_distance(maze: &Maze, pose: &Pose2) -> f64 {
 }
 
 /// Executes `steps` from the maze's start, each followed by re-centring the legs
-/// ([`crate::sim::Transition::Recentre`], so every step starts as g's training trials did);
-/// the settled start pose, then the pose at rest after each step (so the first step is
-/// measured from where the settled robot stands, not from the nominal start ~1 mm behind it).
+/// ([`crate::sim::Transition::Recentre`], so every step starts as g's training trials did).
+/// Its `step_poses` are the settled start pose, then the pose at rest after each step (so the
+/// first step is measured from where the settled robot stands, not from the nominal start
+/// ~1 mm behind it).
 pub(super) fn simulate_steps(
     setup: &TrialSetup,
     maze: &Maze,
     steps: &[Vec<f64>],
     steps_of: &StepMapper,
     seconds: f64,
-) -> Result<(crate::sim::SequenceResult, Vec<Pose2>), MazeError> {
+) -> Result<crate::sim::SequenceResult, MazeError> {
     let cpgs = steps
         .iter()
         .map(|t| steps_of.cpg(t))
@@ -50,8 +51,7 @@ pub(super) fn simulate_steps(
         crate::sim::Transition::Recentre,
     )
     .map_err(|e| MazeError::Sim(e.to_string()))?;
-    let poses = result.step_poses.clone();
-    Ok((result, poses))
+    Ok(result)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -101,7 +101,7 @@ pub(super) fn execute_open_loop(
     seconds: f64,
 ) -> Result<Execution, MazeError> {
     let started = Instant::now();
-    let (result, poses) = simulate_steps(setup, maze, &plan.steps, steps_of, seconds)?;
+    let result = simulate_steps(setup, maze, &plan.steps, steps_of, seconds)?;
     let elapsed = started.elapsed().as_secs_f64() / plan.steps.len().max(1) as f64;
     let end = result.end_pose;
     let planned_end = plan.predicted.last().copied().unwrap_or(maze.start);
@@ -117,7 +117,7 @@ pub(super) fn execute_open_loop(
                 steps_of,
                 theta,
                 plan.predicted.get(k + 1),
-                &poses[k + 1],
+                &result.step_poses[k + 1],
                 if last { result.wall_contacts } else { 0 },
                 elapsed,
             )
@@ -134,7 +134,7 @@ pub(super) fn execute_open_loop(
             planned_vs_executed_mm: (planned_end.x - end.x).hypot(planned_end.y - end.y),
         },
         path: result.trajectory.iter().map(|s| (s.x_mm, s.y_mm)).collect(),
-        step_poses: poses,
+        step_poses: result.step_poses,
         records,
     })
 }
@@ -165,7 +165,7 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
     let mut sds = vec![0.0];
     let mut pose = start;
     let mut records = Vec::new();
-    let mut last: Option<(crate::sim::SequenceResult, Vec<Pose2>)> = None;
+    let mut last: Option<crate::sim::SequenceResult> = None;
     let mut contacts_before = 0;
     while executed.len() < max_steps && goal_distance(maze, &pose) > maze.goal.radius {
         let here = Maze {
@@ -184,7 +184,7 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
         predicted.push(prediction);
         sds.push(next.predicted_sd_mm.get(1).copied().unwrap_or(0.0));
         let started = Instant::now();
-        let (result, poses) = simulate_steps(setup, maze, &executed, steps_of, seconds)?;
+        let result = simulate_steps(setup, maze, &executed, steps_of, seconds)?;
         pose = result.end_pose;
         let k = executed.len() - 1;
         records.push(step_record(
@@ -198,7 +198,7 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
             started.elapsed().as_secs_f64(),
         ));
         contacts_before = result.wall_contacts;
-        last = Some((result, poses));
+        last = Some(result);
     }
     let last_prediction = predicted.last().copied().unwrap_or(maze.start);
     let execution = replanned_execution(maze, last, executed.len(), last_prediction, records);
@@ -212,15 +212,15 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
 /// the start; none: the robot stayed at the start).
 fn replanned_execution(
     maze: &Maze,
-    last: Option<(crate::sim::SequenceResult, Vec<Pose2>)>,
+    last: Option<crate::sim::SequenceResult>,
     steps: usize,
     last_prediction: Pose2,
     records: Vec<TrialRecord>,
 ) -> Execution {
     let (path, step_poses, collisions, fell, end) = match last {
-        Some((result, poses)) => (
+        Some(result) => (
             result.trajectory.iter().map(|s| (s.x_mm, s.y_mm)).collect(),
-            poses,
+            result.step_poses,
             result.wall_contacts,
             result.fell,
             result.end_pose,
@@ -295,7 +295,6 @@ pub(super) fn refine_records(
     round: usize,
     steps: &[Vec<f64>],
     steps_of: &StepMapper,
-    poses: &[Pose2],
     result: &crate::sim::SequenceResult,
 ) -> Vec<TrialRecord> {
     steps
@@ -309,7 +308,7 @@ pub(super) fn refine_records(
                 steps_of,
                 theta,
                 None,
-                &poses[k + 1],
+                &result.step_poses[k + 1],
                 if last { result.wall_contacts } else { 0 },
                 0.0,
             );

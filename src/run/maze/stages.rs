@@ -175,22 +175,16 @@ pub(super) fn make_plan(
         planner,
         plan_spec.refine,
         |steps: &[Vec<f64>]| {
-            let (result, poses) = simulate_steps(
+            let result = simulate_steps(
                 &world.setup,
                 world.maze,
                 steps,
                 world.steps_of,
                 world.seconds,
             )?;
-            records.extend(refine_records(
-                round,
-                steps,
-                world.steps_of,
-                &poses,
-                &result,
-            ));
+            records.extend(refine_records(round, steps, world.steps_of, &result));
             round += 1;
-            Ok::<_, MazeError>(poses)
+            Ok::<_, MazeError>(result.step_poses)
         },
     )
     .map_err(refine_error)?;
