@@ -24,9 +24,9 @@
 use flik::eval::{TrialInput, Values};
 use flik::gp::GpConfig;
 use flik::primitives::{
-    calibration, compose, cross_validated, plan_risk_aware, reachable_targets, relative_step,
-    solve_target, target_grid, Calibration, LearnedPrimitives, MetricNames, PrimitiveData,
-    PrimitiveModel, RiskOptions, StepOutcome, StepPrediction,
+    calibration, cross_validated, plan_risk_aware, reachable_targets, relative_step, solve_target,
+    target_grid, Calibration, LearnedPrimitives, MetricNames, PrimitiveData, PrimitiveModel,
+    RiskOptions, StepOutcome, StepPrediction,
 };
 use flik::sim::{settled_pose, HexapodEvaluator, Transition, TrialSetup};
 use flik::spec::{EvaluatorSpec, Experiment, Maze, Pose2, RobotSpec, Terrain};
@@ -504,7 +504,6 @@ fn replan(
         let Some(theta) = next.plan.steps.first().cloned() else {
             break;
         };
-        let _ = compose(pose, &g.predict(&theta));
         executed.push(theta);
         let (poses, c) = steps_of.execute(setup, maze.start, &executed)?;
         pose = *poses.last().ok_or("no pose")?;

@@ -481,8 +481,8 @@ fn sequence_carries_state_over_and_counts_wall_contacts() {
     )
     .unwrap();
     assert_eq!(open.wall_contacts, 0);
-    assert!(open.end_pose.x > 10.0, "{:?}", open.end_pose);
-    assert!(open.end_pose.heading > 0.05, "the second step turns left");
+    assert!(open.end_pose().x > 10.0, "{:?}", open.end_pose());
+    assert!(open.end_pose().heading > 0.05, "the second step turns left");
     assert_eq!(open.trajectory.len(), 121);
     let jumps = open
         .trajectory
@@ -496,7 +496,7 @@ fn sequence_carries_state_over_and_counts_wall_contacts() {
     let long = [tripod(6.0, 1.0, 1.0); 4];
     let blocked = simulate_sequence(&setup, start, &long, 1.0, Transition::Continue).unwrap();
     assert!(blocked.wall_contacts >= 1);
-    assert!(blocked.end_pose.x < 14.0, "{:?}", blocked.end_pose);
+    assert!(blocked.end_pose().x < 14.0, "{:?}", blocked.end_pose());
 }
 
 /// `b` relative to `a`, in `a`'s frame: (dx, dy, heading change).
@@ -523,7 +523,6 @@ fn a_recentred_step_goes_where_the_same_step_from_rest_goes() {
     let alone = relative(alone.step_poses[0], alone.step_poses[1]);
     let chained = run(&[first, second], Transition::Recentre);
     assert_eq!(chained.step_poses.len(), 3);
-    assert_eq!(chained.step_poses[2], chained.end_pose);
     let recentred = relative(chained.step_poses[1], chained.step_poses[2]);
     let continued = run(&[first, second], Transition::Continue);
     let continued = relative(continued.step_poses[1], continued.step_poses[2]);
@@ -561,7 +560,7 @@ fn a_sequence_step_is_measured_from_the_settled_start_as_a_trial_is() {
         .unwrap()
         .simulate(&params, 1.0)
         .unwrap();
-    let (a, b) = (seq.start_pose, seq.end_pose);
+    let (a, b) = (seq.start_pose(), seq.end_pose());
     let (s, c) = a.heading.sin_cos();
     let (ex, ey) = (b.x - a.x, b.y - a.y);
     let (dx, dy) = (c * ex + s * ey, -s * ex + c * ey);

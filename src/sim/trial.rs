@@ -97,15 +97,24 @@ pub struct SequenceResult {
     /// Body poses at 60 Hz in the WORLD frame (real mm, rad; heading = start heading + change).
     pub trajectory: Vec<PoseSample>,
     pub wall_contacts: usize,
-    /// The settled body's pose the first step starts from (world frame, real mm, rad): the
-    /// requested start moved by settling (about 1 mm forward for the default model). A step's
-    /// displacement is measured from here, as a single trial's is from its settled start.
-    pub start_pose: spec::Pose2,
-    /// The pose between steps (world frame): the settled start, then the pose after each
-    /// step and its transition ([`Transition`]), the end pose last.
+    /// The poses between steps (world frame, real mm, rad): the settled start, then the pose
+    /// after each step and its transition ([`Transition`]); never empty.
     pub step_poses: Vec<spec::Pose2>,
-    pub end_pose: spec::Pose2,
     pub fell: bool,
+}
+
+impl SequenceResult {
+    /// The settled body's pose the first step starts from: the requested start moved by
+    /// settling (about 1 mm forward for the default model). A step's displacement is measured
+    /// from here, as a single trial's is from its settled start.
+    pub fn start_pose(&self) -> spec::Pose2 {
+        self.step_poses[0]
+    }
+
+    /// The pose after the last step and its transition (the start when there are none).
+    pub fn end_pose(&self) -> spec::Pose2 {
+        self.step_poses[self.step_poses.len() - 1]
+    }
 }
 
 /// Settling posture and time: legs fully down (the CPG's stance hold at amplitude 1), stride
@@ -227,7 +236,10 @@ pub fn simulate_controller(
 /// Where the robot built at `start` (real mm, world frame) stands once settled, the pose
 /// [`SequenceResult::start_pose`] of a sequence from there: plans start from it.
 pub fn settled_pose(setup: &TrialSetup, start: spec::Pose2) -> Result<spec::Pose2, TrialFailure> {
-    Ok(simulate_controller_sequence(setup, start, &mut [], 0.0, Transition::Continue)?.start_pose)
+    Ok(
+        simulate_controller_sequence(setup, start, &mut [], 0.0, Transition::Continue)?
+            .start_pose(),
+    )
 }
 
 /// Runs the controllers one after the other, `seconds_each`, each followed by `transition`,
@@ -271,18 +283,11 @@ pub fn simulate_controller_sequence(
             heading: recorder.heading(),
         });
     }
-    let end = world.body_state().map_err(to_failure)?;
     if setup.fail_on_fall && recorder.fell() {
         return Err(TrialFailure::Fell);
     }
     Ok(SequenceResult {
-        start_pose,
         step_poses,
-        end_pose: spec::Pose2 {
-            x: sim_to_mm(end.x),
-            y: sim_to_mm(end.y),
-            heading: recorder.heading(),
-        },
         wall_contacts: recorder.wall_contacts,
         fell: recorder.fell(),
         trajectory: recorder.trajectory,

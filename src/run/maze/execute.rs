@@ -103,7 +103,7 @@ pub(super) fn execute_open_loop(
     let started = Instant::now();
     let result = simulate_steps(setup, maze, &plan.steps, steps_of, seconds)?;
     let elapsed = started.elapsed().as_secs_f64() / plan.steps.len().max(1) as f64;
-    let end = result.end_pose;
+    let end = result.end_pose();
     let planned_end = plan.predicted.last().copied().unwrap_or(maze.start);
     let records = plan
         .steps
@@ -185,7 +185,7 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
         sds.push(next.predicted_sd_mm.get(1).copied().unwrap_or(0.0));
         let started = Instant::now();
         let result = simulate_steps(setup, maze, &executed, steps_of, seconds)?;
-        pose = result.end_pose;
+        pose = result.end_pose();
         let k = executed.len() - 1;
         records.push(step_record(
             "maze/replanned",
@@ -217,20 +217,20 @@ fn replanned_execution(
     last_prediction: Pose2,
     records: Vec<TrialRecord>,
 ) -> Execution {
-    let (path, step_poses, collisions, fell, end) = match last {
+    let (path, end, collisions, fell, step_poses) = match last {
         Some(result) => (
             result.trajectory.iter().map(|s| (s.x_mm, s.y_mm)).collect(),
-            result.step_poses,
+            result.end_pose(),
             result.wall_contacts,
             result.fell,
-            result.end_pose,
+            result.step_poses,
         ),
         None => (
             vec![(maze.start.x, maze.start.y)],
-            vec![maze.start],
+            maze.start,
             0,
             false,
-            maze.start,
+            vec![maze.start],
         ),
     };
     Execution {
