@@ -501,9 +501,8 @@ fn sequence_carries_state_over_and_counts_wall_contacts() {
 
 /// `b` relative to `a`, in `a`'s frame: (dx, dy, heading change).
 fn relative(a: spec::Pose2, b: spec::Pose2) -> [f64; 3] {
-    let (s, c) = a.heading.sin_cos();
-    let (ex, ey) = (b.x - a.x, b.y - a.y);
-    [c * ex + s * ey, -s * ex + c * ey, b.heading - a.heading]
+    let step = flik::primitives::relative_step(a, b);
+    [step.dx, step.dy, step.dheading]
 }
 
 #[test]
@@ -561,10 +560,8 @@ fn a_sequence_step_is_measured_from_the_settled_start_as_a_trial_is() {
         .simulate(&params, 1.0)
         .unwrap();
     let (a, b) = (seq.start_pose(), seq.end_pose());
-    let (s, c) = a.heading.sin_cos();
-    let (ex, ey) = (b.x - a.x, b.y - a.y);
-    let (dx, dy) = (c * ex + s * ey, -s * ex + c * ey);
-    let dh = (b.heading - a.heading).to_degrees();
+    let [dx, dy, dh] = relative(a, b);
+    let dh = dh.to_degrees();
     let m = trial.metrics;
     assert!((dx - m.dx).abs() < 1e-2, "dx {dx} vs trial {}", m.dx);
     assert!((dy - m.dy).abs() < 1e-2, "dy {dy} vs trial {}", m.dy);
