@@ -18,7 +18,9 @@ use crate::spec::KernelKind;
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Why a GP could not be fitted.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -482,9 +484,9 @@ impl Gp {
             max_iterations: config.max_iterations,
             ..lbfgs::LbfgsOptions::default()
         };
-        let evaluations = std::cell::Cell::new(0usize);
+        let evaluations = AtomicUsize::new(0);
         let objective = |z: &[f64], g: &mut [f64]| {
-            evaluations.set(evaluations.get() + 1);
+            evaluations.fetch_add(1, Ordering::Relaxed);
             let theta = log_bounds.theta(z);
             let mut e = training.evaluate(&theta)?;
             if let Some(prior) = config.lengthscale_prior {
@@ -500,19 +502,23 @@ impl Gp {
             }
             Some(-e.lml)
         };
+        // The starts are independent: they run on the threads of the pool the caller is in
+        // (a run's `--jobs` pool), and the best is chosen in start order, so the fit is the
+        // same whatever the number of threads.
+        let minima: Vec<Option<lbfgs::Minimum>> = starts
+            .par_iter()
+            .map(|start| lbfgs::minimize(objective, log_bounds.z(start), options))
+            .collect();
         let mut best: Option<lbfgs::Minimum> = None;
-        for start in starts {
-            let z0 = log_bounds.z(&start);
-            if let Some(m) = lbfgs::minimize(objective, z0, options) {
-                if best.as_ref().is_none_or(|b| m.value < b.value) {
-                    best = Some(m);
-                }
+        for m in minima.into_iter().flatten() {
+            if best.as_ref().is_none_or(|b| m.value < b.value) {
+                best = Some(m);
             }
         }
         let best = best.ok_or(GpError::NotPositiveDefinite)?;
         let theta = log_bounds.theta(&best.x);
         let mut gp = Self::assemble(training, theta, scale, inputs, y_mean, y_std)?;
-        gp.evaluations = evaluations.get();
+        gp.evaluations = evaluations.into_inner();
         Ok(gp)
     }
 
@@ -739,35 +745,43 @@ impl Gp {
     }
 
     /// [`Gp::predict`] for many points: one matrix product per block of candidates.
+    /// Blocks run on the threads of the caller's pool; each point's arithmetic is the same
+    /// whatever the number of threads.
     pub fn predict_batch(&self, xs: &[Vec<f64>]) -> Vec<Prediction> {
         const BLOCK: usize = 512;
-        let mut out = Vec::with_capacity(xs.len());
-        let d = self.d;
+        let blocks: Vec<Vec<Prediction>> = xs
+            .par_chunks(BLOCK)
+            .map(|chunk| self.predict_block(chunk))
+            .collect();
+        blocks.into_iter().flatten().collect()
+    }
+
+    /// [`Gp::predict_batch`] of one block: one matrix product for its cross-covariances.
+    fn predict_block(&self, chunk: &[Vec<f64>]) -> Vec<Prediction> {
+        let (d, m) = (self.d, chunk.len());
         let s = self.hyper.signal_variance;
-        for chunk in xs.chunks(BLOCK) {
-            let m = chunk.len();
-            let units: Vec<Vec<f64>> = chunk.iter().map(|x| self.to_unit(x)).collect();
-            let mut kstar = DMatrix::zeros(self.n, m);
-            for (c, u) in units.iter().enumerate() {
-                let col = kstar.column_mut(c);
-                for (i, slot) in col.into_iter().enumerate() {
-                    let row = &self.inputs[i * d..(i + 1) * d];
-                    let mut r2 = 0.0;
-                    for j in 0..d {
-                        let diff = u[j] - row[j];
-                        r2 += diff * diff * self.inv_l2[j];
-                    }
-                    *slot = s * kernel::value(self.kind, r2);
+        let mut kstar = DMatrix::zeros(self.n, m);
+        for (c, x) in chunk.iter().enumerate() {
+            let u = self.to_unit(x);
+            let col = kstar.column_mut(c);
+            for (i, slot) in col.into_iter().enumerate() {
+                let row = &self.inputs[i * d..(i + 1) * d];
+                let mut r2 = 0.0;
+                for j in 0..d {
+                    let diff = u[j] - row[j];
+                    r2 += diff * diff * self.inv_l2[j];
                 }
-            }
-            let means = kstar.tr_mul(&self.alpha);
-            let v = linalg::lower_times(self.chol_inv.as_slice(), kstar.as_slice(), self.n, m);
-            for c in 0..m {
-                let var_s = (s - v.col(c).squared_norm_l2()).max(0.0);
-                out.push(self.unstandardise(means[c], var_s));
+                *slot = s * kernel::value(self.kind, r2);
             }
         }
-        out
+        let means = kstar.tr_mul(&self.alpha);
+        let v = linalg::lower_times(self.chol_inv.as_slice(), kstar.as_slice(), self.n, m);
+        (0..m)
+            .map(|c| {
+                let var_s = (s - v.col(c).squared_norm_l2()).max(0.0);
+                self.unstandardise(means[c], var_s)
+            })
+            .collect()
     }
 
     pub fn hyperparameters(&self) -> &Hyperparameters {

@@ -7,9 +7,9 @@
 //! 2. Refine the best few (`local_starts`) by trust-region gradient steps in unit-scaled
 //!    coordinates. Each step solves `max hᵀu - (|h|/2Δ)|u|²` subject to the box, the
 //!    box-shaped trust region `|u_i| ≤ Δ` and the linear inequalities; fixed coordinates are
-//!    not variables of the QP (the same as `u_i = 0`). With no constraints and no fixed
-//!    coordinates this QP has a closed form (the clipped normalised gradient step), used
-//!    directly for speed; with constraints or contexts, clarabel solves it.
+//!    not variables of the QP (the same as `u_i = 0`). With no linear constraints this QP
+//!    is separable and has a closed form (the normalised gradient step clipped to the box),
+//!    used directly, also when contexts are fixed; with constraints, clarabel solves it.
 //!    A step is accepted only if it improves the true score (then Δ grows), else Δ shrinks.
 //!    Accepted points are kept exactly feasible (the step is shortened to the constraint
 //!    boundary when round-off would cross it), so a proposal never violates a constraint.
@@ -17,6 +17,7 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
 
 use super::acquisition::Acquisition;
 use super::design::{constraint_value, is_feasible, project};
@@ -35,7 +36,7 @@ pub enum Score {
 
 /// A differentiable function of the full GP input (parameters ++ fixed coordinates) to
 /// maximise: a [`Score`] on one GP, or a multi-GP acquisition such as log-EHVI.
-pub trait Objective {
+pub trait Objective: Sync {
     fn value(&self, z: &[f64]) -> f64;
     fn values(&self, zs: &[Vec<f64>]) -> Vec<f64>;
     /// Value and gradient in the full input; both finite (worst value, zero gradient where
@@ -198,8 +199,15 @@ pub fn maximize_objective(
     let mut order: Vec<usize> = (0..candidates.len()).collect();
     order.sort_by(|&a, &b| values[b].total_cmp(&values[a]).then(a.cmp(&b)));
     let mut best = (candidates[order[0]].clone(), values[order[0]]);
-    for &i in order.iter().take(config.local_starts) {
-        let (theta, v) = refine(objective, space, &candidates[i], config.max_steps)?;
+    // The local refinements are independent: they run on the threads of the caller's pool
+    // and are compared in start order, so the result does not depend on the thread count.
+    let refined: Vec<Result<(Vec<f64>, f64), OptError>> = order
+        .par_iter()
+        .take(config.local_starts)
+        .map(|&i| refine(objective, space, &candidates[i], config.max_steps))
+        .collect();
+    for r in refined {
+        let (theta, v) = r?;
         if v > best.1 {
             best = (theta, v);
         }
@@ -288,7 +296,7 @@ fn refine(
 ) -> Result<(Vec<f64>, f64), OptError> {
     let dims = space.bounds.len();
     let ranges: Vec<f64> = space.bounds.iter().map(|(lo, hi)| hi - lo).collect();
-    let use_qp = !space.constraints.is_empty() || !space.fixed.is_empty();
+    let use_qp = !space.constraints.is_empty();
     let mut theta = start.to_vec();
     let (mut value, mut gradient) = objective.value_and_gradient(&space.full(&theta));
     let mut trust = 0.05;

@@ -1,5 +1,5 @@
-//! The one thread pool of a run: `--jobs` workers (0 or 1: sequential), results in input
-//! order whatever the number of workers, so the output bytes do not depend on `--jobs`.
+//! The one thread pool of a run: `--jobs` workers (0 or 1: one, items in order), results in
+//! input order whatever the number of workers, so the output bytes do not depend on `--jobs`.
 //!
 //! `--jobs` also bounds the trials of one study run together (`optimizer … { batch = q }`):
 //! the pool has `jobs` slots; each item of [`Pool::map_sharing`] holds one while it runs and
@@ -10,9 +10,13 @@
 use rayon::prelude::*;
 use std::sync::{Condvar, Mutex, MutexGuard};
 
-/// A rayon pool of `jobs` threads, or sequential.
+/// A rayon pool of `jobs` threads (items run in parallel when `jobs > 1`). The optimizers'
+/// own parallel parts (GP fit starts, acquisition scoring and refinement) run on the pool of
+/// the item calling them, so a run never uses more than `jobs` threads for them; with one
+/// job the items run in order on the pool's single thread.
 pub struct Pool {
     threads: Option<rayon::ThreadPool>,
+    jobs: usize,
     slots: Slots,
 }
 
@@ -67,17 +71,15 @@ pub struct Spare<'a>(&'a Slots);
 
 impl Pool {
     pub fn new(jobs: usize) -> Self {
+        let jobs = jobs.max(1);
         Pool {
-            threads: if jobs > 1 {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(jobs)
-                    .build()
-                    .ok()
-            } else {
-                None
-            },
+            threads: rayon::ThreadPoolBuilder::new()
+                .num_threads(jobs)
+                .build()
+                .ok(),
+            jobs,
             slots: Slots {
-                free: Mutex::new(jobs.max(1)),
+                free: Mutex::new(jobs),
                 freed: Condvar::new(),
             },
         }
@@ -90,12 +92,16 @@ impl Pool {
         init: impl Fn() -> S + Sync + Send,
         f: impl Fn(&mut S, &T) -> R + Sync + Send,
     ) -> Vec<R> {
+        let in_order = || {
+            let mut state = init();
+            items.iter().map(|t| f(&mut state, t)).collect()
+        };
         match &self.threads {
-            Some(pool) => pool.install(|| items.par_iter().map_init(&init, &f).collect()),
-            None => {
-                let mut state = init();
-                items.iter().map(|t| f(&mut state, t)).collect()
+            Some(pool) if self.jobs > 1 => {
+                pool.install(|| items.par_iter().map_init(&init, &f).collect())
             }
+            Some(pool) => pool.install(in_order),
+            None => in_order(),
         }
     }
 
