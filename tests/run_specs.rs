@@ -19,6 +19,47 @@ fn round(value: &serde_json::Value) -> serde_json::Value {
     }
 }
 
+/// Fields of one CSV line (RFC 4180: quoted fields may hold commas, `""` is a quote).
+fn csv_fields(line: &str) -> Vec<String> {
+    let (mut fields, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => fields.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    fields.push(cur);
+    fields
+}
+
+/// Every CSV in `dir` has as many fields in each row as in its header.
+fn assert_csvs_are_rectangular(dir: &Path, name: &str) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|x| x != "csv") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        let width = csv_fields(lines.next().unwrap_or_default()).len();
+        for (i, line) in lines.enumerate() {
+            assert_eq!(
+                csv_fields(line).len(),
+                width,
+                "{name}: {} row {}: {line}",
+                path.display(),
+                i + 2
+            );
+        }
+    }
+}
+
 #[test]
 fn paper_specs_run_at_a_tiny_budget() {
     let sets: Vec<String> = ["repeat=1", "optimizer.init=2", "optimizer.iterations=1"]
@@ -56,6 +97,8 @@ fn paper_specs_run_at_a_tiny_budget() {
             "{name}: {:?}",
             report.experiments[0].stops
         );
+        // Study names such as `cbo@target_x=39.2314,target_y=7.8036` hold commas.
+        assert_csvs_are_rectangular(out.path(), &name);
         let summary: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(out.path().join("summary.json")).unwrap(),
         )

@@ -19,7 +19,9 @@ fn num(x: f64) -> String {
     }
 }
 
-fn field(s: &str) -> String {
+/// A CSV text field: quoted (inner quotes doubled) when it holds a comma, quote or line break.
+/// Every CSV a run writes names its studies through this.
+pub fn field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-pub use csv::{csv_string, write_csv};
+pub use csv::{csv_string, field as csv_field, write_csv};
 pub use figure::{
     ContextCurve, CpgTrace, CurveSeries, Figure, GaitPattern, GaitPatterns, HeatmapPanel, Heatmaps,
     LearningCurves, MazeFigure, ParetoFronts, PlannedPoint, PointSet,

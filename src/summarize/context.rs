@@ -6,7 +6,7 @@ use super::{
     csv_num, file_safe, settings, stat_name, FigureFiles, Input, Role, Settings, StudyFigure,
 };
 use crate::report::stats::{band, Band};
-use crate::report::{self, Figure};
+use crate::report::{self, csv_field, Figure};
 use crate::spec::{ContextSpec, Experiment, FigureKind};
 use crate::trials::TrialRecord;
 
@@ -99,14 +99,19 @@ fn policy_points(
         let ctx: Vec<String> = context.iter().map(|v| csv_num(*v)).collect();
         match &b {
             Some(b) => csv.push_str(&format!(
-                "{name},{},{},{},{},{},{failed}\n",
+                "{},{},{},{},{},{},{failed}\n",
+                csv_field(name),
                 ctx.join(","),
                 csv_num(b.stat),
                 csv_num(b.lo),
                 csv_num(b.hi),
                 b.n
             )),
-            None => csv.push_str(&format!("{name},{},,,,0,{failed}\n", ctx.join(","))),
+            None => csv.push_str(&format!(
+                "{},{},,,,0,{failed}\n",
+                csv_field(name),
+                ctx.join(",")
+            )),
         }
         points.push(ContextPoint {
             context: context.clone(),

@@ -9,7 +9,7 @@
 
 use super::data::{CpgTraceData, FigureData, GaitPanelData, GaitPatternData};
 use super::{by_repeat, FigureFiles, Input, Role, StudyFigure};
-use crate::report::{self, Figure};
+use crate::report::{self, csv_field, Figure};
 use crate::spec::{FigureKind, Sense};
 use crate::trials::TrialRecord;
 
@@ -245,7 +245,7 @@ fn gait_pattern(reps: &[Representative]) -> StudyFigure {
             for (x, down) in t.iter().zip(row) {
                 csv.push_str(&format!(
                     "{},{},{},{}\n",
-                    rep.label.replace(',', ";"),
+                    csv_field(&rep.label),
                     round6(*x),
                     crate::spec::LEG_NAMES[leg],
                     u8::from(*down)

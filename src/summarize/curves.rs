@@ -7,7 +7,7 @@ use super::{
     FigureFiles, Input, Role, Settings, StudyFigure,
 };
 use crate::report::stats::{band, Band};
-use crate::report::{self, CurveSeries, Figure};
+use crate::report::{self, csv_field, CurveSeries, Figure};
 use crate::spec::{FigureKind, Sense};
 use crate::trials::TrialRecord;
 
@@ -99,7 +99,8 @@ fn curves_of(
         let points = curve_bands(&curves, length, settings);
         for (t, b) in &points {
             csv.push_str(&format!(
-                "{name},{t},{},{},{},{}\n",
+                "{},{t},{},{},{},{}\n",
+                csv_field(name),
                 csv_num(b.stat),
                 csv_num(b.lo),
                 csv_num(b.hi),

@@ -6,7 +6,7 @@ use super::{
     by_repeat, csv_num, hypervolume, pareto_indices, ranges, sense_name, to_min, FigureFiles,
     Input, Role, StudyFigure,
 };
-use crate::report::{self, Figure, PointSet};
+use crate::report::{self, csv_field, Figure, PointSet};
 use crate::spec::Sense;
 use crate::trials::TrialRecord;
 
@@ -19,7 +19,7 @@ struct Group<'a> {
 
 fn csv_rows(csv: &mut String, name: &str, repeat: &str, front: &[&TrialRecord]) {
     for r in front {
-        csv.push_str(&format!("{name},{repeat}"));
+        csv.push_str(&format!("{},{repeat}", csv_field(name)));
         for v in &r.objectives {
             csv.push_str(&format!(",{}", csv_num(*v)));
         }
