@@ -154,7 +154,7 @@ impl Steps {
         setup: &TrialSetup,
         start: Pose2,
         thetas: &[Vec<f64>],
-    ) -> Result<(Vec<Pose2>, usize), Error> {
+    ) -> Result<(Vec<Pose2>, usize, bool), Error> {
         self.execute_with(setup, start, thetas, Transition::Recentre)
     }
 
@@ -164,20 +164,21 @@ impl Steps {
         start: Pose2,
         thetas: &[Vec<f64>],
         transition: Transition,
-    ) -> Result<(Vec<Pose2>, usize), Error> {
+    ) -> Result<(Vec<Pose2>, usize, bool), Error> {
         let cpgs = thetas
             .iter()
             .map(|t| self.evaluator.cpg_params(&self.input(t)))
             .collect::<Result<Vec<_>, _>>()?;
         let seconds = self.curve.trial_seconds;
         let result = flik::sim::simulate_sequence(setup, start, &cpgs, seconds, transition)?;
-        Ok((result.step_poses, result.wall_contacts))
+        let fell = result.fell;
+        Ok((result.step_poses, result.wall_contacts, fell))
     }
 
     /// One flat-ground trial: its (dx, dy, heading change).
     fn single(&self, theta: &[f64]) -> Result<StepOutcome, Error> {
         let setup = TrialSetup::from_overrides(&Default::default(), Vec::new())?;
-        let (poses, _) = self.execute(
+        let (poses, _, _) = self.execute(
             &setup,
             Pose2 {
                 x: 0.0,
@@ -198,7 +199,7 @@ impl Steps {
             y: 0.0,
             heading: 0.0,
         };
-        let (poses, _) = self.execute_with(
+        let (poses, _, _) = self.execute_with(
             &setup,
             origin,
             &[theta.to_vec(), theta.to_vec()],
@@ -244,6 +245,8 @@ struct Row {
     p_success: f64,
     open_reached: bool,
     open_contacts: usize,
+    /// The chassis touched the ground or the body tilted past 45° during the execution.
+    open_fell: bool,
     open_dist: f64,
     planned_vs_executed: f64,
     replanned: Option<(bool, usize, usize, f64)>,
@@ -329,7 +332,7 @@ fn main() -> Result<(), Error> {
             let t0 = std::time::Instant::now();
             let plan = plan_risk_aware(&g, &planning, &plan_spec, seed, &options)?;
             let plan_s = t0.elapsed().as_secs_f64();
-            let (poses, contacts) = steps_of.execute(&setup, maze.start, &plan.plan.steps)?;
+            let (poses, contacts, fell) = steps_of.execute(&setup, maze.start, &plan.plan.steps)?;
             let end = *poses.last().ok_or("no pose")?;
             let planned_end = *plan.plan.predicted.last().ok_or("no prediction")?;
             for (k, theta) in plan.plan.steps.iter().enumerate() {
@@ -377,12 +380,13 @@ fn main() -> Result<(), Error> {
                 p_success: plan.success_probability,
                 open_reached,
                 open_contacts: contacts,
+                open_fell: fell,
                 open_dist: goal_distance(&maze, end),
                 planned_vs_executed: (planned_end.x - end.x).hypot(planned_end.y - end.y),
                 replanned,
             };
             println!(
-                "  {:<11} steps {} P(success) {:.2} (search {:.2}, clear {:.2}, goal {:.2}) plan {:.1} s | open loop: {} contacts {} end {:.1} mm from goal, planned vs executed {:.1} mm{}",
+                "  {:<11} steps {} P(success) {:.2} (search {:.2}, clear {:.2}, goal {:.2}) plan {:.1} s | open loop: {} contacts {}{} end {:.1} mm from goal, planned vs executed {:.1} mm{}",
                 row.maze,
                 row.steps,
                 row.p_success,
@@ -392,6 +396,7 @@ fn main() -> Result<(), Error> {
                 plan_s,
                 if row.open_reached { "REACHED" } else { "missed " },
                 row.open_contacts,
+                if row.open_fell { " FELL" } else { "" },
                 row.open_dist,
                 row.planned_vs_executed,
                 match row.replanned {
@@ -435,9 +440,10 @@ fn main() -> Result<(), Error> {
                     .is_some_and(|(reached, c, _, _)| reached && c == 0)
         })
         .count();
+    let fell = rows.iter().filter(|r| r.open_fell).count();
     let mean_p = rows.iter().map(|r| r.p_success).sum::<f64>() / rows.len().max(1) as f64;
     println!(
-        "\nopen loop: {ok} of {} cases reach the goal with 0 contacts (mean predicted P {:.2}); with the replanned fallback {fallback} of {}",
+        "\nopen loop: {ok} of {} cases reach the goal with 0 contacts (mean predicted P {:.2}); with the replanned fallback {fallback} of {}; the chassis touched the ground or the body tipped in {fell} open-loop executions",
         rows.len(),
         mean_p,
         rows.len()
@@ -505,7 +511,7 @@ fn replan(
             break;
         };
         executed.push(theta);
-        let (poses, c) = steps_of.execute(setup, maze.start, &executed)?;
+        let (poses, c, _) = steps_of.execute(setup, maze.start, &executed)?;
         pose = *poses.last().ok_or("no pose")?;
         contacts = c;
     }
