@@ -47,8 +47,9 @@ enum Command {
         /// Base seed (overrides the spec's `seed`).
         #[arg(long)]
         seed: Option<u64>,
-        /// Trials run at once: separate (study, repeat) units, and the points of a batch
-        /// (`optimizer { batch = q }`) (default: number of CPUs).
+        /// Threads of the run: separate (study, repeat) units and the points of a batch
+        /// (`optimizer { batch = q }`) run at once, and an optimizer's independent parts use
+        /// idle threads (default: number of CPUs).
         #[arg(long, default_value_t = 0)]
         jobs: usize,
         /// Override a setting, e.g. --set repeat=3 (repeatable).
