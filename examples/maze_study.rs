@@ -171,8 +171,7 @@ impl Steps {
             .collect::<Result<Vec<_>, _>>()?;
         let seconds = self.curve.trial_seconds;
         let result = flik::sim::simulate_sequence(setup, start, &cpgs, seconds, transition)?;
-        let fell = result.fell;
-        Ok((result.step_poses, result.wall_contacts, fell))
+        Ok((result.step_poses, result.wall_contacts, result.fell))
     }
 
     /// One flat-ground trial: its (dx, dy, heading change).

@@ -749,11 +749,9 @@ impl Gp {
     /// whatever the number of threads.
     pub fn predict_batch(&self, xs: &[Vec<f64>]) -> Vec<Prediction> {
         const BLOCK: usize = 512;
-        let blocks: Vec<Vec<Prediction>> = xs
-            .par_chunks(BLOCK)
-            .map(|chunk| self.predict_block(chunk))
-            .collect();
-        blocks.into_iter().flatten().collect()
+        xs.par_chunks(BLOCK)
+            .flat_map_iter(|chunk| self.predict_block(chunk))
+            .collect()
     }
 
     /// [`Gp::predict_batch`] of one block: one matrix product for its cross-covariances.

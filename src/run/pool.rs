@@ -16,7 +16,6 @@ use std::sync::{Condvar, Mutex, MutexGuard};
 /// job the items run in order on the pool's single thread.
 pub struct Pool {
     threads: Option<rayon::ThreadPool>,
-    jobs: usize,
     slots: Slots,
 }
 
@@ -77,7 +76,6 @@ impl Pool {
                 .num_threads(jobs)
                 .build()
                 .ok(),
-            jobs,
             slots: Slots {
                 free: Mutex::new(jobs),
                 freed: Condvar::new(),
@@ -97,7 +95,7 @@ impl Pool {
             items.iter().map(|t| f(&mut state, t)).collect()
         };
         match &self.threads {
-            Some(pool) if self.jobs > 1 => {
+            Some(pool) if pool.current_num_threads() > 1 => {
                 pool.install(|| items.par_iter().map_init(&init, &f).collect())
             }
             Some(pool) => pool.install(in_order),

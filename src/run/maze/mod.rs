@@ -163,11 +163,10 @@ pub struct MazeOptions {
 
 /// The maze's planner settings: candidate steps are the training trials' θ themselves (no
 /// jitter), and the local refinement swaps steps for other training θ instead of perturbing
-/// them off the data (`primitives::plan_risk_aware`). Measured over 5 mazes x 5 data seeds
-/// (REPRODUCTION.md): jittering the steps by 5 % of each range and perturbing the plan, the
-/// previous settings, put the planner's steps where g's error is larger than it predicts
-/// (chained calibration 61 % / 80 %, open loop 18 of 25); on the trials' own θ g is
-/// calibrated (78 % / 91 %) and the open loop reaches the goal in 25 of 25.
+/// them off the data (`primitives::plan_risk_aware`). Jittering the steps by 5 % of each
+/// range and perturbing the plan, the previous settings, put the planner's steps where g's
+/// error is larger than it predicts; REPRODUCTION.md's maze study has the comparison on the
+/// same data and the figures on each re-run's data.
 pub fn library_planner() -> RiskOptions {
     RiskOptions {
         proposal_jitter: 0.0,
