@@ -148,6 +148,9 @@ pub struct Gp {
     scale: Vec<(f64, f64)>,
     /// Training inputs in the unit cube, row-major `n × d`.
     inputs: Vec<f64>,
+    /// The same, dimension-major (`d` runs of `n` rounded up to a multiple of four, zero
+    /// padded), for distances to all training points at once.
+    inputs_by_dimension: Vec<f64>,
     n: usize,
     d: usize,
     y_mean: f64,
@@ -164,7 +167,7 @@ pub struct Gp {
 }
 
 /// The fixed data of one fit: scaled inputs, standardised outputs, pairwise squared
-/// differences per dimension (upper triangle, pair-major).
+/// differences per dimension (pairs `a < b`, `b` major, one run of all pairs per dimension).
 struct Training {
     kind: KernelKind,
     n: usize,
@@ -179,30 +182,64 @@ struct Evaluation {
     gradient: Vec<f64>,
 }
 
+/// Pairs from which a kernel matrix's entries are computed in blocks on the caller's pool:
+/// below it (n ≲ 90) one thread is faster than the tasks' overhead.
+const PARALLEL_PAIRS: usize = 4096;
+/// Pairs per block.
+const PAIR_BLOCK: usize = 2048;
+
 impl Training {
+    /// Number of pairs `a < b`.
+    fn pairs(&self) -> usize {
+        self.n * self.n.saturating_sub(1) / 2
+    }
+
     /// Lower triangle (row-major) of the kernel matrix with noise, the per-pair kernel values
     /// and slopes `dk/d(r²)` (pairs `a < b`, `b` major).
+    ///
+    /// Every entry is a function of its own pair only, so the work is split any way without
+    /// changing a bit: `r²` is summed over dimensions in dimension order for all pairs at once
+    /// (vectorised across pairs), and the kernel (four pairs at a time) runs in blocks of
+    /// pairs on the caller's pool when there are many.
     fn kernel_matrix(&self, theta: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let (n, d) = (self.n, self.d);
         let inv_l2: Vec<f64> = theta[..d].iter().map(|t| (-2.0 * t).exp()).collect();
         let signal = theta[d].exp();
         let noise = theta[d + 1].exp();
-        let pairs = n * n.saturating_sub(1) / 2;
-        let mut values = Vec::with_capacity(pairs);
-        let mut slopes = Vec::with_capacity(pairs);
+        let pairs = self.pairs();
+        let mut r2 = vec![0.0; pairs];
+        for (j, w) in inv_l2.iter().enumerate() {
+            let sq = &self.sqdiff[j * pairs..(j + 1) * pairs];
+            for (r, s) in r2.iter_mut().zip(sq) {
+                *r += s * w;
+            }
+        }
+        let mut values = vec![0.0; pairs];
+        let mut slopes = vec![0.0; pairs];
+        let kind = self.kind;
+        let block = |(r2, (values, slopes)): (&[f64], (&mut [f64], &mut [f64]))| {
+            kernel::values_and_slopes(kind, r2, values, slopes);
+        };
+        if pairs >= PARALLEL_PAIRS {
+            r2.par_chunks(PAIR_BLOCK)
+                .zip(
+                    values
+                        .par_chunks_mut(PAIR_BLOCK)
+                        .zip(slopes.par_chunks_mut(PAIR_BLOCK)),
+                )
+                .for_each(block);
+        } else {
+            block((&r2, (&mut values, &mut slopes)));
+        }
         let mut k = vec![0.0; n * n];
         let mut p = 0;
         for b in 0..n {
-            for a in 0..b {
-                let sq = &self.sqdiff[p * d..(p + 1) * d];
-                let r2: f64 = sq.iter().zip(&inv_l2).map(|(s, w)| s * w).sum();
-                let (v, s) = kernel::value_and_slope(self.kind, r2);
-                values.push(v);
-                slopes.push(s);
-                k[b * n + a] = signal * v;
-                p += 1;
+            let row = &mut k[b * n..b * n + b + 1];
+            for (entry, v) in row[..b].iter_mut().zip(&values[p..p + b]) {
+                *entry = signal * v;
             }
-            k[b * n + b] = signal + noise;
+            row[b] = signal + noise;
+            p += b;
         }
         (k, values, slopes)
     }
@@ -214,6 +251,7 @@ impl Training {
         let noise = theta[d + 1].exp();
         let (k, values, slopes) = self.kernel_matrix(theta);
         let (chol, _) = linalg::Cholesky::with_jitter(&k, n, signal)?;
+        drop(k);
         let alpha = chol.solve(self.y.as_slice());
         let lml = -0.5 * linalg::dot(self.y.as_slice(), &alpha)
             - chol.log_det_half()
@@ -221,7 +259,9 @@ impl Training {
         // W = α αᵀ − K⁻¹; dLML/dθ = ½ tr(W dK/dθ).
         let k_inv = chol.inverse();
         let inv_l2: Vec<f64> = theta[..d].iter().map(|t| (-2.0 * t).exp()).collect();
-        let mut gradient = vec![0.0; d + 2];
+        let pairs = self.pairs();
+        // Per pair, the weight of its squared differences in the lengthscale gradients.
+        let mut weights = Vec::with_capacity(pairs);
         let mut signal_sum = 0.0;
         let mut p = 0;
         for b in 0..n {
@@ -231,16 +271,14 @@ impl Training {
                 let w = alpha[a] * alpha[b] - k_inv_b[a];
                 // Off-diagonal pairs count twice in the trace; the ½ cancels one.
                 signal_sum += w * values[p];
-                let ws = -2.0 * w * slopes[p] * signal;
-                let sq = &self.sqdiff[p * d..(p + 1) * d];
-                for j in 0..d {
-                    gradient[j] += ws * sq[j];
-                }
+                weights.push(-2.0 * w * slopes[p] * signal);
                 p += 1;
             }
         }
-        for j in 0..d {
-            gradient[j] *= inv_l2[j];
+        // Per dimension, a dot product over the pairs (four running sums, vectorised).
+        let mut gradient = vec![0.0; d + 2];
+        for (j, g) in gradient[..d].iter_mut().enumerate() {
+            *g = linalg::dot(&weights, &self.sqdiff[j * pairs..(j + 1) * pairs]) * inv_l2[j];
         }
         let trace_w: f64 = (0..n).map(|i| alpha[i] * alpha[i] - k_inv[(i, i)]).sum();
         gradient[d] = signal * (signal_sum + 0.5 * trace_w);
@@ -393,10 +431,11 @@ fn prepare(
         1.0
     };
     let ys = DVector::from_iterator(n, y.iter().map(|v| (v - y_mean) / y_std));
-    let mut sqdiff = Vec::with_capacity(n * n.saturating_sub(1) / 2 * d);
-    for b in 0..n {
-        for a in 0..b {
-            for j in 0..d {
+    let pairs = n * n.saturating_sub(1) / 2;
+    let mut sqdiff = Vec::with_capacity(pairs * d);
+    for j in 0..d {
+        for b in 0..n {
+            for a in 0..b {
                 let diff = inputs[a * d + j] - inputs[b * d + j];
                 sqdiff.push(diff * diff);
             }
@@ -614,11 +653,19 @@ impl Gp {
             noise_variance: theta[d + 1].exp(),
         };
         let inv_l2 = hyper.lengthscales.iter().map(|l| 1.0 / (l * l)).collect();
+        let padded = n.div_ceil(4) * 4;
+        let mut inputs_by_dimension = vec![0.0; d * padded];
+        for (i, point) in inputs.chunks_exact(d.max(1)).enumerate().take(n) {
+            for (j, v) in point.iter().enumerate() {
+                inputs_by_dimension[j * padded + i] = *v;
+            }
+        }
         Ok(Gp {
             kind: training.kind,
             hyper,
             scale,
             inputs,
+            inputs_by_dimension,
             n,
             d,
             y_mean,
@@ -656,25 +703,32 @@ impl Gp {
 
     /// `k(u, u_i)` for all training points, with the per-point kernel slope when asked.
     fn cross_kernel(&self, u: &[f64], slopes: Option<&mut Vec<f64>>) -> DVector<f64> {
-        let d = self.d;
+        let n = self.n;
         let s = self.hyper.signal_variance;
-        let mut k = DVector::zeros(self.n);
-        let mut slope_out = slopes;
-        if let Some(sv) = slope_out.as_deref_mut() {
-            sv.clear();
+        let r2 = self.scaled_distances(u);
+        let mut k = vec![0.0; n];
+        let mut sl = vec![0.0; n];
+        kernel::values_and_slopes(self.kind, &r2[..n], &mut k, &mut sl);
+        if let Some(out) = slopes {
+            out.clear();
+            out.extend(sl.iter().map(|v| s * v));
         }
-        for i in 0..self.n {
-            let row = &self.inputs[i * d..(i + 1) * d];
-            let r2: f64 = (0..d)
-                .map(|j| (u[j] - row[j]).powi(2) * self.inv_l2[j])
-                .sum();
-            let (v, sl) = kernel::value_and_slope(self.kind, r2);
-            k[i] = s * v;
-            if let Some(sv) = slope_out.as_deref_mut() {
-                sv.push(s * sl);
+        DVector::from_iterator(n, k.into_iter().map(|v| s * v))
+    }
+
+    /// `r²` from the unit-cube point `u` to every training input (padded to a multiple of
+    /// four with the distances to the padding), summed over dimensions in order.
+    fn scaled_distances(&self, u: &[f64]) -> Vec<f64> {
+        let padded = self.n.div_ceil(4) * 4;
+        let mut r2 = vec![0.0; padded];
+        for (j, (uj, w)) in u.iter().zip(&self.inv_l2).enumerate() {
+            let column = &self.inputs_by_dimension[j * padded..(j + 1) * padded];
+            for (r, xj) in r2.iter_mut().zip(column) {
+                let diff = uj - xj;
+                *r += diff * diff * w;
             }
         }
-        k
+        r2
     }
 
     /// Posterior mean and latent variance at `x` (original coordinates, `dim()` values).
@@ -756,20 +810,17 @@ impl Gp {
 
     /// [`Gp::predict_batch`] of one block: one matrix product for its cross-covariances.
     fn predict_block(&self, chunk: &[Vec<f64>]) -> Vec<Prediction> {
-        let (d, m) = (self.d, chunk.len());
+        let (n, m) = (self.n, chunk.len());
         let s = self.hyper.signal_variance;
-        let mut kstar = DMatrix::zeros(self.n, m);
+        let mut kstar = DMatrix::zeros(n, m);
+        let mut slopes = vec![0.0; n];
         for (c, x) in chunk.iter().enumerate() {
-            let u = self.to_unit(x);
-            let col = kstar.column_mut(c);
-            for (i, slot) in col.into_iter().enumerate() {
-                let row = &self.inputs[i * d..(i + 1) * d];
-                let mut r2 = 0.0;
-                for j in 0..d {
-                    let diff = u[j] - row[j];
-                    r2 += diff * diff * self.inv_l2[j];
-                }
-                *slot = s * kernel::value(self.kind, r2);
+            let r2 = self.scaled_distances(&self.to_unit(x));
+            // Column c of the column-major kstar.
+            let col = &mut kstar.as_mut_slice()[c * n..(c + 1) * n];
+            kernel::values_and_slopes(self.kind, &r2[..n], col, &mut slopes);
+            for v in col.iter_mut() {
+                *v *= s;
             }
         }
         let means = kstar.tr_mul(&self.alpha);
