@@ -475,3 +475,37 @@ fn conditioning_reuses_hyperparameters_without_a_fit() {
         Err(GpError::DimensionMismatch { .. })
     ));
 }
+
+/// A kernel matrix of many pairs is computed in blocks on the caller's pool, and candidates
+/// are scored in blocks too: the fit and the predictions must be the same bits on one
+/// thread and on two (n = 130: 8,385 pairs, above the blocking threshold; n not a multiple
+/// of four, so the SIMD kernel's padded tail is used).
+#[test]
+fn fit_and_predictions_are_the_same_bits_on_one_and_two_threads() {
+    let bounds = [(-5.0, 10.0), (0.0, 15.0), (-1.0, 1.0)];
+    let x = random_points(130, &bounds, 11);
+    let y: Vec<f64> = x.iter().map(|p| branin(p) + 10.0 * p[2].sin()).collect();
+    let probes = random_points(700, &bounds, 12);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let gp = Gp::fit(&x, &y, &bounds, &GpConfig::default()).unwrap();
+            let batch: Vec<(u64, u64)> = gp
+                .predict_batch(&probes)
+                .iter()
+                .map(|p| (p.mean.to_bits(), p.variance.to_bits()))
+                .collect();
+            let g = gp.predict_with_gradient(&probes[0]);
+            (
+                gp.log_marginal_likelihood().to_bits(),
+                gp.hyperparameters().clone(),
+                batch,
+                g.d_mean.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            )
+        })
+    };
+    assert_eq!(run(1), run(2));
+}
