@@ -50,16 +50,17 @@ pub(crate) fn values_and_slopes(
     values: &mut [f64],
     slopes: &mut [f64],
 ) {
-    let mut r2s = r2.chunks(4);
-    for (vs, ss) in values.chunks_mut(4).zip(slopes.chunks_mut(4)) {
+    debug_assert!(r2.len() == values.len() && r2.len() == slopes.len());
+    let chunks = r2
+        .chunks(4)
+        .zip(values.chunks_mut(4))
+        .zip(slopes.chunks_mut(4));
+    for ((r, vs), ss) in chunks {
         let mut four = [0.0; 4];
-        if let Some(r) = r2s.next() {
-            four[..r.len()].copy_from_slice(r);
-        }
+        four[..r.len()].copy_from_slice(r);
         let (v4, s4) = values_and_slopes_x4(kind, four);
-        let m = vs.len();
-        vs.copy_from_slice(&v4[..m]);
-        ss.copy_from_slice(&s4[..m]);
+        vs.copy_from_slice(&v4[..r.len()]);
+        ss.copy_from_slice(&s4[..r.len()]);
     }
 }
 

@@ -655,9 +655,9 @@ impl Gp {
         let inv_l2 = hyper.lengthscales.iter().map(|l| 1.0 / (l * l)).collect();
         let padded = n.div_ceil(4) * 4;
         let mut inputs_by_dimension = vec![0.0; d * padded];
-        for (i, point) in inputs.chunks_exact(d.max(1)).enumerate().take(n) {
-            for (j, v) in point.iter().enumerate() {
-                inputs_by_dimension[j * padded + i] = *v;
+        for i in 0..n {
+            for j in 0..d {
+                inputs_by_dimension[j * padded + i] = inputs[i * d + j];
             }
         }
         Ok(Gp {
