@@ -51,16 +51,23 @@ pub(crate) fn values_and_slopes(
     slopes: &mut [f64],
 ) {
     debug_assert!(r2.len() == values.len() && r2.len() == slopes.len());
-    let chunks = r2
-        .chunks(4)
-        .zip(values.chunks_mut(4))
-        .zip(slopes.chunks_mut(4));
-    for ((r, vs), ss) in chunks {
+    // Whole chunks of four as fixed-size arrays (a variable-length copy is a `memcpy` call
+    // per chunk, which cost about as much as the kernel at n = 50), then the tail padded.
+    let mut r2s = r2.chunks_exact(4);
+    let mut vs = values.chunks_exact_mut(4);
+    let mut ss = slopes.chunks_exact_mut(4);
+    for ((r, v), s) in (&mut r2s).zip(&mut vs).zip(&mut ss) {
+        let (v4, s4) = values_and_slopes_x4(kind, [r[0], r[1], r[2], r[3]]);
+        v.copy_from_slice(&v4);
+        s.copy_from_slice(&s4);
+    }
+    let (r, v, s) = (r2s.remainder(), vs.into_remainder(), ss.into_remainder());
+    if !r.is_empty() {
         let mut four = [0.0; 4];
         four[..r.len()].copy_from_slice(r);
         let (v4, s4) = values_and_slopes_x4(kind, four);
-        vs.copy_from_slice(&v4[..r.len()]);
-        ss.copy_from_slice(&s4[..r.len()]);
+        v.copy_from_slice(&v4[..r.len()]);
+        s.copy_from_slice(&s4[..r.len()]);
     }
 }
 

@@ -1,8 +1,8 @@
 //! Dense symmetric-positive-definite algebra for the GP, through faer: the Cholesky factor of
 //! a kernel matrix (with jitter retry), solves with it, `K⁻¹` and `L⁻¹`. They run once per
 //! likelihood evaluation, so their O(n³) work goes to faer's blocked, vectorised kernels
-//! (sequential: `--jobs` already keeps the cores busy). Kernel matrices come in as flat
-//! row-major buffers of which only the lower triangle is read.
+//! (sequential: `--jobs` already keeps the cores busy). Kernel matrices are built straight
+//! into faer's storage ([`symmetric_lower`]); only their lower triangle is read.
 
 use faer::linalg::matmul::triangular::BlockStructure;
 use faer::linalg::solvers::{DenseSolveCore, Llt, Solve};
@@ -29,31 +29,40 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
+/// An `n × n` faer matrix whose lower triangle is `entry(i, j)` for `j ≤ i` (the upper
+/// triangle is zero and never read): how kernel matrices are built, straight into the
+/// storage the Cholesky factorisation reads.
+pub(crate) fn symmetric_lower(n: usize, entry: impl Fn(usize, usize) -> f64) -> Mat<f64> {
+    Mat::from_fn(n, n, |i, j| if j > i { 0.0 } else { entry(i, j) })
+}
+
 /// The lower Cholesky factor `L` of a kernel matrix `K = L Lᵀ`.
 pub(crate) struct Cholesky {
     llt: Llt<f64>,
 }
 
 impl Cholesky {
-    /// The factor of the symmetric `n × n` matrix whose row-major lower triangle is `k` (the
-    /// upper triangle is not read), with diagonal jitter `0, 1e-10 … 1e-4 × signal` tried in
-    /// turn; with the jitter used. `None` when no jitter makes it positive definite, or the
-    /// factor is not finite.
-    pub(crate) fn with_jitter(k: &[f64], n: usize, signal: f64) -> Option<(Self, f64)> {
+    /// The factor of the symmetric matrix `a` (only its lower triangle is read; see
+    /// [`symmetric_lower`]), with diagonal jitter `0, 1e-10 … 1e-4 × signal` tried in turn;
+    /// with the jitter used. `None` when no jitter makes it positive definite, or the factor
+    /// is not finite.
+    pub(crate) fn with_jitter(a: &Mat<f64>, signal: f64) -> Option<(Self, f64)> {
         const JITTERS: [f64; 7] = [0.0, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-4];
-        debug_assert_eq!(k.len(), n * n, "kernel matrix has the wrong size");
+        let n = a.nrows();
+        debug_assert_eq!(a.ncols(), n, "kernel matrix is not square");
+        let mut jittered: Option<Mat<f64>> = None;
         for jitter in JITTERS {
             let add = jitter * signal;
-            let a = Mat::from_fn(n, n, |i, j| {
-                if j > i {
-                    0.0
-                } else if i == j {
-                    k[i * n + i] + add
-                } else {
-                    k[i * n + j]
+            let factor = if add == 0.0 {
+                Llt::new(a.as_ref(), Side::Lower)
+            } else {
+                let b = jittered.get_or_insert_with(|| a.clone());
+                for i in 0..n {
+                    b[(i, i)] = a[(i, i)] + add;
                 }
-            });
-            let Ok(llt) = Llt::new(a.as_ref(), Side::Lower) else {
+                Llt::new(b.as_ref(), Side::Lower)
+            };
+            let Ok(llt) = factor else {
                 continue;
             };
             let l = llt.L();
@@ -143,7 +152,8 @@ mod tests {
         let lower: Vec<f64> = (0..n * n)
             .map(|p| if p % n <= p / n { k[p] } else { 0.0 })
             .collect();
-        let (chol, jitter) = Cholesky::with_jitter(&lower, n, 1.0).unwrap();
+        let (chol, jitter) =
+            Cholesky::with_jitter(&symmetric_lower(n, |i, j| lower[i * n + j]), 1.0).unwrap();
         assert_eq!(jitter, 0.0);
         let inv = chol.inverse();
         let xt = chol.inverse_factor_columns();
@@ -180,7 +190,11 @@ mod tests {
     #[test]
     fn not_positive_definite_is_refused() {
         // [[1, 2], [2, 1]] has eigenvalue −1: no jitter up to 1e-4 helps.
-        assert!(Cholesky::with_jitter(&[1.0, 0.0, 2.0, 1.0], 2, 1.0).is_none());
-        assert!(Cholesky::with_jitter(&[f64::NAN, 0.0, 0.0, 1.0], 2, 1.0).is_none());
+        let indefinite = [1.0, 0.0, 2.0, 1.0];
+        let a = symmetric_lower(2, |i, j| indefinite[i * 2 + j]);
+        assert!(Cholesky::with_jitter(&a, 1.0).is_none());
+        let nan = [f64::NAN, 0.0, 0.0, 1.0];
+        let not_finite = symmetric_lower(2, |i, j| nan[i * 2 + j]);
+        assert!(Cholesky::with_jitter(&not_finite, 1.0).is_none());
     }
 }

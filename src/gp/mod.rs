@@ -194,14 +194,14 @@ impl Training {
         self.n * self.n.saturating_sub(1) / 2
     }
 
-    /// Lower triangle (row-major) of the kernel matrix with noise, the per-pair kernel values
-    /// and slopes `dk/d(r²)` (pairs `a < b`, `b` major).
+    /// The kernel matrix with noise (lower triangle, in the faer storage the Cholesky reads),
+    /// the per-pair kernel values and slopes `dk/d(r²)` (pairs `a < b`, `b` major).
     ///
     /// Every entry is a function of its own pair only, so the work is split any way without
     /// changing a bit: `r²` is summed over dimensions in dimension order for all pairs at once
     /// (vectorised across pairs), and the kernel (four pairs at a time) runs in blocks of
     /// pairs on the caller's pool when there are many.
-    fn kernel_matrix(&self, theta: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    fn kernel_matrix(&self, theta: &[f64]) -> (faer::Mat<f64>, Vec<f64>, Vec<f64>) {
         let (n, d) = (self.n, self.d);
         let inv_l2: Vec<f64> = theta[..d].iter().map(|t| (-2.0 * t).exp()).collect();
         let signal = theta[d].exp();
@@ -231,16 +231,14 @@ impl Training {
         } else {
             block((&r2, (&mut values, &mut slopes)));
         }
-        let mut k = vec![0.0; n * n];
-        let mut p = 0;
-        for b in 0..n {
-            let row = &mut k[b * n..b * n + b + 1];
-            for (entry, v) in row[..b].iter_mut().zip(&values[p..p + b]) {
-                *entry = signal * v;
+        // Pair (a, b), a < b, is at b (b − 1) / 2 + a.
+        let k = linalg::symmetric_lower(n, |i, j| {
+            if i == j {
+                signal + noise
+            } else {
+                signal * values[i * (i - 1) / 2 + j]
             }
-            row[b] = signal + noise;
-            p += b;
-        }
+        });
         (k, values, slopes)
     }
 
@@ -250,7 +248,7 @@ impl Training {
         let signal = theta[d].exp();
         let noise = theta[d + 1].exp();
         let (k, values, slopes) = self.kernel_matrix(theta);
-        let (chol, _) = linalg::Cholesky::with_jitter(&k, n, signal)?;
+        let (chol, _) = linalg::Cholesky::with_jitter(&k, signal)?;
         drop(k);
         let alpha = chol.solve(self.y.as_slice());
         let lml = -0.5 * linalg::dot(self.y.as_slice(), &alpha)
@@ -638,10 +636,10 @@ impl Gp {
         let (mut k, _, _) = training.kernel_matrix(&theta);
         let noise = theta[d + 1].exp();
         for i in exact.0..n {
-            k[i * n + i] = signal + noise.min(1e-6 * signal);
+            k[(i, i)] = signal + noise.min(1e-6 * signal);
         }
         let (chol, _) =
-            linalg::Cholesky::with_jitter(&k, n, signal).ok_or(GpError::NotPositiveDefinite)?;
+            linalg::Cholesky::with_jitter(&k, signal).ok_or(GpError::NotPositiveDefinite)?;
         let alpha = chol.solve(training.y.as_slice());
         let lml = -0.5 * linalg::dot(training.y.as_slice(), &alpha)
             - chol.log_det_half()
