@@ -3,7 +3,7 @@
 //! or given ([`Gp::condition`], [`Gp::condition_keeping_scale`]), and the posterior's
 //! factors assembled once (`α`, `L⁻¹`) for `predict.rs`.
 
-use super::training::{log_theta, prepare, LogBounds, Prepared, Training};
+use super::training::{log_theta, prepare, LogBounds, Prepared};
 use super::{lbfgs, linalg, Gp, GpConfig, GpError, Hyperparameters};
 use crate::spec::KernelKind;
 use nalgebra::{DMatrix, DVector};
@@ -46,6 +46,11 @@ fn check_interval(b: (f64, f64), what: &str) -> Result<(), GpError> {
 #[derive(Debug, Clone, Copy)]
 struct Exact(usize);
 
+impl Exact {
+    /// Every point has the fitted observation noise.
+    const NONE: Exact = Exact(usize::MAX);
+}
+
 impl Gp {
     /// Fits a GP. `x`: n points of dimension d in ORIGINAL coordinates; `bounds`: the box
     /// used to scale inputs to the unit cube; `y`: n finite values (standardised internally).
@@ -61,13 +66,8 @@ impl Gp {
         if let Some(h) = &config.initial {
             check_hyperparameters(h, bounds.len(), "initial hyperparameters")?;
         }
-        let Prepared {
-            training,
-            scale,
-            inputs,
-            y_mean,
-            y_std,
-        } = prepare(x, y, bounds, config.kernel)?;
+        let prepared = prepare(x, y, bounds, config.kernel)?;
+        let training = &prepared.training;
         let d = training.d;
 
         let (ll, lh) = config.lengthscale_bounds;
@@ -145,7 +145,7 @@ impl Gp {
         }
         let best = best.ok_or(GpError::NotPositiveDefinite)?;
         let theta = log_bounds.theta(&best.x);
-        let mut gp = Self::assemble(training, theta, scale, inputs, y_mean, y_std)?;
+        let mut gp = Self::assemble(prepared, theta, Exact::NONE)?;
         gp.evaluations = evaluations.into_inner();
         Ok(gp)
     }
@@ -161,14 +161,8 @@ impl Gp {
         hyper: &Hyperparameters,
     ) -> Result<Gp, GpError> {
         check_hyperparameters(hyper, bounds.len(), "hyperparameters")?;
-        let Prepared {
-            training,
-            scale,
-            inputs,
-            y_mean,
-            y_std,
-        } = prepare(x, y, bounds, kernel)?;
-        Self::assemble(training, log_theta(hyper), scale, inputs, y_mean, y_std)
+        let prepared = prepare(x, y, bounds, kernel)?;
+        Self::assemble(prepared, log_theta(hyper), Exact::NONE)
     }
 
     /// [`Gp::condition`] with this GP's kernel, hyperparameters and output standardisation
@@ -183,45 +177,24 @@ impl Gp {
         bounds: &[(f64, f64)],
         exact_from: usize,
     ) -> Result<Gp, GpError> {
+        let mut prepared = prepare(x, y, bounds, self.kind)?;
+        let n = prepared.training.n;
+        prepared.training.y =
+            DVector::from_iterator(n, y.iter().map(|v| (v - self.y_mean) / self.y_std));
+        (prepared.y_mean, prepared.y_std) = (self.y_mean, self.y_std);
+        Self::assemble(prepared, log_theta(&self.hyper), Exact(exact_from))
+    }
+
+    /// The posterior of `prepared` at log-hyperparameters `theta`: `α`, `L⁻¹` and the
+    /// likelihood, with the points from `exact` on taken as noise-free.
+    fn assemble(prepared: Prepared, theta: Vec<f64>, exact: Exact) -> Result<Gp, GpError> {
         let Prepared {
-            mut training,
+            training,
             scale,
             inputs,
-            ..
-        } = prepare(x, y, bounds, self.kind)?;
-        training.y =
-            DVector::from_iterator(training.n, y.iter().map(|v| (v - self.y_mean) / self.y_std));
-        let exact = Exact(exact_from);
-        Self::assemble_with(
-            training,
-            log_theta(&self.hyper),
-            (scale, inputs),
-            self.y_mean,
-            self.y_std,
-            exact,
-        )
-    }
-
-    fn assemble(
-        training: Training,
-        theta: Vec<f64>,
-        scale: Vec<(f64, f64)>,
-        inputs: Vec<f64>,
-        y_mean: f64,
-        y_std: f64,
-    ) -> Result<Gp, GpError> {
-        let none = Exact(usize::MAX);
-        Self::assemble_with(training, theta, (scale, inputs), y_mean, y_std, none)
-    }
-
-    fn assemble_with(
-        training: Training,
-        theta: Vec<f64>,
-        (scale, inputs): (Vec<(f64, f64)>, Vec<f64>),
-        y_mean: f64,
-        y_std: f64,
-        exact: Exact,
-    ) -> Result<Gp, GpError> {
+            y_mean,
+            y_std,
+        } = prepared;
         let (n, d) = (training.n, training.d);
         let signal = theta[d].exp();
         let (mut k, _, _) = training.kernel_matrix(&theta);
