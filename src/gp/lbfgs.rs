@@ -39,33 +39,49 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Minimises `f`, which writes the gradient into its second argument and returns the value,
-/// or `None` where it cannot be evaluated (treated as an infinitely bad point). Returns `None`
-/// only when `f` fails at `x0`.
-pub(crate) fn minimize<F>(mut f: F, x0: Vec<f64>, options: LbfgsOptions) -> Option<Minimum>
-where
-    F: FnMut(&[f64], &mut [f64]) -> Option<f64>,
-{
-    let p = x0.len();
-    let mut x = x0;
-    let mut g = vec![0.0; p];
-    let mut fx = f(&x, &mut g).filter(|v| v.is_finite())?;
-    if g.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
-    let mut s_hist: Vec<Vec<f64>> = Vec::new();
-    let mut y_hist: Vec<Vec<f64>> = Vec::new();
-    let mut rho_hist: Vec<f64> = Vec::new();
-    let mut trial = vec![0.0; p];
-    let mut small_steps = 0;
-    let mut g_trial = vec![0.0; p];
+/// The last `memory` step pairs `(s, y)` and `1 / sᵀy`: the inverse Hessian estimate.
+struct Curvature {
+    s: Vec<Vec<f64>>,
+    y: Vec<Vec<f64>>,
+    rho: Vec<f64>,
+    memory: usize,
+}
 
-    for _ in 0..options.max_iterations {
-        if g.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < options.gradient_tolerance {
-            break;
+impl Curvature {
+    fn new(memory: usize) -> Self {
+        Curvature {
+            s: Vec::new(),
+            y: Vec::new(),
+            rho: Vec::new(),
+            memory,
         }
-        // Two-loop recursion: direction = -H g.
-        let mut q = g.clone();
+    }
+
+    fn clear(&mut self) {
+        self.s.clear();
+        self.y.clear();
+        self.rho.clear();
+    }
+
+    /// Keeps the pair if its curvature `sᵀy` is positive enough, dropping the oldest when full.
+    fn push(&mut self, s: Vec<f64>, y: Vec<f64>) {
+        let sy = dot(&s, &y);
+        if sy > 1e-12 * dot(&y, &y).max(1e-300) {
+            if self.s.len() == self.memory {
+                self.s.remove(0);
+                self.y.remove(0);
+                self.rho.remove(0);
+            }
+            self.rho.push(1.0 / sy);
+            self.s.push(s);
+            self.y.push(y);
+        }
+    }
+
+    /// The two-loop recursion: `-H g`.
+    fn direction(&self, g: &[f64]) -> Vec<f64> {
+        let (s_hist, y_hist, rho_hist) = (&self.s, &self.y, &self.rho);
+        let mut q = g.to_vec();
         let k = s_hist.len();
         let mut alphas = vec![0.0; k];
         for i in (0..k).rev() {
@@ -89,68 +105,99 @@ where
                 *qj += (alphas[i] - beta) * sj;
             }
         }
-        let mut direction: Vec<f64> = q.iter().map(|v| -v).collect();
+        q.iter().map(|v| -v).collect()
+    }
+}
+
+/// Backtracking (Armijo) along `direction` from `x`, whose value is `fx` and directional
+/// derivative `slope`, starting from the unit step capped at 5 units in any component. On
+/// acceptance `trial` holds the new point, `g_trial` its gradient, and its value is
+/// returned; `None` after 30 tries.
+fn line_search<F>(
+    f: &mut F,
+    x: &[f64],
+    fx: f64,
+    direction: &[f64],
+    slope: f64,
+    trial: &mut [f64],
+    g_trial: &mut [f64],
+) -> Option<f64>
+where
+    F: FnMut(&[f64], &mut [f64]) -> Option<f64>,
+{
+    // Cap the step so one iteration never jumps further than 5 units in log-space.
+    let max_component = direction.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let mut step = if max_component > 5.0 {
+        5.0 / max_component
+    } else {
+        1.0
+    };
+    for _ in 0..30 {
+        for j in 0..x.len() {
+            trial[j] = x[j] + step * direction[j];
+        }
+        let ft =
+            f(trial, g_trial).filter(|v| v.is_finite() && g_trial.iter().all(|g| g.is_finite()));
+        match ft {
+            Some(ft) if ft <= fx + 1e-4 * step * slope => return Some(ft),
+            // Minimiser of the quadratic through f(x), f'(x) and f(trial), kept within
+            // [0.1, 0.5] of the step so a poor model cannot stall or overshoot.
+            Some(ft) => {
+                let curvature = ft - fx - slope * step;
+                let q = if curvature > 0.0 {
+                    -slope * step * step / (2.0 * curvature)
+                } else {
+                    0.5 * step
+                };
+                step = q.clamp(0.1 * step, 0.5 * step);
+            }
+            None => step *= 0.25,
+        }
+    }
+    None
+}
+
+/// Minimises `f`, which writes the gradient into its second argument and returns the value,
+/// or `None` where it cannot be evaluated (treated as an infinitely bad point). Returns `None`
+/// only when `f` fails at `x0`.
+pub(crate) fn minimize<F>(mut f: F, x0: Vec<f64>, options: LbfgsOptions) -> Option<Minimum>
+where
+    F: FnMut(&[f64], &mut [f64]) -> Option<f64>,
+{
+    let p = x0.len();
+    let mut x = x0;
+    let mut g = vec![0.0; p];
+    let mut fx = f(&x, &mut g).filter(|v| v.is_finite())?;
+    if g.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut curvature = Curvature::new(options.memory);
+    let mut trial = vec![0.0; p];
+    let mut small_steps = 0;
+    let mut g_trial = vec![0.0; p];
+
+    for _ in 0..options.max_iterations {
+        if g.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < options.gradient_tolerance {
+            break;
+        }
+        let mut direction = curvature.direction(&g);
         let mut slope = dot(&direction, &g);
         if slope >= 0.0 || !slope.is_finite() {
             // Not a descent direction: fall back to steepest descent and forget curvature.
-            s_hist.clear();
-            y_hist.clear();
-            rho_hist.clear();
+            curvature.clear();
             let scale = 1.0 / g.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
             direction = g.iter().map(|v| -v * scale).collect();
             slope = dot(&direction, &g);
         }
-        // Cap the step so one iteration never jumps further than 5 units in log-space.
-        let max_component = direction.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let mut step = if max_component > 5.0 {
-            5.0 / max_component
-        } else {
-            1.0
-        };
-        let mut accepted = None;
-        for _ in 0..30 {
-            for j in 0..p {
-                trial[j] = x[j] + step * direction[j];
-            }
-            let ft = f(&trial, &mut g_trial)
-                .filter(|v| v.is_finite() && g_trial.iter().all(|g| g.is_finite()));
-            match ft {
-                Some(ft) if ft <= fx + 1e-4 * step * slope => {
-                    accepted = Some(ft);
-                    break;
-                }
-                // Minimiser of the quadratic through f(x), f'(x) and f(trial), kept within
-                // [0.1, 0.5] of the step so a poor model cannot stall or overshoot.
-                Some(ft) => {
-                    let curvature = ft - fx - slope * step;
-                    let q = if curvature > 0.0 {
-                        -slope * step * step / (2.0 * curvature)
-                    } else {
-                        0.5 * step
-                    };
-                    step = q.clamp(0.1 * step, 0.5 * step);
-                }
-                None => step *= 0.25,
-            }
-        }
+        let accepted = line_search(&mut f, &x, fx, &direction, slope, &mut trial, &mut g_trial);
         let Some(f_new) = accepted else { break };
         let s: Vec<f64> = (0..p).map(|j| trial[j] - x[j]).collect();
         let y: Vec<f64> = (0..p).map(|j| g_trial[j] - g[j]).collect();
-        let sy = dot(&s, &y);
         let decrease = fx - f_new;
         x.copy_from_slice(&trial);
         g.copy_from_slice(&g_trial);
         fx = f_new;
-        if sy > 1e-12 * dot(&y, &y).max(1e-300) {
-            if s_hist.len() == options.memory {
-                s_hist.remove(0);
-                y_hist.remove(0);
-                rho_hist.remove(0);
-            }
-            rho_hist.push(1.0 / sy);
-            s_hist.push(s);
-            y_hist.push(y);
-        }
+        curvature.push(s, y);
         if decrease
             <= options
                 .min_decrease

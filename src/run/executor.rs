@@ -303,65 +303,10 @@ fn run_segment(
             records
         } else {
             trust_log = false;
-            if super::interrupt::requested() {
-                return Err(RunError::Interrupted { trials: 0 });
+            match ask_and_run(segment, optimizer, trial, &logged, &mut evaluators, result)? {
+                Some(records) => records,
+                None => return Ok(false),
             }
-            let contexts: Vec<Vec<f64>> = (trial..trial + size)
-                .map(|t| context_of(experiment, study, t))
-                .collect();
-            let asked: Vec<Vec<f64>> = if study.contextual {
-                contexts.clone()
-            } else {
-                vec![Vec::new(); size]
-            };
-            let points = if size == 1 {
-                optimizer.ask(&asked[0]).map(|x| vec![x])
-            } else {
-                optimizer.ask_batch(&asked)
-            };
-            let points = match points {
-                Ok(points) if !points.is_empty() && points.len() <= size => points,
-                Ok(points) => {
-                    let e = crate::opt::OptError::InvalidProblem(format!(
-                        "asked for {size} points, proposed {}",
-                        points.len()
-                    ));
-                    result.stops.push(stop_reason(study, repeat, trial, &e));
-                    return Ok(false);
-                }
-                Err(e) => {
-                    result.stops.push(stop_reason(study, repeat, trial, &e));
-                    return Ok(false);
-                }
-            };
-            result.new_trials += logged[..points.len()]
-                .iter()
-                .filter(|r| r.is_none())
-                .count();
-            let records = run_batch(
-                segment,
-                trial,
-                &points,
-                &contexts,
-                &logged[..points.len()],
-                &mut evaluators,
-            )?;
-            for (record, x) in records.iter().zip(points) {
-                let outcome = match logged[record.trial - trial] {
-                    Some(_) => observation(experiment, study, record)?,
-                    None => Observation {
-                        x,
-                        context: asked[record.trial - trial].clone(),
-                        outcome: if record.is_ok() {
-                            Outcome::Values(record.objectives.clone())
-                        } else {
-                            Outcome::Failed
-                        },
-                    },
-                };
-                optimizer.tell(outcome);
-            }
-            records
         };
         trial += records.len();
         let abort_at = records
@@ -376,6 +321,88 @@ fn run_segment(
         }
     }
     Ok(true)
+}
+
+/// Asks the optimizer for the batch starting at `trial` (`logged` holds the log's record of
+/// each of its trials, where there is one), runs the trials the log does not hold and tells the
+/// optimizer every trial of the batch in trial order. `None` when the optimizer could not
+/// propose (the study's stop is recorded in `result`).
+fn ask_and_run(
+    segment: Segment<'_, '_>,
+    optimizer: &mut dyn Optimizer,
+    trial: usize,
+    logged: &[Option<&TrialRecord>],
+    evaluators: &mut [Option<Box<dyn Evaluator>>],
+    result: &mut UnitResult,
+) -> Result<Option<Vec<TrialRecord>>, RunError> {
+    let Segment {
+        shared,
+        study_index,
+        repeat,
+        ..
+    } = segment;
+    let experiment = shared.experiment;
+    let study = &shared.plan.studies[study_index];
+    let size = logged.len();
+    if super::interrupt::requested() {
+        return Err(RunError::Interrupted { trials: 0 });
+    }
+    let contexts: Vec<Vec<f64>> = (trial..trial + size)
+        .map(|t| context_of(experiment, study, t))
+        .collect();
+    let asked: Vec<Vec<f64>> = if study.contextual {
+        contexts.clone()
+    } else {
+        vec![Vec::new(); size]
+    };
+    let points = if size == 1 {
+        optimizer.ask(&asked[0]).map(|x| vec![x])
+    } else {
+        optimizer.ask_batch(&asked)
+    };
+    let points = match points {
+        Ok(points) if !points.is_empty() && points.len() <= size => points,
+        Ok(points) => {
+            let e = crate::opt::OptError::InvalidProblem(format!(
+                "asked for {size} points, proposed {}",
+                points.len()
+            ));
+            result.stops.push(stop_reason(study, repeat, trial, &e));
+            return Ok(None);
+        }
+        Err(e) => {
+            result.stops.push(stop_reason(study, repeat, trial, &e));
+            return Ok(None);
+        }
+    };
+    result.new_trials += logged[..points.len()]
+        .iter()
+        .filter(|r| r.is_none())
+        .count();
+    let records = run_batch(
+        segment,
+        trial,
+        &points,
+        &contexts,
+        &logged[..points.len()],
+        evaluators,
+    )?;
+    for (record, x) in records.iter().zip(points) {
+        let outcome = match logged[record.trial - trial] {
+            Some(_) => observation(experiment, study, record)?,
+            None => Observation {
+                x,
+                context: asked[record.trial - trial].clone(),
+                outcome: if record.is_ok() {
+                    Outcome::Values(record.objectives.clone())
+                } else {
+                    Outcome::Failed
+                },
+            },
+        };
+        optimizer.tell(outcome);
+    }
+    Ok(Some(records))
 }
 
 fn stop_reason(
