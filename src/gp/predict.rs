@@ -23,12 +23,21 @@ impl Gp {
     }
 
     fn to_unit(&self, x: &[f64]) -> Vec<f64> {
+        let mut u = Vec::with_capacity(self.d);
+        self.to_unit_into(x, &mut u);
+        u
+    }
+
+    /// [`Gp::to_unit`] into a reused buffer.
+    fn to_unit_into(&self, x: &[f64], u: &mut Vec<f64>) {
         debug_assert_eq!(x.len(), self.d, "prediction point has the wrong dimension");
-        self.scale
-            .iter()
-            .enumerate()
-            .map(|(j, (lo, w))| (x.get(j).copied().unwrap_or(lo + 0.5 * w) - lo) / w)
-            .collect()
+        u.clear();
+        u.extend(
+            self.scale
+                .iter()
+                .enumerate()
+                .map(|(j, (lo, w))| (x.get(j).copied().unwrap_or(lo + 0.5 * w) - lo) / w),
+        );
     }
 
     /// `k(u, u_i)` for all training points, with the per-point kernel slope when asked.
@@ -49,8 +58,16 @@ impl Gp {
     /// `r²` from the unit-cube point `u` to every training input (padded to a multiple of
     /// four with the distances to the padding), summed over dimensions in order.
     fn scaled_distances(&self, u: &[f64]) -> Vec<f64> {
+        let mut r2 = Vec::new();
+        self.scaled_distances_into(u, &mut r2);
+        r2
+    }
+
+    /// [`Gp::scaled_distances`] into a reused buffer (a candidate block's points share one).
+    fn scaled_distances_into(&self, u: &[f64], r2: &mut Vec<f64>) {
         let padded = self.n.div_ceil(4) * 4;
-        let mut r2 = vec![0.0; padded];
+        r2.clear();
+        r2.resize(padded, 0.0);
         for (j, (uj, w)) in u.iter().zip(&self.inv_l2).enumerate() {
             let column = &self.inputs_by_dimension[j * padded..(j + 1) * padded];
             for (r, xj) in r2.iter_mut().zip(column) {
@@ -58,7 +75,6 @@ impl Gp {
                 *r += diff * diff * w;
             }
         }
-        r2
     }
 
     /// Posterior mean and latent variance at `x` (original coordinates, `dim()` values).
@@ -144,8 +160,10 @@ impl Gp {
         let s = self.hyper.signal_variance;
         let mut kstar = DMatrix::zeros(n, m);
         let mut slopes = vec![0.0; n];
+        let (mut u, mut r2) = (Vec::with_capacity(self.d), Vec::new());
         for (c, x) in chunk.iter().enumerate() {
-            let r2 = self.scaled_distances(&self.to_unit(x));
+            self.to_unit_into(x, &mut u);
+            self.scaled_distances_into(&u, &mut r2);
             // Column c of the column-major kstar.
             let col = &mut kstar.as_mut_slice()[c * n..(c + 1) * n];
             kernel::values_and_slopes(self.kind, &r2[..n], col, &mut slopes);
