@@ -155,3 +155,21 @@ fn a_reply_over_the_limit_fails_its_trial_and_the_run_goes_on() {
     let error = records[1]["error"].as_str().unwrap();
     assert!(error.contains("reply too long"), "{error}");
 }
+
+#[test]
+fn a_reply_is_too_long_as_soon_as_it_passes_the_limit() {
+    // Trial 1's reply passes 1 MiB and then stalls, unfinished, for longer than the
+    // trial's timeout: it is failed as too long, not left to time out.
+    let dir = tempfile::tempdir().unwrap();
+    let spec = spec_of(command_experiment("python3 huge.py stall", 3));
+    let spec_path = evaluators_dir().join("huge.flik");
+    let report = run_file_with(&spec, &spec_path, &options(dir.path()), &factories()).unwrap();
+    assert_eq!(report.experiments[0].failed, 1);
+    let records: Vec<serde_json::Value> = read(&dir.path().join("trials.jsonl"))
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let error = records[1]["error"].as_str().unwrap();
+    assert!(error.contains("reply too long"), "{error}");
+    assert_eq!(records[2]["status"], "ok");
+}

@@ -10,7 +10,8 @@
 //! two sides out of step). stderr is kept (last lines) and quoted in crash reports.
 //!
 //! A reply line may be at most [`MAX_REPLY_BYTES`] (1 MiB) long. A longer one fails that
-//! trial ("reply too long") without being held in memory: the reader keeps at most the limit,
+//! trial ("reply too long") without being held in memory: the reader keeps at most the limit
+//! and stops reading as soon as the limit is passed (it does not wait for the line's end),
 //! the process is dropped, and the next trial starts a fresh one.
 
 use super::{Evaluator, TrialFailure, TrialInput, TrialOutput, Values};
@@ -95,7 +96,7 @@ impl CommandEvaluator {
         std::thread::spawn(move || {
             let mut stdout = BufReader::new(stdout);
             loop {
-                let line = read_line_bounded(&mut stdout, MAX_REPLY_BYTES);
+                let line = read_line_bounded(&mut stdout, MAX_REPLY_BYTES, Rest::Leave);
                 let stop = !matches!(line, Ok(Some(Line::Complete(_))));
                 let Some(line) = line.transpose() else { break };
                 if sender.send(line).is_err() || stop {
@@ -108,7 +109,7 @@ impl CommandEvaluator {
         let stderr_reader = std::thread::spawn(move || {
             let mut stderr = BufReader::new(stderr);
             while let Ok(Some(Line::Complete(line) | Line::TooLong(line))) =
-                read_line_bounded(&mut stderr, MAX_STDERR_LINE)
+                read_line_bounded(&mut stderr, MAX_STDERR_LINE, Rest::Discard)
             {
                 if let Ok(mut tail) = tail.lock() {
                     if tail.len() == STDERR_KEPT {
@@ -283,9 +284,24 @@ enum Line {
     TooLong(String),
 }
 
+/// What [`read_line_bounded`] does with the rest of a line longer than its limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Rest {
+    /// Read it to the newline and drop it, so the next read starts at the next line (stderr).
+    Discard,
+    /// Stop reading at once: the line is already known to be too long, and the stream is
+    /// abandoned (a reply: its process is dropped, so no trial waits for the line's end).
+    Leave,
+}
+
 /// Reads one line (without its newline) holding at most `limit` bytes of it in memory; the
-/// rest of a longer line is read and discarded. `None` at the end of the stream.
-fn read_line_bounded(reader: &mut impl BufRead, limit: usize) -> std::io::Result<Option<Line>> {
+/// rest of a longer line is read and discarded, or left unread ([`Rest`]). `None` at the end
+/// of the stream.
+fn read_line_bounded(
+    reader: &mut impl BufRead,
+    limit: usize,
+    rest: Rest,
+) -> std::io::Result<Option<Line>> {
     let mut kept = Vec::new();
     let mut too_long = false;
     let mut any = false;
@@ -309,7 +325,7 @@ fn read_line_bounded(reader: &mut impl BufRead, limit: usize) -> std::io::Result
         }
         kept.extend_from_slice(&chunk[..chunk.len().min(room)]);
         reader.consume(used);
-        if done {
+        if done || (too_long && rest == Rest::Leave) {
             break;
         }
     }
@@ -433,18 +449,55 @@ mod tests {
     fn long_lines_are_cut_at_the_limit_and_the_rest_discarded() {
         let text = format!("{}\nshort\nlast", "x".repeat(100));
         let mut reader = std::io::BufReader::with_capacity(8, text.as_bytes());
-        let first = read_line_bounded(&mut reader, 10).unwrap();
+        let discard = Rest::Discard;
+        let first = read_line_bounded(&mut reader, 10, discard).unwrap();
         assert_eq!(first, Some(Line::TooLong("x".repeat(10))));
-        let second = read_line_bounded(&mut reader, 10).unwrap();
+        let second = read_line_bounded(&mut reader, 10, discard).unwrap();
         assert_eq!(second, Some(Line::Complete("short".into())));
-        let third = read_line_bounded(&mut reader, 10).unwrap();
+        let third = read_line_bounded(&mut reader, 10, discard).unwrap();
         assert_eq!(third, Some(Line::Complete("last".into())));
-        assert_eq!(read_line_bounded(&mut reader, 10).unwrap(), None);
+        assert_eq!(read_line_bounded(&mut reader, 10, discard).unwrap(), None);
         let exact = "y".repeat(10);
         let mut reader = std::io::BufReader::new(exact.as_bytes());
         assert_eq!(
-            read_line_bounded(&mut reader, 10).unwrap(),
+            read_line_bounded(&mut reader, 10, Rest::Leave).unwrap(),
             Some(Line::Complete(exact))
+        );
+    }
+
+    /// Yields its bytes in pieces of `piece`, then fails the test if read again: a reader
+    /// that must stop once a line is known to be too long never reaches the end.
+    struct Stalling {
+        bytes: Vec<u8>,
+        at: usize,
+        piece: usize,
+    }
+
+    impl std::io::Read for Stalling {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            assert!(self.at < self.bytes.len(), "read past the limit");
+            let n = self.piece.min(buf.len()).min(self.bytes.len() - self.at);
+            buf[..n].copy_from_slice(&self.bytes[self.at..self.at + n]);
+            self.at += n;
+            Ok(n)
+        }
+    }
+
+    #[test]
+    fn a_reply_is_known_too_long_without_waiting_for_its_end() {
+        // 30 bytes without a newline, then (were it read on) a stall; the limit is 10.
+        let stalling = Stalling {
+            bytes: vec![b'x'; 30],
+            at: 0,
+            piece: 4,
+        };
+        let mut reader = std::io::BufReader::with_capacity(4, stalling);
+        let line = read_line_bounded(&mut reader, 10, Rest::Leave).unwrap();
+        assert_eq!(line, Some(Line::TooLong("x".repeat(10))));
+        assert_eq!(
+            reader.get_ref().at,
+            12,
+            "read on past the first piece over the limit"
         );
     }
 
