@@ -65,20 +65,26 @@ fn bo_beats_random_search_on_hartmann4() {
 
 #[test]
 fn maximisation_sense_is_honoured() {
-    // Maximise -branin: the same problem mirrored.
-    let problem = Problem::new(BRANIN_BOUNDS.to_vec(), vec![Sense::Maximize]);
-    let mut opt = build(&default_spec(OptimizerKind::Bo, 8, 17), problem, 3).unwrap();
-    let obs = run_loop(opt.as_mut(), 25, |x| Some(vec![-branin(x)])).unwrap();
-    let best = obs
-        .iter()
-        .filter_map(|o| match &o.outcome {
-            Outcome::Values(v) => Some(v[0]),
-            Outcome::Failed => None,
-        })
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(-best - BRANIN_MIN < 0.05, "best {best}");
-    let rec = opt.recommend(&[]).unwrap();
-    assert!(branin(&rec) - BRANIN_MIN < 0.5, "recommended {rec:?}");
+    // Maximise -branin: the same problem mirrored. The median of five seeds, so that the
+    // test is about the sense and not about one seed's luck at 25 trials.
+    let run = |seed: u64| {
+        let problem = Problem::new(BRANIN_BOUNDS.to_vec(), vec![Sense::Maximize]);
+        let mut opt = build(&default_spec(OptimizerKind::Bo, 8, 17), problem, seed).unwrap();
+        let obs = run_loop(opt.as_mut(), 25, |x| Some(vec![-branin(x)])).unwrap();
+        let best = obs
+            .iter()
+            .filter_map(|o| match &o.outcome {
+                Outcome::Values(v) => Some(v[0]),
+                Outcome::Failed => None,
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        let rec = opt.recommend(&[]).unwrap();
+        (-best - BRANIN_MIN, branin(&rec) - BRANIN_MIN)
+    };
+    let (regrets, recommended): (Vec<f64>, Vec<f64>) = (1..=5).map(run).unzip();
+    let (regret, rec) = (median(regrets.clone()), median(recommended.clone()));
+    assert!(regret < 0.05, "regrets {regrets:?}");
+    assert!(rec < 0.5, "recommended {recommended:?}");
 }
 
 /// A resumed optimizer re-told the log proposes exactly what the uninterrupted one does.
@@ -174,6 +180,42 @@ fn all_failures_still_give_proposals() {
     let obs = run_loop(opt.as_mut(), 6, |_| None).unwrap();
     assert!(obs.iter().all(|o| o.outcome == Outcome::Failed));
     assert!(opt.recommend(&[]).is_ok());
+}
+
+/// A 2-D quadratic (minimum 0 at (0.3, 0.7)) whose third trial reports `outlier` instead.
+fn quadratic_with_one_outlier(outlier: f64, seed: u64) -> f64 {
+    let problem = Problem::new(vec![(0.0, 1.0); 2], vec![Sense::Minimize]);
+    let mut opt = build(&default_spec(OptimizerKind::Bo, 6, 24), problem, seed).unwrap();
+    let mut trial = 0;
+    let obs = run_loop(opt.as_mut(), 30, |x| {
+        trial += 1;
+        let y = (x[0] - 0.3).powi(2) + (x[1] - 0.7).powi(2);
+        Some(vec![if trial == 3 { outlier } else { y }])
+    })
+    .unwrap();
+    obs.iter()
+        .enumerate()
+        .filter(|(i, _)| *i != 2)
+        .filter_map(|(_, o)| match &o.outcome {
+            Outcome::Values(v) => Some(v[0]),
+            Outcome::Failed => None,
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// One finite but huge value (a penalty an evaluator made up, or a unit slip) must not set
+/// the scale the GP sees: before the far-tail compression (`opt::warp`), one value of 100
+/// among values in [0, 1] left BO at 3.7e-2 on seed 3, against 2.3e-5 without it.
+#[test]
+fn one_huge_bad_value_does_not_flatten_the_model() {
+    for outlier in [100.0, 1e150] {
+        let best = median(
+            (1..=5)
+                .map(|seed| quadratic_with_one_outlier(outlier, seed))
+                .collect(),
+        );
+        assert!(best < 1e-3, "outlier {outlier}: median best {best:.2e}");
+    }
 }
 
 /// Figures for the notes: 10 seeds each, BO vs random on Branin (50 trials) and Hartmann-4

@@ -9,6 +9,14 @@
 //! the incumbent, the argmax of the mean and the sign of an improvement) is unchanged; the GP,
 //! its acquisition and the Kriging believer all work in warped units.
 //!
+//! Before the warp, values far worse than most (below Tukey's "far out" fence, `Q1 − 3·IQR`,
+//! in maximisation form) are squeezed into one IQR below the fence. A single made-up penalty
+//! (100 among values in [0, 1], or 1e150) would otherwise set the scale of the
+//! standardisation, and the values that matter would all look the same to the GP. The
+//! squeeze keeps the order too (values hundreds of IQRs out tie at its bound), and it never
+//! touches the upper tail, where the optimum is. Bounded objectives such as Hartmann or
+//! Ackley did not reach the fence in any of the benchmark runs (BENCHMARKS.md).
+//!
 //! λ is the best of a fixed grid (`LAMBDA_MIN..=LAMBDA_MAX` in steps of `LAMBDA_STEP`), so the
 //! warp is a deterministic function of the values and resumed runs stay bit-identical.
 
@@ -77,17 +85,62 @@ fn best_lambda(z: &[f64]) -> f64 {
     best.1
 }
 
-/// The warped values: standardised, then Yeo–Johnson with the profile-likelihood λ. Fewer
-/// than three values, or values that are all equal, are returned unchanged (the GP
-/// standardises them itself).
+/// The warped values: the far lower tail squeezed, standardised, then Yeo–Johnson with the
+/// profile-likelihood λ. Fewer than three values, or values that are all equal, are returned
+/// unchanged (the GP standardises them itself).
 pub(crate) fn yeo_johnson(y: &[f64]) -> Vec<f64> {
-    match standardised(y) {
+    let y = squeeze_far_lower_tail(y);
+    match standardised(&y) {
         Some(z) => {
             let lambda = best_lambda(&z);
             z.iter().map(|&v| transform(v, lambda)).collect()
         }
-        None => y.to_vec(),
+        None => y,
     }
+}
+
+/// Tukey's "far out" fence, in interquartile ranges below the first quartile.
+const FENCE_IQR: f64 = 3.0;
+/// How far below the fence (in interquartile ranges) the squeezed tail may reach.
+const TAIL_IQR: f64 = 1.0;
+
+/// Values below `Q1 − 3·IQR` (in maximisation form: far worse than most) are squeezed into
+/// one IQR below that fence by `L − s·(1 − e^{−(L − y)/s})`, which is increasing (strictly,
+/// until values hundreds of IQRs out all land on `L − s`), continuous with slope 1 at the
+/// fence, and bounded. One penalty-like value (100 among values
+/// in [0, 1], or 1e150) would otherwise set the scale of the standardisation, and the GP would
+/// see the values that matter as flat. The upper tail, where the optimum is, is untouched.
+pub(crate) fn squeeze_far_lower_tail(y: &[f64]) -> Vec<f64> {
+    let mut sorted = y.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let (q1, q3) = (quantile(&sorted, 0.25), quantile(&sorted, 0.75));
+    let iqr = q3 - q1;
+    if !(iqr > 0.0 && iqr.is_finite()) {
+        return y.to_vec();
+    }
+    let fence = q1 - FENCE_IQR * iqr;
+    let s = TAIL_IQR * iqr;
+    y.iter()
+        .map(|&v| {
+            if v < fence {
+                fence - s * (-(-(fence - v) / s).exp_m1())
+            } else {
+                v
+            }
+        })
+        .collect()
+}
+
+/// The `p`-quantile of sorted values, interpolating linearly between order statistics.
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let n = sorted.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let h = (n - 1) as f64 * p;
+    let i = h.floor() as usize;
+    let j = (i + 1).min(n - 1);
+    sorted[i] + (sorted[j] - sorted[i]) * (h - i as f64)
 }
 
 #[cfg(test)]
@@ -120,6 +173,42 @@ mod tests {
         // Symmetric, light-tailed values: λ stays near 1 (the identity).
         let sym: Vec<f64> = (0..41).map(|i| (i as f64 - 20.0) / 10.0).collect();
         assert!((yeo_johnson_lambda(&sym) - 1.0).abs() < 0.3);
+    }
+
+    #[test]
+    fn a_far_out_bad_value_is_squeezed_below_the_fence_and_the_rest_is_untouched() {
+        // Twenty values in [-0.95, 0] (maximisation form), then one far worse.
+        let good: Vec<f64> = (0..20).map(|i| -f64::from(i) / 20.0).collect();
+        let mut spreads = Vec::new();
+        for outlier in [-100.0, -1e150, -f64::MAX] {
+            let mut y = good.clone();
+            y.push(outlier);
+            let mut sorted = y.clone();
+            sorted.sort_by(f64::total_cmp);
+            let (q1, q3) = (quantile(&sorted, 0.25), quantile(&sorted, 0.75));
+            let fence = q1 - FENCE_IQR * (q3 - q1);
+            let squeezed = squeeze_far_lower_tail(&y);
+            assert_eq!(squeezed[..20], good[..]);
+            assert!(squeezed[20] < fence && squeezed[20] >= fence - TAIL_IQR * (q3 - q1));
+            // After the warp the values that matter still span most of the range.
+            let w = yeo_johnson(&y);
+            let spread = (w[0] - w[19]) / (w[0] - w[20]);
+            assert!(spread > 0.3, "outlier {outlier}: spread {spread}");
+            spreads.push(spread);
+        }
+        // However far out the value is, the model sees (almost) the same thing.
+        assert!((spreads[0] - spreads[2]).abs() < 0.05, "{spreads:?}");
+    }
+
+    #[test]
+    fn only_values_past_the_fence_move() {
+        let y = [0.0, -0.5, -1.0, -1.5, -2.0, -2.5, 3.0, -40.0];
+        let squeezed = squeeze_far_lower_tail(&y);
+        assert_eq!(squeezed[..7], y[..7]);
+        assert!(squeezed[7] > -40.0);
+        let plain = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(squeeze_far_lower_tail(&plain), plain.to_vec());
+        assert_eq!(squeeze_far_lower_tail(&[2.0; 5]), vec![2.0; 5]);
     }
 
     #[test]
