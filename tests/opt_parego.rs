@@ -2,7 +2,7 @@
 //! ParEGO on ZDT1 (6 variables, both minimised), hypervolume w.r.t. (11, 11).
 
 use flik::eval::benchmarks::functions::{zdt1, ZDT1_HV_REF11};
-use flik::opt::{default_spec, pareto, run_loop, Outcome, Parego, Problem};
+use flik::opt::{build, default_spec, pareto, run_loop, Outcome, Parego, Problem};
 use flik::spec::{OptimizerKind, Sense};
 
 fn hypervolume_after(seed: u64, trials: usize) -> f64 {
@@ -82,4 +82,62 @@ fn parego_resume_is_bit_identical() {
     }
     assert_eq!(resumed.weights(12), first.weights(12));
     assert_eq!(resumed.ask(&[]).unwrap(), next);
+}
+
+/// 2-D ZDT1 for 40 evaluations (10 initial); the third trial reports `f2 = outlier` when
+/// given. The hypervolume at (1.1, 1.1) of the other trials.
+fn zdt1_2d_hypervolume(kind: OptimizerKind, seed: u64, outlier: Option<f64>) -> f64 {
+    let problem = Problem::new(vec![(0.0, 1.0); 2], vec![Sense::Minimize, Sense::Minimize]);
+    let mut opt = build(&default_spec(kind, 10, 30), problem, seed).unwrap();
+    let mut trial = 0;
+    let obs = run_loop(opt.as_mut(), 40, |x| {
+        trial += 1;
+        let g = 1.0 + 9.0 * x[1];
+        let f2 = g * (1.0 - (x[0] / g).sqrt());
+        Some(vec![
+            x[0],
+            if trial == 3 {
+                outlier.unwrap_or(f2)
+            } else {
+                f2
+            },
+        ])
+    })
+    .unwrap();
+    let values: Vec<Vec<f64>> = obs
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != 2)
+        .filter_map(|(_, o)| match &o.outcome {
+            Outcome::Values(v) => Some(v.clone()),
+            Outcome::Failed => None,
+        })
+        .collect();
+    pareto::hypervolume(&values, &[Sense::Minimize, Sense::Minimize], &[1.1, 1.1])
+}
+
+/// One made-up value (f2 = 1e6 where the others lie in [0, 10]) must not stretch an
+/// objective's scale so far that the front's differences vanish (`opt::warp`'s squeeze, in
+/// ParEGO's normalisation and EHVI's models). Without the squeeze ParEGO's median here was
+/// 0.634 (0.814 with no outlier; 0.788 with the squeeze); EHVI's fell as far through the
+/// external evaluator (BENCHMARKS.md). About 15 s in the dev profile.
+#[test]
+fn one_huge_value_does_not_flatten_the_front() {
+    for (kind, floor) in [(OptimizerKind::Parego, 0.75), (OptimizerKind::Ehvi, 0.80)] {
+        let clean = median(
+            (1..=5)
+                .map(|s| zdt1_2d_hypervolume(kind, s, None))
+                .collect(),
+        );
+        let hurt = median(
+            (1..=5)
+                .map(|s| zdt1_2d_hypervolume(kind, s, Some(1e6)))
+                .collect(),
+        );
+        eprintln!("{kind:?}: median HV {clean:.4} clean, {hurt:.4} with one f2 = 1e6");
+        assert!(
+            hurt >= floor,
+            "{kind:?}: {hurt:.4} with the outlier ({clean:.4} without)"
+        );
+    }
 }

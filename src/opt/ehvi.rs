@@ -9,8 +9,10 @@
 //! `σ_k (h(z_hi) − h(z_lo))` with `z = (bound − μ_k)/σ_k` and `h(z) = φ(z) + zΦ(z)`; its
 //! derivatives are `−(Φ(z_hi) − Φ(z_lo))` in `μ_k` and `φ(z_hi) − φ(z_lo)` in `σ_k`.
 //!
-//! The reference point is the nadir of everything observed plus 10% of the observed range per
-//! objective (minimisation form). Measured on ZDT1 (6-D, 10 seeds, 100 evaluations, HV at
+//! Each objective's far bad tail is squeezed (`warp::squeeze_bad_tails`) for its GP, the
+//! front and the reference point alike, so one far-off value cannot stretch an objective's
+//! scale. The reference point is the nadir of everything observed (squeezed) plus 10% of the
+//! observed range per objective (minimisation form). Measured on ZDT1 (6-D, 10 seeds, 100 evaluations, HV at
 //! (1.1, 1.1)): 0.864 against 0.649 with the front's own nadir (BoTorch's
 //! `infer_reference_point`), which leaves the extremes of the front no credit early on. Hyperparameters follow ParEGO's told-count schedule (`model::is_cold_fit`), per
 //! objective, so resumed runs propose exactly what uninterrupted ones do.
@@ -86,7 +88,10 @@ impl Ehvi {
             .zip(self.minimisation_values(told))
             .map(|(o, m)| (o.x.clone(), m.map(|m| -m[j])))
             .collect();
-        training_set(items, self.problem.on_failure)
+        let mut set = training_set(items, self.problem.on_failure);
+        // One far-off value must not set the GP's scale (`warp::squeeze_bad_tails`).
+        set.y = super::warp::squeeze_far_lower_tail(&set.y);
+        set
     }
 
     fn fit_seed(&self, told: usize, j: usize) -> u64 {
@@ -360,7 +365,9 @@ impl Ehvi {
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> Result<Vec<f64>, OptError> {
         let k = self.problem.senses.len();
-        let values: Vec<Vec<f64>> = successes.iter().map(|(_, m)| m.clone()).collect();
+        // In the GPs' units: each objective's far bad tail squeezed, as in `objective_set`.
+        let mut values: Vec<Vec<f64>> = successes.iter().map(|(_, m)| m.clone()).collect();
+        super::warp::squeeze_bad_tails(values.iter_mut().collect());
         let senses = vec![Sense::Minimize; k];
         let front_idx = pareto::non_dominated(&values, &senses);
         let front: Vec<Vec<f64>> = front_idx.iter().map(|&i| values[i].clone()).collect();

@@ -1,7 +1,9 @@
 //! ParEGO (Knowles 2006): each ask normalises the observed objectives to [0, 1] by their
-//! observed ranges (in minimisation form), draws a weight vector λ, scalarises with the
-//! augmented Tchebycheff function `f_λ = max_j λ_j f_j + ρ Σ_j λ_j f_j`, fits a GP to `-f_λ`
-//! and proposes the EI maximiser (one BO step).
+//! observed ranges (in minimisation form, after each objective's far bad tail is squeezed,
+//! `warp::squeeze_bad_tails`, so one far-off value cannot set a range), draws a weight
+//! vector λ, scalarises with the augmented Tchebycheff function
+//! `f_λ = max_j λ_j f_j + ρ Σ_j λ_j f_j`, fits a GP to `-f_λ` and proposes the EI maximiser
+//! (one BO step).
 //!
 //! A batch (`batch = q`, `opt::batch`) gives each point its own scalarisation, the weights
 //! of told + i (as qParEGO does), fitted on the real observations, and conditioned on the
@@ -125,6 +127,9 @@ impl Parego {
                 _ => None,
             })
             .collect();
+        // One far-off value must not set an objective's range (`warp::squeeze_bad_tails`).
+        let mut mins = mins;
+        super::warp::squeeze_bad_tails(mins.iter_mut().flatten().collect());
         let mut low = vec![f64::INFINITY; k];
         let mut high = vec![f64::NEG_INFINITY; k];
         for m in mins.iter().flatten() {

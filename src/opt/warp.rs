@@ -16,6 +16,8 @@
 //! squeeze keeps the order too (values hundreds of IQRs out tie at its bound), and it never
 //! touches the upper tail, where the optimum is. Bounded objectives such as Hartmann or
 //! Ackley did not reach the fence in any of the benchmark runs (BENCHMARKS.md).
+//! ParEGO and EHVI use the squeeze alone, per objective ([`squeeze_bad_tails`]), without
+//! the warp.
 //!
 //! λ is the best of a fixed grid (`LAMBDA_MIN..=LAMBDA_MAX` in steps of `LAMBDA_STEP`), so the
 //! warp is a deterministic function of the values and resumed runs stay bit-identical.
@@ -129,6 +131,20 @@ pub(crate) fn squeeze_far_lower_tail(y: &[f64]) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// Each objective's far bad tail squeezed in minimisation-form rows (every row the same
+/// length): [`squeeze_far_lower_tail`] on the negated column. ParEGO squeezes before it takes
+/// the observed ranges, EHVI before its GPs, front and reference point, so that one far-off
+/// value cannot stretch an objective's scale and flatten the others' differences.
+pub(crate) fn squeeze_bad_tails(mut rows: Vec<&mut Vec<f64>>) {
+    let k = rows.first().map_or(0, |r| r.len());
+    for j in 0..k {
+        let negated: Vec<f64> = rows.iter().map(|r| -r[j]).collect();
+        for (r, v) in rows.iter_mut().zip(squeeze_far_lower_tail(&negated)) {
+            r[j] = -v;
+        }
+    }
 }
 
 /// The `p`-quantile of sorted values, interpolating linearly between order statistics.
