@@ -12,8 +12,8 @@
 //! Each objective's far bad tail is squeezed (`warp::squeeze_bad_tails`) for its GP, the
 //! front and the reference point alike, so one far-off value cannot stretch an objective's
 //! scale. The reference point is the nadir of everything observed (squeezed) plus 10% of the
-//! observed range per objective (minimisation form). Measured on ZDT1 (6-D, 10 seeds, 100 evaluations, HV at
-//! (1.1, 1.1)): 0.864 against 0.649 with the front's own nadir (BoTorch's
+//! observed range per objective (minimisation form). Measured on ZDT1 (6-D, 10 seeds, 100
+//! evaluations, HV at (1.1, 1.1)): 0.864 against 0.649 with the front's own nadir (BoTorch's
 //! `infer_reference_point`), which leaves the extremes of the front no credit early on. Hyperparameters follow ParEGO's told-count schedule (`model::is_cold_fit`), per
 //! objective, so resumed runs propose exactly what uninterrupted ones do.
 
@@ -89,7 +89,8 @@ impl Ehvi {
             .map(|(o, m)| (o.x.clone(), m.map(|m| -m[j])))
             .collect();
         let mut set = training_set(items, self.problem.on_failure);
-        // One far-off value must not set the GP's scale (`warp::squeeze_bad_tails`).
+        // One far-off value must not set the GP's scale (maximisation form here, so the bad
+        // tail is the lower one; `propose` squeezes the same values for its front).
         set.y = super::warp::squeeze_far_lower_tail(&set.y);
         set
     }

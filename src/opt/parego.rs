@@ -116,7 +116,7 @@ impl Parego {
         // Minimisation form of each successful observation among the first `told` (the
         // ranges, too, are those of the first `told`: a resumed run's anchor fit must see
         // what the uninterrupted run's did).
-        let mins: Vec<Option<Vec<f64>>> = self.observations[..told]
+        let mut mins: Vec<Option<Vec<f64>>> = self.observations[..told]
             .iter()
             .map(|o| match &o.outcome {
                 Outcome::Values(v) if v.len() == k => v
@@ -128,7 +128,6 @@ impl Parego {
             })
             .collect();
         // One far-off value must not set an objective's range (`warp::squeeze_bad_tails`).
-        let mut mins = mins;
         super::warp::squeeze_bad_tails(mins.iter_mut().flatten().collect());
         let mut low = vec![f64::INFINITY; k];
         let mut high = vec![f64::NEG_INFINITY; k];

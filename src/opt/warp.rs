@@ -109,9 +109,9 @@ const TAIL_IQR: f64 = 1.0;
 /// Values below `Q1 − 3·IQR` (in maximisation form: far worse than most) are squeezed into
 /// one IQR below that fence by `L − s·(1 − e^{−(L − y)/s})`, which is increasing (strictly,
 /// until values hundreds of IQRs out all land on `L − s`), continuous with slope 1 at the
-/// fence, and bounded. One penalty-like value (100 among values
-/// in [0, 1], or 1e150) would otherwise set the scale of the standardisation, and the GP would
-/// see the values that matter as flat. The upper tail, where the optimum is, is untouched.
+/// fence, and bounded. One penalty-like value (100 among values in [0, 1], or 1e150) would
+/// otherwise set the scale of the standardisation, and the GP would see the values that
+/// matter as flat. The upper tail, where the optimum is, is untouched.
 pub(crate) fn squeeze_far_lower_tail(y: &[f64]) -> Vec<f64> {
     let mut sorted = y.to_vec();
     sorted.sort_by(f64::total_cmp);
