@@ -264,6 +264,13 @@ struct Segment<'a, 'b> {
     spare: &'a Spare<'a>,
 }
 
+impl<'a> Segment<'a, '_> {
+    /// The planned study this segment runs.
+    fn study(&self) -> &'a StudyPlan {
+        &self.shared.plan.studies[self.study_index]
+    }
+}
+
 /// Runs (or replays) the optimizer-driven trials of one (study, repeat), a batch at a time
 /// (module docs). Returns false when the study stopped early.
 fn run_segment(
@@ -278,8 +285,7 @@ fn run_segment(
         repeat,
         ..
     } = segment;
-    let experiment = shared.experiment;
-    let study = &shared.plan.studies[study_index];
+    let (experiment, study) = (shared.experiment, segment.study());
     let q = study.optimizer.batch.max(1);
     let mut evaluators: Vec<Option<Box<dyn Evaluator>>> = (0..q).map(|_| None).collect();
     // Once a batch had to run, later logged trials cannot be this run's (batches are
@@ -335,14 +341,7 @@ fn ask_and_run(
     evaluators: &mut [Option<Box<dyn Evaluator>>],
     result: &mut UnitResult,
 ) -> Result<Option<Vec<TrialRecord>>, RunError> {
-    let Segment {
-        shared,
-        study_index,
-        repeat,
-        ..
-    } = segment;
-    let experiment = shared.experiment;
-    let study = &shared.plan.studies[study_index];
+    let (experiment, study, repeat) = (segment.shared.experiment, segment.study(), segment.repeat);
     let size = logged.len();
     if super::interrupt::requested() {
         return Err(RunError::Interrupted { trials: 0 });
@@ -438,7 +437,7 @@ fn run_batch(
         repeat,
         spare,
     } = segment;
-    let study = &shared.plan.studies[study_index];
+    let study = segment.study();
     let pending: Vec<(usize, &mut Option<Box<dyn Evaluator>>)> = evaluators
         .iter_mut()
         .enumerate()
