@@ -229,10 +229,13 @@ fn candidates(
     };
     let global = count - local;
     let sobol_seed: u32 = rng.random();
-    let mut out = Vec::with_capacity(count);
     let to_box = |u: f64, (lo, hi): (f64, f64)| (lo + u * (hi - lo)).clamp(lo, hi);
-    for i in 0..global {
-        let theta: Vec<f64> = if dims <= 256 && i < (1 << 16) {
+    // The Sobol points are a function of their index alone: made and checked on the caller's
+    // pool, kept in index order. Past what the sequence covers, uniform draws from `rng`.
+    let sobol = if dims <= 256 { global.min(1 << 16) } else { 0 };
+    let mut out: Vec<Vec<f64>> = (0..sobol)
+        .into_par_iter()
+        .map(|i| {
             (0..dims)
                 .map(|d| {
                     to_box(
@@ -240,12 +243,15 @@ fn candidates(
                         space.bounds[d],
                     )
                 })
-                .collect()
-        } else {
-            (0..dims)
-                .map(|d| to_box(rng.random::<f64>(), space.bounds[d]))
-                .collect()
-        };
+                .collect::<Vec<f64>>()
+        })
+        .filter(|theta| space.admissible(theta))
+        .collect();
+    out.reserve(count - out.len().min(count));
+    for _ in sobol..global {
+        let theta: Vec<f64> = (0..dims)
+            .map(|d| to_box(rng.random::<f64>(), space.bounds[d]))
+            .collect();
         if space.admissible(&theta) {
             out.push(theta);
         }

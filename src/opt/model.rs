@@ -303,12 +303,27 @@ impl SingleObjective {
     }
 
     fn ensure_model(&mut self) -> Result<(), OptError> {
-        let told = self.observations.len();
-        if self.model.as_ref().is_none_or(|(n, _)| *n != told) {
-            let gp = self.fit_at(told)?;
+        if self.model_is_stale() {
+            let set = self.data_at(self.observations.len());
+            self.ensure_model_on(&set)?;
+        }
+        Ok(())
+    }
+
+    /// [`SingleObjective::ensure_model`] given the training set of everything told (built
+    /// once per ask: its warp is a grid search over the values).
+    fn ensure_model_on(&mut self, set: &TrainingSet) -> Result<(), OptError> {
+        if self.model_is_stale() {
+            let told = self.observations.len();
+            let gp = self.fit_at(told, set)?;
             self.model = Some((told, gp));
         }
         Ok(())
+    }
+
+    fn model_is_stale(&self) -> bool {
+        let told = self.observations.len();
+        self.model.as_ref().is_none_or(|(n, _)| *n != told)
     }
 
     /// The model fitted by the last `ensure_model`.
@@ -316,8 +331,8 @@ impl SingleObjective {
         self.model.as_ref().and_then(|(_, gp)| gp.as_ref())
     }
 
-    fn fit_at(&mut self, told: usize) -> Result<Option<Gp>, OptError> {
-        let set = self.data_at(told);
+    /// The model at `told` on `set`, that told count's training set.
+    fn fit_at(&mut self, told: usize, set: &TrainingSet) -> Result<Option<Gp>, OptError> {
         if set.y.len() < 2 {
             return Ok(None);
         }
@@ -332,7 +347,7 @@ impl SingleObjective {
                 }
             }
         }
-        self.refit(told, &set).map(Some)
+        self.refit(told, set).map(Some)
     }
 
     /// The cold or warm fit at `told` (a refit point, or a fallback when conditioning is not
@@ -420,7 +435,7 @@ impl SingleObjective {
         };
         let set = self.data_at(told);
         let mut avoid = set.failed.clone();
-        self.ensure_model()?;
+        self.ensure_model_on(&set)?;
         let mut believer = self
             .fitted()
             .cloned()
@@ -480,8 +495,9 @@ impl SingleObjective {
     /// The plug-in incumbent `max_i μ(θ_i, c)` over the training parameters at the asked
     /// context, and the parameters of the three best by that mean.
     fn incumbents(&mut self, context: &[f64]) -> Result<Option<Incumbents>, OptError> {
-        let inputs = self.data_at(self.observations.len()).z;
-        self.ensure_model()?;
+        let set = self.data_at(self.observations.len());
+        self.ensure_model_on(&set)?;
+        let inputs = set.z;
         Ok(self
             .fitted()
             .and_then(|gp| self.incumbents_on(gp, &inputs, context)))

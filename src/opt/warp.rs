@@ -22,6 +22,8 @@
 //! λ is the best of a fixed grid (`LAMBDA_MIN..=LAMBDA_MAX` in steps of `LAMBDA_STEP`), so the
 //! warp is a deterministic function of the values and resumed runs stay bit-identical.
 
+use rayon::prelude::*;
+
 /// Smallest exponent tried (strong compression of the upper tail).
 const LAMBDA_MIN: f64 = -1.0;
 /// Largest exponent tried (expansion of the upper tail).
@@ -73,12 +75,21 @@ fn standardised(y: &[f64]) -> Option<Vec<f64>> {
     (sd > 0.0 && sd.is_finite()).then(|| y.iter().map(|v| (v - mean) / sd).collect())
 }
 
+/// The grid's λ of highest profile likelihood (the first of equals). The grid points are
+/// scored on the caller's pool and compared in grid order, so the choice does not depend on
+/// the thread count.
 fn best_lambda(z: &[f64]) -> f64 {
     let steps = ((LAMBDA_MAX - LAMBDA_MIN) / LAMBDA_STEP).round() as usize;
+    let scored: Vec<(f64, Option<f64>)> = (0..=steps)
+        .into_par_iter()
+        .map(|k| {
+            let lambda = LAMBDA_MIN + LAMBDA_STEP * k as f64;
+            (lambda, profile_log_likelihood(z, lambda))
+        })
+        .collect();
     let mut best = (f64::NEG_INFINITY, 1.0);
-    for k in 0..=steps {
-        let lambda = LAMBDA_MIN + LAMBDA_STEP * k as f64;
-        if let Some(ll) = profile_log_likelihood(z, lambda) {
+    for (lambda, ll) in scored {
+        if let Some(ll) = ll {
             if ll > best.0 {
                 best = (ll, lambda);
             }
