@@ -286,6 +286,27 @@ fn jitter_rescues_duplicated_points() {
     assert!((gp.predict(&x[0]).mean - y[0]).abs() < 1e-3);
 }
 
+/// Bounds that leave out the random starts' typical ranges (signal variance 0.3–3, noise
+/// variance 1e-6–0.1) are searched anyway: the starts fall back to the bounds.
+#[test]
+fn bounds_outside_the_typical_start_ranges_are_searched() {
+    let bounds = [(0.0, 1.0), (0.0, 1.0)];
+    let x = random_points(12, &bounds, 5);
+    let y: Vec<f64> = x.iter().map(|p| (3.0 * p[0]).sin() + p[1]).collect();
+    for (signal, noise) in [((5.0, 10.0), (0.2, 0.4)), ((0.01, 0.1), (1e-12, 1e-9))] {
+        let config = GpConfig {
+            signal_bounds: signal,
+            noise_bounds: noise,
+            restarts: 3,
+            ..GpConfig::default()
+        };
+        let gp = Gp::fit(&x, &y, &bounds, &config).unwrap();
+        let h = gp.hyperparameters();
+        assert!(h.signal_variance >= signal.0 * 0.999 && h.signal_variance <= signal.1 * 1.001);
+        assert!(h.noise_variance >= noise.0 * 0.999 && h.noise_variance <= noise.1 * 1.001);
+    }
+}
+
 #[test]
 fn same_seed_gives_identical_hyperparameters() {
     let x = random_points(20, &BRANIN_BOUNDS, 4);

@@ -35,14 +35,16 @@ fn branin_regret(kind: OptimizerKind, seed: u64) -> f64 {
     best_min(&obs) - BRANIN_MIN
 }
 
+/// Near an optimum of a noise-free objective BO must resolve small differences: with the
+/// GPs' noise floor at 1e-6 these ten seeds had a median of 2.5e-5, at 1e-8 (now) 1.3e-6.
 #[test]
-fn bo_branin_median_regret_below_1e_3() {
+fn bo_branin_median_regret_below_1e_5() {
     let regrets: Vec<f64> = (0..10)
         .map(|s| branin_regret(OptimizerKind::Bo, s))
         .collect();
     let m = median(regrets.clone());
     eprintln!("BO Branin regrets {regrets:?} median {m:e}");
-    assert!(m < 1e-3, "median regret {m}");
+    assert!(m < 1e-5, "median regret {m}");
 }
 
 #[test]

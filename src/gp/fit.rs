@@ -42,6 +42,22 @@ fn check_interval(b: (f64, f64), what: &str) -> Result<(), GpError> {
     }
 }
 
+/// The random starts draw the noise variance log-uniformly from here (or the lower bound, if
+/// higher) to 0.1: a lower noise bound lets the fit reach smaller values without spending its
+/// starts on them.
+const START_NOISE_MIN: f64 = 1e-6;
+
+/// The log-range a random start draws a variance from: the typical range within the bounds,
+/// or the whole bounds when the two do not overlap (bounds are checked to satisfy lo < hi).
+fn log_start_range(typical: (f64, f64), bounds: (f64, f64)) -> (f64, f64) {
+    let (lo, hi) = (typical.0.max(bounds.0), typical.1.min(bounds.1));
+    if lo < hi {
+        (lo.ln(), hi.ln())
+    } else {
+        (bounds.0.ln(), bounds.1.ln())
+    }
+}
+
 /// Training points from this index on are noise-free (see [`Gp::condition_keeping_scale`]).
 #[derive(Debug, Clone, Copy)]
 struct Exact(usize);
@@ -103,8 +119,10 @@ impl Gp {
             let mut t: Vec<f64> = (0..d)
                 .map(|_| if a < b { rng.random_range(a..b) } else { a })
                 .collect();
-            t.push(rng.random_range(0.3f64.ln().max(sl.ln())..3.0f64.ln().min(sh.ln())));
-            t.push(rng.random_range(nl.ln()..0.1f64.ln().min(nh.ln())));
+            let (a, b) = log_start_range((0.3, 3.0), (sl, sh));
+            t.push(rng.random_range(a..b));
+            let (a, b) = log_start_range((START_NOISE_MIN, 0.1), (nl, nh));
+            t.push(rng.random_range(a..b));
             starts.push(t);
         }
 

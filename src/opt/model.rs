@@ -110,6 +110,12 @@ const COLD_RESTARTS: usize = 2;
 const WARM_RESTARTS: usize = 0;
 /// L-BFGS iterations of a warm fit: it starts close to an optimum.
 const WARM_ITERATIONS: usize = 20;
+/// The smallest observation-noise variance the optimizers' GPs may fit (standardised, warped
+/// units). On a noise-free objective the fitted noise sits at this floor, and the GP cannot
+/// tell apart values closer than about its square root: at the GP crate's 1e-6 (an sd of
+/// 1e-3) BO stalled near an optimum (Branin, 100 seeds, regret at 50 evaluations 2.75e-5;
+/// 1.68e-6 at this floor). Noisy objectives fit their noise far above it (BENCHMARKS.md).
+const NOISE_FLOOR: f64 = 1e-8;
 /// Whether the fit after `told` observations is a cold (multi-start) one: every 5 told
 /// below 50, every 10 below 100, every 25 beyond, since a cold fit costs ~1 s at n = 250.
 /// Fits in between start from the last cold fit's hyperparameters. Anchoring warm starts to
@@ -201,6 +207,7 @@ pub(crate) fn fit_gp(
         seed,
         initial,
         lengthscale_prior: Some(LogNormalPrior::dimension_scaled(bounds.len())),
+        noise_bounds: (NOISE_FLOOR, defaults.noise_bounds.1),
         ..defaults
     };
     Gp::fit(&set.z, &set.y, bounds, &config).map_err(|e| OptError::Numerical(e.to_string()))
