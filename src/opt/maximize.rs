@@ -247,7 +247,6 @@ fn candidates(
         })
         .filter(|theta| space.admissible(theta))
         .collect();
-    out.reserve(count - out.len().min(count));
     for _ in sobol..global {
         let theta: Vec<f64> = (0..dims)
             .map(|d| to_box(rng.random::<f64>(), space.bounds[d]))
