@@ -254,6 +254,8 @@ pub struct Cpg {
     stroke: (f64, f64),
     /// State on the integration grid.
     grid: State,
+    /// The network's slope at `grid`: RK4's first stage for every step taken from it.
+    grid_slope: State,
     grid_steps: u64,
     /// Time since the last grid point, in `[0, dt)`.
     remainder: f64,
@@ -335,13 +337,14 @@ impl Cpg {
         network::wrap_phases(&mut grid);
         Cpg {
             params,
-            network,
             dt: config.dt,
             duty,
             warmup_seconds: config.warmup_seconds,
             lock_tolerance: config.lock_tolerance,
             max_warmup_seconds: config.max_warmup_seconds,
             stroke: shaping::horizontal_stroke(duty),
+            grid_slope: network.slope(&grid),
+            network,
             grid,
             grid_steps: 0,
             remainder: 0.0,
@@ -394,13 +397,16 @@ impl Cpg {
         }
         let remainder = remainder.max(0.0);
         for _ in 0..steps {
-            self.grid = self.network.rk4_step(&self.grid, self.dt);
+            self.grid = self.network.rk4_step(&self.grid, &self.grid_slope, self.dt);
             network::wrap_phases(&mut self.grid);
+            self.grid_slope = self.network.slope(&self.grid);
         }
         self.grid_steps += steps;
         self.remainder = remainder;
         self.now = if remainder > 0.0 {
-            let mut now = self.network.rk4_step(&self.grid, remainder);
+            let mut now = self
+                .network
+                .rk4_step(&self.grid, &self.grid_slope, remainder);
             network::wrap_phases(&mut now);
             now
         } else {

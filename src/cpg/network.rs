@@ -89,7 +89,8 @@ impl Network {
         state
     }
 
-    fn derivative(&self, y: &State) -> State {
+    /// The network's time derivative at `y`.
+    pub(crate) fn slope(&self, y: &State) -> State {
         let mut dy = [0.0; STATE_LEN];
         let mut sin = [0.0; OSCILLATORS];
         let mut cos = [0.0; OSCILLATORS];
@@ -127,12 +128,13 @@ impl Network {
         dy
     }
 
-    /// One classical RK4 step of length `h`.
-    pub(crate) fn rk4_step(&self, y: &State, h: f64) -> State {
-        let k1 = self.derivative(y);
-        let k2 = self.derivative(&axpy(y, 0.5 * h, &k1));
-        let k3 = self.derivative(&axpy(y, 0.5 * h, &k2));
-        let k4 = self.derivative(&axpy(y, h, &k3));
+    /// One classical RK4 step of length `h` from `y`, given its first stage
+    /// `k1 = slope(y)`: the steps taken from one grid point (the partial step of every physics
+    /// step, then the next full one) share it.
+    pub(crate) fn rk4_step(&self, y: &State, k1: &State, h: f64) -> State {
+        let k2 = self.slope(&axpy(y, 0.5 * h, k1));
+        let k3 = self.slope(&axpy(y, 0.5 * h, &k2));
+        let k4 = self.slope(&axpy(y, h, &k3));
         let mut out = *y;
         for n in 0..STATE_LEN {
             out[n] += h / 6.0 * (k1[n] + 2.0 * k2[n] + 2.0 * k3[n] + k4[n]);
