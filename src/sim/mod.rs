@@ -30,7 +30,9 @@
 //! one LU solve per constraint). With impulse joints the joints are solved with the contacts
 //! by the same PGS/TGS solver: 3.7 ms per 1-s trial at 1/240 × 2 and 6.3 ms at 1/480 × 2,
 //! against the multibody's 18.8 ms at 1/240 × 2 (medians of 41 trials, side by side in one
-//! sitting on a quiet machine), with the same convergence behaviour at equal dt (the tables
+//! sitting on a quiet machine; on today's model `cargo bench --bench sim`
+//! reads 8.7–8.9 ms at 1/480 × 2 and 5.0–5.2 ms at 1/240 × 2, 148–162 trials/s on two
+//! threads), with the same convergence behaviour at equal dt (the tables
 //! below) and every property of
 //! tests/sim_robot.rs kept (walks on its feet, turns, climbs 15°, no NaN, bit-identical).
 //! rapier also writes an impulse joint's motor impulses back (`JointMotor::impulse`), which a
