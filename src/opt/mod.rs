@@ -141,7 +141,7 @@ mod warp;
 pub use bo::Bo;
 pub use cbo::Cbo;
 pub use ehvi::Ehvi;
-pub use parego::{augmented_tchebycheff, simplex_lattice, Parego};
+pub use parego::{augmented_tchebycheff, simplex_weights, Parego};
 pub use random::RandomSearch;
 
 use crate::spec::{OptimizerKind, OptimizerSpec};

@@ -8,16 +8,20 @@
 //! A batch (`batch = q`, `opt::batch`) gives each point its own scalarisation, the weights
 //! of told + i (as qParEGO does), fitted on the real observations, and conditioned on the
 //! batch's earlier points at that model's mean (Kriging believer). Measured on ZDT1 (10
-//! seeds, 100 evaluations, q = 4): hypervolume 0.8535 against 0.8552 sequential, and 0.8398
-//! with one scalarisation for the whole batch.
+//! seeds, 100 evaluations, q = 4): hypervolume 0.8579 against 0.8587 sequential (with the
+//! lattice weights below: 0.8535 against 0.8552, and 0.8398 with one scalarisation for the
+//! whole batch).
 //!
-//! Weights: uniformly one of the simplex-lattice vectors with components in {0, 1/s, …, 1},
-//! s = 10 (11 vectors for 2 objectives, 66 for 3), as in the paper; above 5 objectives the
-//! lattice is large, so λ is drawn uniformly on the simplex instead.
+//! Weights: the ask after `told` observations takes point `told` of a low-discrepancy
+//! sequence that is uniform on the simplex ([`simplex_weights`]), shifted by the seed. The
+//! paper draws one of the simplex-lattice vectors with components in {0, 1/s, …, 1}, s = 10,
+//! and so was this module until 2026-12: with 2 objectives that is 11 directions, and the
+//! Tchebycheff optima of 11 directions cover at most 85.6 % of VLMOP2's front hypervolume
+//! however well each is optimised (41 evenly spaced directions: 95.7 %). BoTorch's ParEGO
+//! draws its weights uniformly on the simplex; a low-discrepancy sequence spreads the same
+//! distribution more evenly over a short run.
 
 use rand::Rng;
-use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Exp1};
 
 use super::acquisition::Acquisition;
 use super::batch::Believer;
@@ -29,10 +33,6 @@ use super::{
 };
 use crate::gp::{Gp, Hyperparameters};
 use crate::spec::OptimizerSpec;
-
-/// Lattice resolution `s` of the weight vectors.
-pub const LATTICE_STEPS: usize = 10;
-const MAX_LATTICE_OBJECTIVES: usize = 5;
 
 #[derive(Debug, Clone)]
 pub struct Parego {
@@ -211,45 +211,49 @@ impl Parego {
         }
     }
 
-    /// The weight vector of the ask after `told` observations.
+    /// The weight vector of the ask after `told` observations: a function of the seed and
+    /// `told` alone, so a resumed run draws the same weights.
     pub fn weights(&self, told: usize) -> Vec<f64> {
-        let mut rng = ask_rng(self.seed ^ 0x7E16_4735, told);
-        draw_weights(self.problem.senses.len(), &mut rng)
+        let k = self.problem.senses.len();
+        let mut rng = ask_rng(self.seed ^ 0x7E16_4735, 0);
+        let offset: Vec<f64> = (0..k.saturating_sub(1)).map(|_| rng.random()).collect();
+        simplex_weights(k, told, &offset)
     }
 }
 
-/// All vectors of `k` non-negative multiples of 1/s summing to 1, in lexicographic order.
-pub fn simplex_lattice(k: usize, s: usize) -> Vec<Vec<f64>> {
-    fn rec(k: usize, left: usize, s: usize, prefix: &mut Vec<usize>, out: &mut Vec<Vec<f64>>) {
-        if prefix.len() + 1 == k {
-            prefix.push(left);
-            out.push(prefix.iter().map(|&c| c as f64 / s as f64).collect());
-            prefix.pop();
-            return;
-        }
-        for c in 0..=left {
-            prefix.push(c);
-            rec(k, left - c, s, prefix, out);
-            prefix.pop();
-        }
+/// Point `index` of the additive-recurrence sequence R_d (Roberts 2018: the j-th coordinate
+/// steps by φ_d^-j, φ_d the positive root of x^(d+1) = x + 1; for d = 1 the golden ratio) in
+/// [0, 1)^d, d = k - 1, shifted by `offset` (d values in [0, 1)), and mapped to the simplex of
+/// `k` weights by sorted spacings (uniform points of the cube map to uniform weights). Each
+/// weight is ≥ 0 and they sum to 1.
+pub fn simplex_weights(k: usize, index: usize, offset: &[f64]) -> Vec<f64> {
+    let d = k.saturating_sub(1);
+    if d == 0 {
+        return vec![1.0; k];
     }
-    let mut out = Vec::new();
-    if k > 0 {
-        rec(k, s, s, &mut Vec::new(), &mut out);
+    // Newton's method on x^(d+1) - x - 1 from 2 (convex there, so it descends to the root).
+    let mut phi = 2.0_f64;
+    for _ in 0..64 {
+        let pow_d = (0..d).fold(1.0, |p, _| p * phi);
+        phi -= (pow_d * phi - phi - 1.0) / ((d + 1) as f64 * pow_d - 1.0);
     }
-    out
-}
-
-fn draw_weights(k: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    if k <= MAX_LATTICE_OBJECTIVES {
-        let lattice = simplex_lattice(k, LATTICE_STEPS);
-        let i = rng.random_range(0..lattice.len());
-        lattice[i].clone()
-    } else {
-        let e: Vec<f64> = (0..k).map(|_| Exp1.sample(rng)).collect();
-        let total: f64 = e.iter().sum();
-        e.iter().map(|v| v / total).collect()
+    let mut alpha = 1.0;
+    let mut u: Vec<f64> = (0..d)
+        .map(|j| {
+            alpha /= phi;
+            let step = (index as f64 * alpha).fract();
+            (offset.get(j).copied().unwrap_or(0.0) + step).fract()
+        })
+        .collect();
+    u.sort_by(f64::total_cmp);
+    let mut weights = Vec::with_capacity(k);
+    let mut last = 0.0;
+    for v in u {
+        weights.push(v - last);
+        last = v;
     }
+    weights.push(1.0 - last);
+    weights
 }
 
 /// Augmented Tchebycheff of normalised minimisation-form objectives.
@@ -361,12 +365,47 @@ mod tests {
     use super::*;
 
     #[test]
-    fn lattice_sizes_and_sums() {
-        assert_eq!(simplex_lattice(2, 10).len(), 11);
-        assert_eq!(simplex_lattice(3, 10).len(), 66);
-        for w in simplex_lattice(3, 10) {
-            assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    fn weights_lie_on_the_simplex() {
+        for k in [1_usize, 2, 3, 6] {
+            let offset = vec![0.37; k.saturating_sub(1)];
+            for i in 0..200 {
+                let w = simplex_weights(k, i, &offset);
+                assert_eq!(w.len(), k);
+                assert!(w.iter().all(|&v| v >= 0.0), "{w:?}");
+                assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{w:?}");
+            }
         }
+    }
+
+    #[test]
+    fn two_objective_weights_spread_evenly() {
+        // The golden-ratio sequence: 90 points leave no gap in [0, 1] over 2.7 / 90 (the
+        // three-distance theorem bounds it by about φ² / n); 90 i.i.d. uniform draws leave
+        // a largest gap of about ln(90) / 90 = 5 / 90.
+        let mut first: Vec<f64> = (0..90)
+            .map(|i| simplex_weights(2, i, &[0.123])[0])
+            .collect();
+        first.push(0.0);
+        first.push(1.0);
+        first.sort_by(f64::total_cmp);
+        let gap = first.windows(2).map(|p| p[1] - p[0]).fold(0.0, f64::max);
+        assert!(gap < 2.7 / 90.0, "largest gap {gap}");
+    }
+
+    #[test]
+    fn the_golden_ratio_for_two_objectives() {
+        // Index 1 from offset 0 steps by 1/φ = 0.618…
+        let w = simplex_weights(2, 1, &[0.0]);
+        assert!((w[0] - (5.0_f64.sqrt() - 1.0) / 2.0).abs() < 1e-12, "{w:?}");
+        // φ_2 is the plastic number 1.3247…: index 1 steps by 1/φ and 1/φ².
+        let p = 1.324_717_957_244_746;
+        let w = simplex_weights(3, 1, &[0.0, 0.0]);
+        let mut u = [1.0 / p, 1.0 / (p * p)];
+        u.sort_by(f64::total_cmp);
+        assert!(
+            (w[0] - u[0]).abs() < 1e-12 && (w[1] - (u[1] - u[0])).abs() < 1e-12,
+            "{w:?}"
+        );
     }
 
     #[test]
