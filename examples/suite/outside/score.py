@@ -27,14 +27,20 @@ def quartiles(v):
     return statistics.median(v), v[len(v) // 4], v[(3 * len(v)) // 4]
 
 
-if len(sys.argv) == 5:
-    run, ref, truth = sys.argv[1], (float(sys.argv[2]), float(sys.argv[3])), float(sys.argv[4])
+def successes(run, take):
+    """Per repeat, (trial, take(objectives)) of every successful trial in RUN/trials.jsonl."""
     runs = {}
     with open(os.path.join(run, "trials.jsonl")) as log:
         for line in log:
             r = json.loads(line)
             if r.get("status") == "ok":
-                runs.setdefault(r["repeat"], []).append((r["trial"], r["objectives"][:2]))
+                runs.setdefault(r["repeat"], []).append((r["trial"], take(r["objectives"])))
+    return runs
+
+
+if len(sys.argv) == 5:
+    run, ref, truth = sys.argv[1], (float(sys.argv[2]), float(sys.argv[3])), float(sys.argv[4])
+    runs = successes(run, lambda o: o[:2])
     for n in (20, 50, 100):
         m, q1, q3 = quartiles(hypervolume([p for t, p in trials if t < n], ref)
                               for trials in runs.values())
@@ -43,13 +49,7 @@ if len(sys.argv) == 5:
     sys.exit(0)
 
 run, minimum = sys.argv[1], float(sys.argv[2])
-runs = {}
-with open(os.path.join(run, "trials.jsonl")) as log:
-    for line in log:
-        r = json.loads(line)
-        if r.get("status") == "ok":
-            runs.setdefault(r["repeat"], []).append((r["trial"], r["objectives"][0]))
+runs = successes(run, lambda o: o[0])
 for n in (20, 30, 50):
-    v = sorted(min(y for t, y in trials if t < n) - minimum for trials in runs.values())
-    q1, q3 = v[len(v) // 4], v[(3 * len(v)) // 4]
-    print(f"n = {n}: median {statistics.median(v):.3e} [{q1:.2e}, {q3:.2e}] over {len(v)} repeats")
+    m, q1, q3 = quartiles(min(y for t, y in trials if t < n) - minimum for trials in runs.values())
+    print(f"n = {n}: median {m:.3e} [{q1:.2e}, {q3:.2e}] over {len(runs)} repeats")
