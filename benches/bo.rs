@@ -8,7 +8,7 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use flik::eval::benchmarks::functions::{hartmann6, zdt1};
 use flik::opt::{default_spec, Bo, Ehvi, Observation, Optimizer, Outcome, Parego, Problem};
-use flik::spec::{OptimizerKind, Sense};
+use flik::spec::{OptimizerKind, OptimizerSpec, ParegoModel, Sense};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -78,20 +78,30 @@ fn bo_step_after(c: &mut Criterion, n: usize, d: usize, kind: &str) {
     });
 }
 
+/// One ParEGO step at n = 50 on 6-D ZDT1, with each model (`composite`, the default, fits
+/// one GP per objective; `scalarised` one GP of the scalarised values).
 fn parego_step(c: &mut Criterion) {
-    let problem = Problem::new(vec![(0.0, 1.0); 6], vec![Sense::Minimize, Sense::Minimize]);
-    let spec = default_spec(OptimizerKind::Parego, 10, 90);
-    let mut fresh = Parego::new(&spec, problem, 0).unwrap();
-    for o in history(50, 6, |x| zdt1(x).to_vec()) {
-        fresh.tell(o);
+    for (name, model) in [
+        ("parego_step_n50_d6", ParegoModel::Composite),
+        ("parego_scalarised_step_n50_d6", ParegoModel::Scalarised),
+    ] {
+        let problem = Problem::new(vec![(0.0, 1.0); 6], vec![Sense::Minimize, Sense::Minimize]);
+        let spec = OptimizerSpec {
+            model,
+            ..default_spec(OptimizerKind::Parego, 10, 90)
+        };
+        let mut fresh = Parego::new(&spec, problem, 0).unwrap();
+        for o in history(50, 6, |x| zdt1(x).to_vec()) {
+            fresh.tell(o);
+        }
+        c.bench_function(name, |b| {
+            b.iter_batched(
+                || fresh.clone(),
+                |mut p| p.ask(&[]).unwrap(),
+                BatchSize::SmallInput,
+            )
+        });
     }
-    c.bench_function("parego_step_n50_d6", |b| {
-        b.iter_batched(
-            || fresh.clone(),
-            |mut p| p.ask(&[]).unwrap(),
-            BatchSize::SmallInput,
-        )
-    });
 }
 
 /// One ehvi step at n = 100 (two GPs, cold fits at this told count) on 6-D ZDT1.

@@ -18,8 +18,8 @@ Examples:
 
 --set keys: repeat, seed, trial, timeout, on_failure, design, optimizer.init,
   optimizer.iterations, optimizer.acquisition, optimizer.kernel, optimizer.design,
-  optimizer.beta, optimizer.candidates, optimizer.rho, optimizer.batch, plan.steps,
-  plan.candidates, plan.risk, plan.refine, plan.grid";
+  optimizer.beta, optimizer.candidates, optimizer.rho, optimizer.batch, optimizer.model,
+  plan.steps, plan.candidates, plan.risk, plan.refine, plan.grid";
 
 /// flik: a declarative experiment language for learning legged locomotion.
 #[derive(Debug, Parser)]

@@ -119,8 +119,8 @@ fn zdt1_2d_hypervolume(kind: OptimizerKind, seed: u64, outlier: Option<f64>) -> 
 /// One made-up value (f2 = 1e6 where the others lie in [0, 10]) must not stretch an
 /// objective's scale so far that the front's differences vanish (`opt::warp`'s squeeze, in
 /// ParEGO's normalisation and EHVI's models). Without the squeeze ParEGO's median here was
-/// 0.634 (0.814 with no outlier; 0.788 with the squeeze); EHVI's fell as far through the
-/// external evaluator (BENCHMARKS.md). About 15 s in the dev profile.
+/// 0.634 (0.814 with no outlier; 0.788 with the squeeze; the composite model: 0.840 and
+/// 0.804); EHVI's fell as far through the external evaluator (BENCHMARKS.md). About 15 s in the dev profile.
 #[test]
 fn one_huge_value_does_not_flatten_the_front() {
     for (kind, floor) in [(OptimizerKind::Parego, 0.75), (OptimizerKind::Ehvi, 0.80)] {
@@ -140,4 +140,44 @@ fn one_huge_value_does_not_flatten_the_front() {
             "{kind:?}: {hurt:.4} with the outlier ({clean:.4} without)"
         );
     }
+}
+
+/// VLMOP2 (Fonseca–Fleming, n = 2, on [-2, 2]²: a concave front, true hypervolume 0.342113
+/// at (1, 1)) for 40 evaluations (10 initial): the hypervolume of the told values.
+fn vlmop2_hypervolume(model: flik::spec::ParegoModel, seed: u64) -> f64 {
+    let problem = Problem::new(vec![(-2.0, 2.0); 2], vec![Sense::Minimize, Sense::Minimize]);
+    let spec = flik::spec::OptimizerSpec {
+        model,
+        ..default_spec(OptimizerKind::Parego, 10, 30)
+    };
+    let mut opt = Parego::new(&spec, problem, seed).unwrap();
+    let c = std::f64::consts::FRAC_1_SQRT_2;
+    run_loop(&mut opt, 40, |x| {
+        let d = |s: f64| (x[0] - s * c).powi(2) + (x[1] - s * c).powi(2);
+        Some(vec![1.0 - (-d(1.0)).exp(), 1.0 - (-d(-1.0)).exp()])
+    })
+    .unwrap();
+    opt.hypervolume(&[1.0, 1.0])
+}
+
+/// The default composite model (one GP per objective, `opt::scalarised`) against the
+/// scalarised one (Knowles's single GP of the scalarised values) on a problem neither was
+/// tuned on, 5 seeds at 40 evaluations. Measured medians: 0.3162 against 0.2746 (at 100
+/// evaluations, 10 seeds: 0.3343 against 0.3215, BENCHMARKS.md).
+#[test]
+fn the_composite_model_beats_the_scalarised_one_on_a_concave_front() {
+    use flik::spec::ParegoModel;
+    let composite = median(
+        (1..=5)
+            .map(|s| vlmop2_hypervolume(ParegoModel::Composite, s))
+            .collect(),
+    );
+    let scalarised = median(
+        (1..=5)
+            .map(|s| vlmop2_hypervolume(ParegoModel::Scalarised, s))
+            .collect(),
+    );
+    eprintln!("VLMOP2 at 40: composite {composite:.4}, scalarised {scalarised:.4}");
+    assert!(composite > scalarised, "{composite:.4} vs {scalarised:.4}");
+    assert!(composite >= 0.9 * 0.342_113, "{composite:.4}");
 }

@@ -155,7 +155,7 @@ impl Cx {
     /// Whether `key` is an option of the optimizer `kind`; reports it when it is unknown or
     /// belongs to another optimizer.
     fn option_applies(&mut self, kind: OptimizerKind, key: &ast::Ident) -> bool {
-        const OPTIONS: [&str; 9] = [
+        const OPTIONS: [&str; 10] = [
             "init",
             "iterations",
             "batch",
@@ -165,13 +165,14 @@ impl Cx {
             "beta",
             "candidates",
             "rho",
+            "model",
         ];
         let applicable = match key.name.as_str() {
             "iterations" | "batch" => true,
             "init" | "acquisition" | "kernel" | "design" | "beta" | "candidates" => {
                 kind != OptimizerKind::Random
             }
-            "rho" => kind == OptimizerKind::Parego,
+            "rho" | "model" => kind == OptimizerKind::Parego,
             _ => {
                 self.err(Error::UnknownName {
                     what: "optimizer option",
@@ -190,6 +191,7 @@ impl Cx {
                 span: key.span.miette(),
                 help: Some(match key.name.as_str() {
                     "rho" => "rho is ParEGO's scalarisation weight".into(),
+                    "model" => "model chooses what ParEGO's GPs model".into(),
                     _ => "random search takes only `iterations` and `batch`".into(),
                 }),
             });
@@ -248,6 +250,12 @@ impl Cx {
             "kernel" => {
                 if let Some(k) = self.keyword_value(value, &what, &key.name, KernelKind::KEYWORDS) {
                     spec.kernel = k;
+                }
+            }
+            "model" => {
+                if let Some(m) = self.keyword_value(value, &what, &key.name, ParegoModel::KEYWORDS)
+                {
+                    spec.model = m;
                 }
             }
             _ => {

@@ -13,7 +13,7 @@ pub struct Override {
 }
 
 /// Keys `--set` accepts.
-pub const OVERRIDE_KEYS: [&str; 19] = [
+pub const OVERRIDE_KEYS: [&str; 20] = [
     "repeat",
     "seed",
     "trial",
@@ -29,6 +29,7 @@ pub const OVERRIDE_KEYS: [&str; 19] = [
     "optimizer.candidates",
     "optimizer.rho",
     "optimizer.batch",
+    "optimizer.model",
     "plan.steps",
     "plan.candidates",
     "plan.risk",

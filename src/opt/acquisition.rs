@@ -119,6 +119,11 @@ const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_8;
 /// `ln(π/2) / 2`.
 const HALF_LN_PI_OVER_2: f64 = 0.225_791_352_644_727_4;
 
+/// `ln φ(z)`.
+pub(crate) fn log_normal_pdf(z: f64) -> f64 {
+    -0.5 * z * z - LN_SQRT_2PI
+}
+
 /// Standard normal density.
 pub fn normal_pdf(z: f64) -> f64 {
     FRAC_1_SQRT_2PI * (-0.5 * z * z).exp()
@@ -153,9 +158,11 @@ pub fn log_h(z: f64) -> f64 {
     }
 }
 
-/// `ln(1 − eˣ)` for `x < 0`, accurate near 0 and far below it.
-fn log1mexp(x: f64) -> f64 {
-    if x > -std::f64::consts::LN_2 {
+/// `ln(1 − eˣ)` for `x < 0`, accurate near 0 and far below it; `−∞` for `x ≥ 0`.
+pub(crate) fn log1mexp(x: f64) -> f64 {
+    if x >= 0.0 {
+        f64::NEG_INFINITY
+    } else if x > -std::f64::consts::LN_2 {
         (-x.exp_m1()).ln()
     } else {
         (-x.exp()).ln_1p()

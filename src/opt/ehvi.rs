@@ -17,21 +17,23 @@
 //! `infer_reference_point`), which leaves the extremes of the front no credit early on. Hyperparameters follow ParEGO's told-count schedule (`model::is_cold_fit`), per
 //! objective, so resumed runs propose exactly what uninterrupted ones do.
 
-use super::acquisition::{log_h, log_normal_cdf};
+use super::acquisition::{log1mexp, log_h, log_normal_cdf, log_normal_pdf};
 use super::batch::Believer;
 use super::maximize::{finite_or_worst, maximize_objective, Objective, Space};
-use super::model::{cold_anchor, fit_gp, to_max, training_set, Settings, TrainingSet};
+use super::model::{Settings, TrainingSet};
+use super::objectives::{self, ObjectiveFits};
 use super::random::recommend_observed;
-use super::{batch_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem};
-use crate::gp::{Gp, Hyperparameters};
+use super::{batch_rng, pareto, Observation, OptError, Optimizer, Problem};
+use crate::gp::Gp;
 use crate::spec::{OptimizerSpec, Sense};
 
 /// Local candidates are drawn around at most this many front members.
 const MAX_INCUMBENTS: usize = 8;
 /// Share of each front range added to the front's nadir to make the reference point.
 const REFERENCE_MARGIN: f64 = 0.1;
-const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_8;
 const MIN_VARIANCE: f64 = 1e-30;
+/// Mixed into the seeds of the per-objective fits.
+const FIT_SALT: u64 = 0x510E_527F;
 
 #[derive(Debug, Clone)]
 pub struct Ehvi {
@@ -40,8 +42,8 @@ pub struct Ehvi {
     seed: u64,
     design: Vec<Vec<f64>>,
     observations: Vec<Observation>,
-    /// Per objective: hyperparameters of the cold fit at a told count (warm starts).
-    anchors: Vec<Option<(usize, Hyperparameters)>>,
+    /// Per objective: the fits' warm starts.
+    fits: ObjectiveFits,
 }
 
 impl Ehvi {
@@ -61,84 +63,18 @@ impl Ehvi {
             seed,
             design,
             observations: Vec::new(),
-            anchors: vec![None; k],
+            fits: ObjectiveFits::new(k, spec.kernel, seed, FIT_SALT),
         })
     }
 
     /// Minimisation form of every observation (None: failed or malformed).
     fn minimisation_values(&self, told: usize) -> Vec<Option<Vec<f64>>> {
-        let k = self.problem.senses.len();
-        self.observations[..told]
-            .iter()
-            .map(|o| match &o.outcome {
-                Outcome::Values(v) if v.len() == k => v
-                    .iter()
-                    .zip(&self.problem.senses)
-                    .map(|(&x, &s)| to_max(x, s).map(|m| -m))
-                    .collect(),
-                _ => None,
-            })
-            .collect()
+        objectives::minimisation_values(&self.observations, &self.problem, told)
     }
 
     /// The training set of objective `j` (maximisation form) from the first `told` told.
     fn objective_set(&self, told: usize, j: usize) -> TrainingSet {
-        let items = self.observations[..told]
-            .iter()
-            .zip(self.minimisation_values(told))
-            .map(|(o, m)| (o.x.clone(), m.map(|m| -m[j])))
-            .collect();
-        let mut set = training_set(items, self.problem.on_failure);
-        // One far-off value must not set the GP's scale (maximisation form here, so the bad
-        // tail is the lower one; `propose` squeezes the same values for its front).
-        set.y = super::warp::squeeze_far_lower_tail(&set.y);
-        set
-    }
-
-    fn fit_seed(&self, told: usize, j: usize) -> u64 {
-        splitmix64(self.seed ^ splitmix64(told as u64 ^ 0x510E_527F ^ ((j as u64) << 40)))
-    }
-
-    /// The GP of objective `j` after `told` observations: cold (multi-start) at the
-    /// schedule's told counts, otherwise a short fit warm-started from the last cold one.
-    fn fit_objective(&mut self, told: usize, j: usize, set: &TrainingSet) -> Result<Gp, OptError> {
-        let kernel = self.settings.kernel;
-        let bounds = self.problem.bounds.clone();
-        let anchor_told = cold_anchor(told);
-        let cached = self.anchors[j]
-            .as_ref()
-            .is_some_and(|(n, _)| *n == anchor_told);
-        if anchor_told != told && !cached {
-            let anchor_set = self.objective_set(anchor_told, j);
-            self.anchors[j] = if anchor_set.y.len() >= 2 {
-                let gp = fit_gp(
-                    &anchor_set,
-                    &bounds,
-                    kernel,
-                    self.fit_seed(anchor_told, j),
-                    None,
-                )?;
-                Some((anchor_told, gp.hyperparameters().clone()))
-            } else {
-                None
-            };
-        }
-        let initial = self.anchors[j]
-            .as_ref()
-            .filter(|(n, _)| *n == anchor_told && anchor_told != told)
-            .map(|(_, h)| h.clone());
-        let warm = initial.is_some();
-        let seed = self.fit_seed(told, j);
-        match fit_gp(set, &bounds, kernel, seed, initial) {
-            Ok(gp) => {
-                if !warm {
-                    self.anchors[j] = Some((told, gp.hyperparameters().clone()));
-                }
-                Ok(gp)
-            }
-            Err(_) if warm => fit_gp(set, &bounds, kernel, seed, None),
-            Err(e) => Err(e),
-        }
+        objectives::objective_set(&self.observations, &self.problem, told, j)
     }
 
     /// Indices of the told observations on the Pareto front (raw values, problem senses).
@@ -182,17 +118,6 @@ pub fn infer_reference(front: &[Vec<f64>], observed: &[Vec<f64>]) -> Vec<f64> {
         .collect()
 }
 
-/// `ln(1 − eˣ)` for `x ≤ 0`.
-fn log1mexp(x: f64) -> f64 {
-    if x >= 0.0 {
-        f64::NEG_INFINITY
-    } else if x > -std::f64::consts::LN_2 {
-        (-x.exp_m1()).ln()
-    } else {
-        (-x.exp()).ln_1p()
-    }
-}
-
 /// `ln(Φ(b) − Φ(a))` for `a < b` (a may be −∞), accurate in both tails.
 fn log_cdf_difference(a: f64, b: f64) -> f64 {
     if a == f64::NEG_INFINITY {
@@ -206,10 +131,6 @@ fn log_cdf_difference(a: f64, b: f64) -> f64 {
         let (hi, lo) = (log_normal_cdf(b), log_normal_cdf(a));
         hi + log1mexp(lo - hi)
     }
-}
-
-fn log_pdf(z: f64) -> f64 {
-    -0.5 * z * z - LN_SQRT_2PI
 }
 
 /// One factor `ln E[(hi − max(lo, Y))⁺]` for `Y ~ N(mu, sigma²)`, with its derivatives in
@@ -227,9 +148,9 @@ fn log_factor(lo: f64, hi: f64, mu: f64, sigma: f64, with_gradient: bool) -> (f6
         return (log_t, 0.0, 0.0);
     }
     let d_mu = -(log_cdf_difference(zl, zu) - log_t).exp();
-    let mut d_sigma = (log_pdf(zu) - log_t).exp();
+    let mut d_sigma = (log_normal_pdf(zu) - log_t).exp();
     if zl.is_finite() {
-        d_sigma -= (log_pdf(zl) - log_t).exp();
+        d_sigma -= (log_normal_pdf(zl) - log_t).exp();
     }
     (log_t, d_mu, d_sigma)
 }
@@ -438,7 +359,9 @@ impl Optimizer for Ehvi {
         }
         let mut believers = Vec::with_capacity(k);
         for (j, set) in sets.iter().enumerate() {
-            let gp = self.fit_objective(told, j, set)?;
+            let gp = self
+                .fits
+                .fit(&self.observations, &self.problem, told, j, set)?;
             believers.push(Believer::new(gp, set, self.problem.bounds.clone()));
         }
         let mut avoid = sets[0].failed.clone();

@@ -39,8 +39,13 @@
 //! - Batches ([`batch`]): the Kriging believer. After each pick the model is conditioned
 //!   on its own posterior mean there, noise-free (each objective's, for EHVI), with the
 //!   hyperparameters of the fit at the batch's told count, and the acquisition is maximised
-//!   again; ParEGO gives each point its own scalarisation, whose model believes the batch's
-//!   earlier points. Random search draws what q sequential asks would.
+//!   again; ParEGO gives each point its own scalarisation, whose model (each objective's
+//!   GP, or the scalarisation's) believes the batch's earlier points. Random search draws
+//!   what q sequential asks would.
+//! - Several objectives: [`Ehvi`] and [`Parego`]. Both (ParEGO by default) model each
+//!   objective with its own GP (`objectives`); ParEGO's composite acquisition is
+//!   `scalarised` (its `model = scalarised` fits one GP to the scalarised values instead),
+//!   EHVI's is in `ehvi`; the dominance and hypervolume code is [`pareto`].
 
 pub mod acquisition;
 pub mod batch;
@@ -132,10 +137,12 @@ pub mod design;
 pub mod ehvi;
 pub mod maximize;
 mod model;
+mod objectives;
 mod parego;
 pub mod pareto;
 mod qp;
 mod random;
+mod scalarised;
 mod warp;
 
 pub use bo::Bo;

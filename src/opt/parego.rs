@@ -1,16 +1,27 @@
-//! ParEGO (Knowles 2006): each ask normalises the observed objectives to [0, 1] by their
-//! observed ranges (in minimisation form, after each objective's far bad tail is squeezed,
-//! `warp::squeeze_bad_tails`, so one far-off value cannot set a range), draws a weight
-//! vector λ, scalarises with the augmented Tchebycheff function
-//! `f_λ = max_j λ_j f_j + ρ Σ_j λ_j f_j`, fits a GP to `-f_λ` and proposes the EI maximiser
-//! (one BO step).
+//! ParEGO (Knowles 2006): each ask draws a weight vector λ, normalises the objectives
+//! (minimisation form, each objective's far bad tail squeezed, `warp::squeeze_bad_tails`, so
+//! one far-off value cannot set a range), scalarises with the augmented Tchebycheff function
+//! `f_λ = max_j λ_j f_j + ρ Σ_j λ_j f_j` and proposes the maximiser of an expected
+//! improvement of `f_λ`. What is modelled is the spec's `model`:
+//! - `composite` (the default): one GP per objective (`opt::objectives`), and the log EI of
+//!   the scalarisation of their predictions (`opt::scalarised`), each objective normalised by
+//!   the observed front's extent from a utopian point below its ideal
+//!   ([`composite_normalisation`]). Each objective alone is as smooth as the problem, where
+//!   the scalarised values have a kink wherever two weighted objectives tie. Measured against
+//!   `scalarised` (10 seeds, 100 evaluations, BENCHMARKS.md) it gains on every two- and
+//!   three-objective problem of the suite and outside it: VLMOP2 0.3215 → 0.3343 (94.0 → 97.7 %
+//!   of the true front), Branin–Currin 57.09 → 58.25, DTLZ2 0.6136 → 0.6927, ZDT3 1.3079 →
+//!   1.3179.
+//! - `scalarised`: the paper's (and Knowles's) ParEGO, one GP fitted to `-f_λ` of the
+//!   observed values normalised to [0, 1] by their observed ranges, and plain EI.
 //!
 //! A batch (`batch = q`, `opt::batch`) gives each point its own scalarisation, the weights
-//! of told + i (as qParEGO does), fitted on the real observations, and conditioned on the
-//! batch's earlier points at that model's mean (Kriging believer). Measured on ZDT1 (10
-//! seeds, 100 evaluations, q = 4): hypervolume 0.8579 against 0.8587 sequential (with the
-//! lattice weights below: 0.8535 against 0.8552, and 0.8398 with one scalarisation for the
-//! whole batch).
+//! of told + i (as qParEGO does), and conditions the model on the batch's earlier points at
+//! its mean (Kriging believer): the composite model's every objective GP, the scalarised
+//! model's GP of that point's own scalarisation, fitted on the real observations. Measured on
+//! ZDT1 with the scalarised model (10 seeds, 100 evaluations, q = 4): hypervolume 0.8579
+//! against 0.8587 sequential (with the lattice weights below: 0.8535 against 0.8552, and
+//! 0.8398 with one scalarisation for the whole batch).
 //!
 //! Weights: the ask after `told` observations takes point `told` of a low-discrepancy
 //! sequence that is uniform on the simplex ([`simplex_weights`]), shifted by the seed. The
@@ -25,14 +36,23 @@ use rand::Rng;
 
 use super::acquisition::Acquisition;
 use super::batch::Believer;
+use super::maximize::maximize_objective;
 use super::maximize::{maximize, Score, Space};
 use super::model::{cold_anchor, fit_gp, to_max, training_set, Settings, TrainingSet};
+use super::objectives::{self, ObjectiveFits};
 use super::random::recommend_observed;
+use super::scalarised::{lattice_draws, LogScalarisedEi};
 use super::{
     ask_rng, batch_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem,
 };
 use crate::gp::{Gp, Hyperparameters};
-use crate::spec::OptimizerSpec;
+use crate::spec::{OptimizerSpec, ParegoModel};
+
+/// The composite model's utopian point: this share of each objective's observed range below
+/// the front's best value ([`composite_normalisation`]).
+const UTOPIA_MARGIN: f64 = 0.1;
+/// Mixed into the seeds of the composite model's per-objective fits.
+const FIT_SALT: u64 = 0x9B05_688C;
 
 #[derive(Debug, Clone)]
 pub struct Parego {
@@ -44,6 +64,9 @@ pub struct Parego {
     observations: Vec<Observation>,
     /// Hyperparameters of the cold fit at a given told count (warm starts; see `fit_at`).
     anchor: Option<(usize, Hyperparameters)>,
+    model: ParegoModel,
+    /// The composite model's per-objective fits.
+    fits: ObjectiveFits,
 }
 
 impl Parego {
@@ -64,6 +87,7 @@ impl Parego {
         // single-objective BO; ParEGO is defined with EI.
         settings.acquisition = Acquisition::from_spec(crate::spec::AcquisitionKind::Ei, spec.beta);
         let design = settings.initial_design(&problem, seed)?;
+        let problem_objectives = problem.senses.len();
         Ok(Parego {
             problem,
             settings,
@@ -72,6 +96,8 @@ impl Parego {
             design,
             observations: Vec::new(),
             anchor: None,
+            model: spec.model,
+            fits: ObjectiveFits::new(problem_objectives, spec.kernel, seed, FIT_SALT),
         })
     }
 
@@ -221,6 +247,139 @@ impl Parego {
     }
 }
 
+impl Parego {
+    /// `q` uniform feasible points: the proposals while fewer than two observations succeeded.
+    fn uniform_points(&self, told: usize, q: usize) -> Result<Vec<Vec<f64>>, OptError> {
+        (0..q)
+            .map(|i| {
+                let mut rng = batch_rng(self.seed, told, i);
+                let mut pts = super::design::uniform_feasible(
+                    1,
+                    &self.problem.bounds,
+                    &self.problem.constraints,
+                    &mut rng,
+                )?;
+                pts.pop().ok_or(OptError::Infeasible)
+            })
+            .collect()
+    }
+
+    /// The composite model's batch (`model = composite`, `opt::scalarised`): one GP per
+    /// objective, each position's weights those a sequential run would draw after
+    /// `told + i` observations, and the batch's earlier points believed by every objective's
+    /// GP (`opt::batch`).
+    fn ask_composite(&mut self, told: usize, q: usize) -> Result<Vec<Vec<f64>>, OptError> {
+        let k = self.problem.senses.len();
+        let sets: Vec<TrainingSet> = (0..k)
+            .map(|j| objectives::objective_set(&self.observations, &self.problem, told, j))
+            .collect();
+        if sets.iter().any(|s| s.y.len() < 2) {
+            return self.uniform_points(told, q);
+        }
+        let (low, range) = composite_normalisation(&sets);
+        let mut believers = Vec::with_capacity(k);
+        for (j, set) in sets.iter().enumerate() {
+            let gp = self
+                .fits
+                .fit(&self.observations, &self.problem, told, j, set)?;
+            believers.push(Believer::new(gp, set, self.problem.bounds.clone()));
+        }
+        let draws = lattice_draws(k - 1);
+        let mut avoid = sets[0].failed.clone();
+        let mut batch: Vec<Vec<f64>> = Vec::with_capacity(q);
+        for i in 0..q {
+            let weights = self.weights(told + i);
+            // The scalarisation of every point the models hold, real or believed.
+            let points = believers[0].inputs().len();
+            let scalarised: Vec<f64> = (0..points)
+                .map(|t| {
+                    let normalised: Vec<f64> = (0..k)
+                        .map(|j| (-believers[j].values()[t] - low[j]) / range[j])
+                        .collect();
+                    augmented_tchebycheff(&normalised, &weights, self.rho)
+                })
+                .collect();
+            let mut order: Vec<usize> = (0..points).collect();
+            order.sort_by(|&a, &b| scalarised[a].total_cmp(&scalarised[b]).then(a.cmp(&b)));
+            let best = scalarised[order[0]];
+            let inputs = believers[0].inputs();
+            let incumbents: Vec<Vec<f64>> =
+                order.iter().take(3).map(|&t| inputs[t].clone()).collect();
+            let gps: Vec<Gp> = believers.iter().map(|b| b.gp().clone()).collect();
+            let objective = LogScalarisedEi {
+                gps: &gps,
+                low: &low,
+                range: &range,
+                weights: &weights,
+                rho: self.rho,
+                best,
+                draws: &draws,
+            };
+            let space = Space {
+                bounds: &self.problem.bounds,
+                constraints: &self.problem.constraints,
+                fixed: &[],
+                avoid: &avoid,
+                incumbents: &incumbents,
+            };
+            let mut rng = batch_rng(self.seed, told, i);
+            let (x, _) = maximize_objective(&objective, &space, &self.settings.maximize, &mut rng)?;
+            if i + 1 < q {
+                for b in believers.iter_mut() {
+                    b.believe(&x);
+                }
+            }
+            avoid.push(x.clone());
+            batch.push(x);
+        }
+        Ok(batch)
+    }
+}
+
+/// The composite model's normalisation `(low, range)` per objective, from the training sets
+/// (maximisation form, so the minimisation-form values are their negations): each objective
+/// is scaled by the extent of the observed Pareto front (its ideal to its nadir, as MOEA/D
+/// and NSGA-III normalise; the observed range where the front's is zero), and measured from
+/// a utopian point [`UTOPIA_MARGIN`] of the observed range below the front's ideal. Measured
+/// on the suite's two- and three-objective problems and VLMOP2 and Binh–Korn (10 seeds, 100
+/// evaluations; BENCHMARKS.md): scaling by the observed range instead (as Knowles 2006 and
+/// BoTorch do) lets dominated values far off the front squeeze an objective's front into a
+/// sliver of its scale, so that most weights point at the other objective's extreme (on
+/// ZDT3 a third of the proposals sat at f1 = 0; hypervolume 1.236 against 1.320); a margin
+/// of the front's range instead of the observed one puts the utopian point so close to a
+/// front that is still narrow that the front stays narrow (ZDT1 0.824 against 0.862).
+fn composite_normalisation(sets: &[TrainingSet]) -> (Vec<f64>, Vec<f64>) {
+    let k = sets.len();
+    let points = sets.first().map_or(0, |s| s.y.len());
+    let rows: Vec<Vec<f64>> = (0..points)
+        .map(|t| sets.iter().map(|s| -s.y[t]).collect())
+        .collect();
+    let front = pareto::non_dominated(&rows, &vec![crate::spec::Sense::Minimize; k]);
+    (0..k)
+        .map(|j| {
+            let span = |members: &mut dyn Iterator<Item = usize>| {
+                members.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
+                    (lo.min(rows[t][j]), hi.max(rows[t][j]))
+                })
+            };
+            let (ideal, nadir) = span(&mut front.iter().copied());
+            let (lowest, highest) = span(&mut (0..points));
+            let usable = |r: f64| r > 0.0 && r.is_finite();
+            let observed = if usable(highest - lowest) {
+                highest - lowest
+            } else {
+                1.0
+            };
+            let range = if usable(nadir - ideal) {
+                nadir - ideal
+            } else {
+                observed
+            };
+            (ideal - UTOPIA_MARGIN * observed, range)
+        })
+        .unzip()
+}
+
 /// Point `index` of the additive-recurrence sequence R_d (Roberts 2018: the j-th coordinate
 /// steps by φ_d^-j, φ_d the positive root of x^(d+1) = x + 1; for d = 1 the golden ratio) in
 /// [0, 1)^d, d = k - 1, shifted by `offset` (d values in [0, 1)), and mapped to the simplex of
@@ -281,20 +440,12 @@ impl Optimizer for Parego {
             super::batch::BatchStart::Design(points) => return Ok(points),
             super::batch::BatchStart::Propose(q) => q,
         };
+        if self.model == ParegoModel::Composite {
+            return self.ask_composite(told, q);
+        }
         let set = self.scalarised_set(told);
         if set.y.len() < 2 {
-            return (0..q)
-                .map(|i| {
-                    let mut rng = batch_rng(self.seed, told, i);
-                    let mut pts = super::design::uniform_feasible(
-                        1,
-                        &self.problem.bounds,
-                        &self.problem.constraints,
-                        &mut rng,
-                    )?;
-                    pts.pop().ok_or(OptError::Infeasible)
-                })
-                .collect();
+            return self.uniform_points(told, q);
         }
         let mut avoid = set.failed.clone();
         let mut batch: Vec<Vec<f64>> = Vec::with_capacity(q);

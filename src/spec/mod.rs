@@ -338,6 +338,15 @@ pub enum KernelKind {
     Se,
 }
 
+/// What ParEGO models (`optimizer parego { model = … }`): one GP per objective with the
+/// scalarisation applied to their predictions (`opt::scalarised`, the language's default for
+/// `parego`), or one GP of the scalarised values (Knowles 2006).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ParegoModel {
+    Scalarised,
+    Composite,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum InitialDesign {
     Sobol,
@@ -365,6 +374,20 @@ pub struct OptimizerSpec {
     /// Left out of the JSON when 1, so specs without it keep their fingerprint.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub batch: usize,
+    /// ParEGO's model: `Composite` for `parego` unless the spec says otherwise, `Scalarised`
+    /// (and unused) for the other optimizers. Left out of the JSON when `Scalarised`, which is
+    /// what a spec resolved before the option existed meant: other optimizers' fingerprints
+    /// are unchanged, and a ParEGO run started before it is not resumed with the new model.
+    #[serde(default = "scalarised", skip_serializing_if = "is_scalarised")]
+    pub model: ParegoModel,
+}
+
+fn scalarised() -> ParegoModel {
+    ParegoModel::Scalarised
+}
+
+fn is_scalarised(m: &ParegoModel) -> bool {
+    *m == ParegoModel::Scalarised
 }
 
 fn one() -> usize {

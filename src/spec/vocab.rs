@@ -39,6 +39,7 @@ keywords!(OptimizerKind {
 });
 keywords!(AcquisitionKind { Ei => "ei", Ucb => "ucb", Pi => "pi" });
 keywords!(KernelKind { Matern52 => "matern52", Se => "se" });
+keywords!(ParegoModel { Scalarised => "scalarised", Composite => "composite" });
 keywords!(InitialDesign { Sobol => "sobol", Lhs => "lhs", Random => "random" });
 keywords!(Benchmark {
     Branin => "branin",
@@ -72,7 +73,7 @@ pub const COMPARE_BASELINES: &[(&str, OptimizerKind)] =
 
 impl OptimizerSpec {
     /// Defaults: bo/cbo/parego init 10, iterations 40, ei, matern52, sobol, beta 2,
-    /// candidates 2000, rho 0.05, batch 1; random init 0.
+    /// candidates 2000, rho 0.05, batch 1, the composite model for parego; random init 0.
     pub fn defaults(kind: OptimizerKind) -> OptimizerSpec {
         OptimizerSpec {
             kind,
@@ -85,6 +86,11 @@ impl OptimizerSpec {
             beta: 2.0,
             candidates: 2000,
             batch: 1,
+            model: if kind == OptimizerKind::Parego {
+                ParegoModel::Composite
+            } else {
+                ParegoModel::Scalarised
+            },
         }
     }
 }
@@ -174,6 +180,11 @@ mod tests {
             KernelKind::KEYWORDS,
             KernelKind::keyword,
             KernelKind::from_keyword,
+        );
+        round_trips(
+            ParegoModel::KEYWORDS,
+            ParegoModel::keyword,
+            ParegoModel::from_keyword,
         );
         round_trips(
             InitialDesign::KEYWORDS,

@@ -130,6 +130,7 @@ pub fn optimizer(kind: OptimizerKind, init: usize, iterations: usize) -> Optimiz
         beta: 2.0,
         candidates: 100,
         batch: 1,
+        model: OptimizerSpec::defaults(kind).model,
     }
 }
 

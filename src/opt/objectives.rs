@@ -1,0 +1,127 @@
+//! One GP per objective, for the multi-objective optimizers that model each objective on its
+//! own (EHVI, and ParEGO's composite model): each objective's training set in maximisation
+//! form with its far bad tail squeezed, and its fits on the told-count schedule of
+//! `model::is_cold_fit` (cold multi-start at the schedule's told counts, a short fit
+//! warm-started from the last cold one in between), so a resumed run fits what an
+//! uninterrupted one did.
+
+use super::model::{cold_anchor, fit_gp, to_max, training_set, TrainingSet};
+use super::{splitmix64, Observation, OptError, Outcome, Problem};
+use crate::gp::{Gp, Hyperparameters};
+use crate::spec::KernelKind;
+
+/// Minimisation form of each of the first `told` observations (None: failed or malformed).
+pub(crate) fn minimisation_values(
+    observations: &[Observation],
+    problem: &Problem,
+    told: usize,
+) -> Vec<Option<Vec<f64>>> {
+    let k = problem.senses.len();
+    observations[..told]
+        .iter()
+        .map(|o| match &o.outcome {
+            Outcome::Values(v) if v.len() == k => v
+                .iter()
+                .zip(&problem.senses)
+                .map(|(&x, &s)| to_max(x, s).map(|m| -m))
+                .collect(),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The training set of objective `j` (maximisation form) from the first `told` observations.
+/// Every objective's set holds the same points in the same order (an observation fails as a
+/// whole).
+pub(crate) fn objective_set(
+    observations: &[Observation],
+    problem: &Problem,
+    told: usize,
+    j: usize,
+) -> TrainingSet {
+    let items = observations[..told]
+        .iter()
+        .zip(minimisation_values(observations, problem, told))
+        .map(|(o, m)| (o.x.clone(), m.map(|m| -m[j])))
+        .collect();
+    let mut set = training_set(items, problem.on_failure);
+    // One far-off value must not set the GP's scale (maximisation form here, so the bad
+    // tail is the lower one).
+    set.y = super::warp::squeeze_far_lower_tail(&set.y);
+    set
+}
+
+/// Per objective, the hyperparameters of the last cold fit (the warm starts).
+#[derive(Debug, Clone)]
+pub(crate) struct ObjectiveFits {
+    kernel: KernelKind,
+    /// The optimizer's seed.
+    seed: u64,
+    /// Mixed into each fit's seed, one per optimizer kind.
+    salt: u64,
+    anchors: Vec<Option<(usize, Hyperparameters)>>,
+}
+
+impl ObjectiveFits {
+    pub fn new(objectives: usize, kernel: KernelKind, seed: u64, salt: u64) -> Self {
+        ObjectiveFits {
+            kernel,
+            seed,
+            salt,
+            anchors: vec![None; objectives],
+        }
+    }
+
+    fn fit_seed(&self, told: usize, j: usize) -> u64 {
+        splitmix64(self.seed ^ splitmix64(told as u64 ^ self.salt ^ ((j as u64) << 40)))
+    }
+
+    /// The GP of objective `j` on `set`, its training set after `told` observations.
+    pub fn fit(
+        &mut self,
+        observations: &[Observation],
+        problem: &Problem,
+        told: usize,
+        j: usize,
+        set: &TrainingSet,
+    ) -> Result<Gp, OptError> {
+        let kernel = self.kernel;
+        let bounds = &problem.bounds;
+        let anchor_told = cold_anchor(told);
+        let cached = self.anchors[j]
+            .as_ref()
+            .is_some_and(|(n, _)| *n == anchor_told);
+        if anchor_told != told && !cached {
+            let anchor_set = objective_set(observations, problem, anchor_told, j);
+            self.anchors[j] = if anchor_set.y.len() >= 2 {
+                let gp = fit_gp(
+                    &anchor_set,
+                    bounds,
+                    kernel,
+                    self.fit_seed(anchor_told, j),
+                    None,
+                )?;
+                Some((anchor_told, gp.hyperparameters().clone()))
+            } else {
+                None
+            };
+        }
+        let initial = self.anchors[j]
+            .as_ref()
+            .filter(|(n, _)| *n == anchor_told && anchor_told != told)
+            .map(|(_, h)| h.clone());
+        let warm = initial.is_some();
+        let fit_seed = self.fit_seed(told, j);
+        match fit_gp(set, bounds, kernel, fit_seed, initial) {
+            Ok(gp) => {
+                if !warm {
+                    self.anchors[j] = Some((told, gp.hyperparameters().clone()));
+                }
+                Ok(gp)
+            }
+            // A warm start that fails numerically gets one cold retry.
+            Err(_) if warm => fit_gp(set, bounds, kernel, fit_seed, None),
+            Err(e) => Err(e),
+        }
+    }
+}
