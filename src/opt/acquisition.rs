@@ -158,6 +158,30 @@ pub fn log_h(z: f64) -> f64 {
     }
 }
 
+/// `ln Σ_i e^{l_i}` of finite terms `logs` and, when `grads` holds one gradient per term
+/// (each of `dims` values), the gradient of that logarithm, `Σ_i softmax(l)_i ∇l_i`. `−∞` and
+/// a zero gradient when there are no terms. The sum behind log-EHVI's cells and the composite
+/// ParEGO's quadrature.
+pub(crate) fn log_sum_exp_with_gradient(
+    logs: &[f64],
+    grads: &[Vec<f64>],
+    dims: usize,
+) -> (f64, Vec<f64>) {
+    let top = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !top.is_finite() {
+        return (f64::NEG_INFINITY, vec![0.0; dims]);
+    }
+    let weights: Vec<f64> = logs.iter().map(|l| (l - top).exp()).collect();
+    let sum: f64 = weights.iter().sum();
+    let mut gradient = vec![0.0; dims];
+    for (w, g) in weights.iter().zip(grads) {
+        for (out, gi) in gradient.iter_mut().zip(g) {
+            *out += w / sum * gi;
+        }
+    }
+    (top + sum.ln(), gradient)
+}
+
 /// `ln(1 − eˣ)` for `x < 0`, accurate near 0 and far below it; `−∞` for `x ≥ 0`.
 pub(crate) fn log1mexp(x: f64) -> f64 {
     if x >= 0.0 {

@@ -74,6 +74,28 @@ pub(crate) fn batch_start(
     })
 }
 
+/// `q` uniform feasible points, the i-th from `batch_rng(seed, told, i)`: what the
+/// multi-objective optimizers propose while they have too few successes to model.
+pub(crate) fn uniform_batch(
+    problem: &Problem,
+    seed: u64,
+    told: usize,
+    q: usize,
+) -> Result<Vec<Vec<f64>>, OptError> {
+    (0..q)
+        .map(|i| {
+            let mut rng = super::batch_rng(seed, told, i);
+            let mut pts = super::design::uniform_feasible(
+                1,
+                &problem.bounds,
+                &problem.constraints,
+                &mut rng,
+            )?;
+            pts.pop().ok_or(OptError::Infeasible)
+        })
+        .collect()
+}
+
 /// A GP and the data it is conditioned on, real and believed.
 #[derive(Debug, Clone)]
 pub(crate) struct Believer {

@@ -17,7 +17,9 @@
 //! `infer_reference_point`), which leaves the extremes of the front no credit early on. Hyperparameters follow ParEGO's told-count schedule (`model::is_cold_fit`), per
 //! objective, so resumed runs propose exactly what uninterrupted ones do.
 
-use super::acquisition::{log1mexp, log_h, log_normal_cdf, log_normal_pdf};
+use super::acquisition::{
+    log1mexp, log_h, log_normal_cdf, log_normal_pdf, log_sum_exp_with_gradient,
+};
 use super::batch::Believer;
 use super::maximize::{finite_or_worst, maximize_objective, Objective, Space};
 use super::model::{Settings, TrainingSet};
@@ -183,22 +185,7 @@ pub fn log_ehvi(
             }
         }
     }
-    let top = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if !top.is_finite() {
-        return (f64::NEG_INFINITY, vec![0.0; 2 * k]);
-    }
-    let weights: Vec<f64> = logs.iter().map(|l| (l - top).exp()).collect();
-    let sum: f64 = weights.iter().sum();
-    let value = top + sum.ln();
-    let mut gradient = vec![0.0; 2 * k];
-    if with_gradient {
-        for (w, g) in weights.iter().zip(&grads) {
-            for (out, gi) in gradient.iter_mut().zip(g) {
-                *out += w / sum * gi;
-            }
-        }
-    }
-    (value, gradient)
+    log_sum_exp_with_gradient(&logs, &grads, 2 * k)
 }
 
 /// log-EHVI as a function of the parameters, over one GP per objective (maximisation-form
@@ -344,18 +331,7 @@ impl Optimizer for Ehvi {
             .filter_map(|(o, m)| m.map(|m| (o.x.clone(), m)))
             .collect();
         if successes.len() < 2 || sets.iter().any(|s| s.y.len() < 2) {
-            return (0..q)
-                .map(|i| {
-                    let mut rng = batch_rng(self.seed, told, i);
-                    let mut pts = super::design::uniform_feasible(
-                        1,
-                        &self.problem.bounds,
-                        &self.problem.constraints,
-                        &mut rng,
-                    )?;
-                    pts.pop().ok_or(OptError::Infeasible)
-                })
-                .collect();
+            return super::batch::uniform_batch(&self.problem, self.seed, told, q);
         }
         let mut believers = Vec::with_capacity(k);
         for (j, set) in sets.iter().enumerate() {

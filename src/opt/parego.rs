@@ -250,18 +250,7 @@ impl Parego {
 impl Parego {
     /// `q` uniform feasible points: the proposals while fewer than two observations succeeded.
     fn uniform_points(&self, told: usize, q: usize) -> Result<Vec<Vec<f64>>, OptError> {
-        (0..q)
-            .map(|i| {
-                let mut rng = batch_rng(self.seed, told, i);
-                let mut pts = super::design::uniform_feasible(
-                    1,
-                    &self.problem.bounds,
-                    &self.problem.constraints,
-                    &mut rng,
-                )?;
-                pts.pop().ok_or(OptError::Infeasible)
-            })
-            .collect()
+        super::batch::uniform_batch(&self.problem, self.seed, told, q)
     }
 
     /// The composite model's batch (`model = composite`, `opt::scalarised`): one GP per

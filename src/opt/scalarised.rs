@@ -20,7 +20,9 @@
 //! a few dozen to a few hundred lattice points suffice. Everything is computed in log space (`log_h`), so the
 //! acquisition stays finite and informative far from any improvement while `ρ > 0`.
 
-use super::acquisition::{log1mexp, log_h, log_normal_cdf, log_normal_pdf};
+use super::acquisition::{
+    log1mexp, log_h, log_normal_cdf, log_normal_pdf, log_sum_exp_with_gradient,
+};
 use super::maximize::{finite_or_worst, Objective};
 use crate::gp::Gp;
 
@@ -207,20 +209,9 @@ pub(crate) fn log_scalarised_ei(
             grads.push(g);
         }
     }
-    let top = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if !top.is_finite() {
-        return (f64::NEG_INFINITY, vec![0.0; 2 * k]);
-    }
-    let shares: Vec<f64> = logs.iter().map(|l| (l - top).exp()).collect();
-    let total: f64 = shares.iter().sum();
-    let value = top + total.ln() - (draws.len() as f64).ln();
-    let mut gradient = vec![0.0; 2 * k];
-    for (w, g) in shares.iter().zip(&grads) {
-        for (out, gi) in gradient.iter_mut().zip(g) {
-            *out += w / total * gi;
-        }
-    }
-    (value, gradient)
+    // The mean over the draws: the sum less ln N.
+    let (sum, gradient) = log_sum_exp_with_gradient(&logs, &grads, 2 * k);
+    (sum - (draws.len() as f64).ln(), gradient)
 }
 
 /// The objective integrated in closed form: the largest weight (the first of equals). A
