@@ -20,7 +20,6 @@
 use super::acquisition::{
     log1mexp, log_h, log_normal_cdf, log_normal_pdf, log_sum_exp_with_gradient,
 };
-use super::batch::Believer;
 use super::maximize::{finite_or_worst, maximize_objective, Objective, Space};
 use super::model::{Settings, TrainingSet};
 use super::objectives::{self, ObjectiveFits};
@@ -333,13 +332,9 @@ impl Optimizer for Ehvi {
         if successes.len() < 2 || sets.iter().any(|s| s.y.len() < 2) {
             return super::batch::uniform_batch(&self.problem, self.seed, told, q);
         }
-        let mut believers = Vec::with_capacity(k);
-        for (j, set) in sets.iter().enumerate() {
-            let gp = self
-                .fits
-                .fit(&self.observations, &self.problem, told, j, set)?;
-            believers.push(Believer::new(gp, set, self.problem.bounds.clone()));
-        }
+        let mut believers = self
+            .fits
+            .believers(&self.observations, &self.problem, told, &sets)?;
         let mut avoid = sets[0].failed.clone();
         let mut batch = Vec::with_capacity(q);
         for i in 0..q {

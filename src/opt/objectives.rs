@@ -5,6 +5,7 @@
 //! warm-started from the last cold one in between), so a resumed run fits what an
 //! uninterrupted one did.
 
+use super::batch::Believer;
 use super::model::{cold_anchor, fit_gp, to_max, training_set, TrainingSet};
 use super::{splitmix64, Observation, OptError, Outcome, Problem};
 use crate::gp::{Gp, Hyperparameters};
@@ -76,8 +77,26 @@ impl ObjectiveFits {
         splitmix64(self.seed ^ splitmix64(told as u64 ^ self.salt ^ ((j as u64) << 40)))
     }
 
+    /// Each objective's GP on its set (`sets[j]`, after `told` observations), ready to
+    /// believe a batch's picks (`opt::batch`).
+    pub fn believers(
+        &mut self,
+        observations: &[Observation],
+        problem: &Problem,
+        told: usize,
+        sets: &[TrainingSet],
+    ) -> Result<Vec<Believer>, OptError> {
+        sets.iter()
+            .enumerate()
+            .map(|(j, set)| {
+                let gp = self.fit(observations, problem, told, j, set)?;
+                Ok(Believer::new(gp, set, problem.bounds.clone()))
+            })
+            .collect()
+    }
+
     /// The GP of objective `j` on `set`, its training set after `told` observations.
-    pub fn fit(
+    fn fit(
         &mut self,
         observations: &[Observation],
         problem: &Problem,

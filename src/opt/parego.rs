@@ -266,13 +266,9 @@ impl Parego {
             return self.uniform_points(told, q);
         }
         let (low, range) = composite_normalisation(&sets);
-        let mut believers = Vec::with_capacity(k);
-        for (j, set) in sets.iter().enumerate() {
-            let gp = self
-                .fits
-                .fit(&self.observations, &self.problem, told, j, set)?;
-            believers.push(Believer::new(gp, set, self.problem.bounds.clone()));
-        }
+        let mut believers = self
+            .fits
+            .believers(&self.observations, &self.problem, told, &sets)?;
         let draws = lattice_draws(k - 1);
         let mut avoid = sets[0].failed.clone();
         let mut batch: Vec<Vec<f64>> = Vec::with_capacity(q);
