@@ -248,6 +248,18 @@ impl Parego {
 }
 
 impl Parego {
+    /// The search space of one proposal: the box and constraints, keeping clear of `avoid`,
+    /// with local candidates round `incumbents`.
+    fn space<'a>(&'a self, avoid: &'a [Vec<f64>], incumbents: &'a [Vec<f64>]) -> Space<'a> {
+        Space {
+            bounds: &self.problem.bounds,
+            constraints: &self.problem.constraints,
+            fixed: &[],
+            avoid,
+            incumbents,
+        }
+    }
+
     /// `q` uniform feasible points: the proposals while fewer than two observations succeeded.
     fn uniform_points(&self, told: usize, q: usize) -> Result<Vec<Vec<f64>>, OptError> {
         super::batch::uniform_batch(&self.problem, self.seed, told, q)
@@ -275,7 +287,11 @@ impl Parego {
         for i in 0..q {
             let weights = self.weights(told + i);
             // The scalarisation of every point the models hold, real or believed.
-            let points = believers[0].inputs().len();
+            let points = believers
+                .iter()
+                .map(|b| b.values().len())
+                .min()
+                .unwrap_or(0);
             let scalarised: Vec<f64> = (0..points)
                 .map(|t| {
                     let normalised: Vec<f64> = (0..k)
@@ -286,7 +302,10 @@ impl Parego {
                 .collect();
             let mut order: Vec<usize> = (0..points).collect();
             order.sort_by(|&a, &b| scalarised[a].total_cmp(&scalarised[b]).then(a.cmp(&b)));
-            let best = scalarised[order[0]];
+            let Some(&first) = order.first() else {
+                return self.uniform_points(told, q);
+            };
+            let best = scalarised[first];
             let inputs = believers[0].inputs();
             let incumbents: Vec<Vec<f64>> =
                 order.iter().take(3).map(|&t| inputs[t].clone()).collect();
@@ -300,13 +319,7 @@ impl Parego {
                 best,
                 draws: &draws,
             };
-            let space = Space {
-                bounds: &self.problem.bounds,
-                constraints: &self.problem.constraints,
-                fixed: &[],
-                avoid: &avoid,
-                incumbents: &incumbents,
-            };
+            let space = self.space(&avoid, &incumbents);
             let mut rng = batch_rng(self.seed, told, i);
             let (x, _) = maximize_objective(&objective, &space, &self.settings.maximize, &mut rng)?;
             if i + 1 < q {
@@ -335,7 +348,8 @@ impl Parego {
 /// front that is still narrow that the front stays narrow (ZDT1 0.824 against 0.862).
 fn composite_normalisation(sets: &[TrainingSet]) -> (Vec<f64>, Vec<f64>) {
     let k = sets.len();
-    let points = sets.first().map_or(0, |s| s.y.len());
+    // Every set holds the same points (`objectives::objective_set`); the shortest bounds them.
+    let points = sets.iter().map(|s| s.y.len()).min().unwrap_or(0);
     let rows: Vec<Vec<f64>> = (0..points)
         .map(|t| sets.iter().map(|s| -s.y[t]).collect())
         .collect();
@@ -455,13 +469,7 @@ impl Optimizer for Parego {
             order.sort_by(|&a, &b| y[b].total_cmp(&y[a]).then(a.cmp(&b)));
             let best = y[order[0]];
             let incumbents: Vec<Vec<f64>> = order.iter().take(3).map(|&i| z[i].clone()).collect();
-            let space = Space {
-                bounds: &self.problem.bounds,
-                constraints: &self.problem.constraints,
-                fixed: &[],
-                avoid: &avoid,
-                incumbents: &incumbents,
-            };
+            let space = self.space(&avoid, &incumbents);
             let score = Score::Acquisition {
                 acquisition: self.settings.acquisition,
                 best,
