@@ -20,9 +20,9 @@
 use super::acquisition::{
     log1mexp, log_h, log_normal_cdf, log_normal_pdf, log_sum_exp_with_gradient,
 };
-use super::maximize::{finite_or_worst, maximize_objective, Objective, Space};
+use super::maximize::{maximize_objective, Space};
 use super::model::{Settings, TrainingSet};
-use super::objectives::{self, ObjectiveFits};
+use super::objectives::{self, ObjectiveFits, PredictionScore};
 use super::random::recommend_observed;
 use super::{batch_rng, pareto, Observation, OptError, Optimizer, Problem};
 use crate::gp::Gp;
@@ -32,7 +32,6 @@ use crate::spec::{OptimizerSpec, Sense};
 const MAX_INCUMBENTS: usize = 8;
 /// Share of each front range added to the front's nadir to make the reference point.
 const REFERENCE_MARGIN: f64 = 0.1;
-const MIN_VARIANCE: f64 = 1e-30;
 /// Mixed into the seeds of the per-objective fits.
 const FIT_SALT: u64 = 0x510E_527F;
 
@@ -187,81 +186,6 @@ pub fn log_ehvi(
     log_sum_exp_with_gradient(&logs, &grads, 2 * k)
 }
 
-/// log-EHVI as a function of the parameters, over one GP per objective (maximisation-form
-/// GPs; the minimisation-form mean is the negated GP mean).
-struct LogEhvi<'a> {
-    gps: &'a [Gp],
-    cells: &'a [pareto::Cell],
-}
-
-impl LogEhvi<'_> {
-    fn at(&self, means: &[f64], variances: &[f64]) -> f64 {
-        let mu: Vec<f64> = means.iter().map(|m| -m).collect();
-        let sigma: Vec<f64> = variances
-            .iter()
-            .map(|v| v.max(MIN_VARIANCE).sqrt())
-            .collect();
-        finite_or_worst(log_ehvi(self.cells, &mu, &sigma, false).0)
-    }
-}
-
-impl Objective for LogEhvi<'_> {
-    fn value(&self, z: &[f64]) -> f64 {
-        let (means, variances): (Vec<f64>, Vec<f64>) = self
-            .gps
-            .iter()
-            .map(|g| {
-                let p = g.predict(z);
-                (p.mean, p.variance)
-            })
-            .unzip();
-        self.at(&means, &variances)
-    }
-
-    fn values(&self, zs: &[Vec<f64>]) -> Vec<f64> {
-        let predictions: Vec<Vec<crate::gp::Prediction>> =
-            self.gps.iter().map(|g| g.predict_batch(zs)).collect();
-        (0..zs.len())
-            .map(|i| {
-                let means: Vec<f64> = predictions.iter().map(|p| p[i].mean).collect();
-                let variances: Vec<f64> = predictions.iter().map(|p| p[i].variance).collect();
-                self.at(&means, &variances)
-            })
-            .collect()
-    }
-
-    fn value_and_gradient(&self, z: &[f64]) -> (f64, Vec<f64>) {
-        let predictions: Vec<_> = self
-            .gps
-            .iter()
-            .map(|g| g.predict_with_gradient(z))
-            .collect();
-        let mu: Vec<f64> = predictions.iter().map(|p| -p.mean).collect();
-        let sigma: Vec<f64> = predictions
-            .iter()
-            .map(|p| p.variance.max(MIN_VARIANCE).sqrt())
-            .collect();
-        let (value, g) = log_ehvi(self.cells, &mu, &sigma, true);
-        let mut gradient = vec![0.0; z.len()];
-        for (j, p) in predictions.iter().enumerate() {
-            let clamped = p.variance <= MIN_VARIANCE;
-            for (i, out) in gradient.iter_mut().enumerate() {
-                let d_sigma = if clamped {
-                    0.0
-                } else {
-                    p.d_variance[i] / (2.0 * sigma[j])
-                };
-                *out += g[2 * j] * -p.d_mean[i] + g[2 * j + 1] * d_sigma;
-            }
-        }
-        if value.is_finite() && gradient.iter().all(|v| v.is_finite()) {
-            (value, gradient)
-        } else {
-            (finite_or_worst(value), vec![0.0; z.len()])
-        }
-    }
-}
-
 impl Ehvi {
     /// The log-EHVI maximiser given each objective's model and the successes so far
     /// (parameters, minimisation-form values), real or believed.
@@ -299,7 +223,14 @@ impl Ehvi {
             avoid,
             incumbents: &incumbents,
         };
-        let objective = LogEhvi { gps, cells: &cells };
+        let objective = PredictionScore {
+            gps,
+            shift: vec![0.0; k],
+            scale: vec![1.0; k],
+            score: |mean: &[f64], sd: &[f64], with_gradient: bool| {
+                log_ehvi(&cells, mean, sd, with_gradient)
+            },
+        };
         maximize_objective(&objective, &space, &self.settings.maximize, rng).map(|(theta, _)| theta)
     }
 }

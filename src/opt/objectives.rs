@@ -6,6 +6,7 @@
 //! uninterrupted one did.
 
 use super::batch::Believer;
+use super::maximize::{finite_or_worst, Objective};
 use super::model::{cold_anchor, fit_gp, to_max, training_set, TrainingSet};
 use super::{splitmix64, Observation, OptError, Outcome, Problem};
 use crate::gp::{Gp, Hyperparameters};
@@ -141,6 +142,88 @@ impl ObjectiveFits {
             // A warm start that fails numerically gets one cold retry.
             Err(_) if warm => fit_gp(set, bounds, kernel, fit_seed, None),
             Err(e) => Err(e),
+        }
+    }
+}
+
+/// Variances below this are taken as this (a standard deviation of 1e-15).
+const MIN_VARIANCE: f64 = 1e-30;
+
+/// A differentiable score of the objectives' independent Gaussian predictions, as a function
+/// of the parameters: log-EHVI, and the composite ParEGO's log EI. The GPs are in
+/// maximisation form; objective `j`'s prediction reaches `score` in minimisation form,
+/// shifted and scaled: mean `(−μ_j − shift_j) / scale_j`, sd `σ_j / scale_j`. `score(mean, sd,
+/// with_gradient)` returns its value and, when asked, its gradient in `(mean, sd)`
+/// interleaved per objective.
+pub(crate) struct PredictionScore<'a, F> {
+    pub gps: &'a [Gp],
+    pub shift: Vec<f64>,
+    pub scale: Vec<f64>,
+    pub score: F,
+}
+
+impl<F: Fn(&[f64], &[f64], bool) -> (f64, Vec<f64>) + Sync> PredictionScore<'_, F> {
+    /// Each objective's `(mean, variance)` in the score's units.
+    fn normalised(&self, predictions: impl Iterator<Item = (f64, f64)>) -> (Vec<f64>, Vec<f64>) {
+        predictions
+            .enumerate()
+            .map(|(j, (mean, variance))| {
+                (
+                    (-mean - self.shift[j]) / self.scale[j],
+                    variance.max(MIN_VARIANCE).sqrt() / self.scale[j],
+                )
+            })
+            .unzip()
+    }
+
+    fn at(&self, predictions: impl Iterator<Item = (f64, f64)>) -> f64 {
+        let (mean, sd) = self.normalised(predictions);
+        finite_or_worst((self.score)(&mean, &sd, false).0)
+    }
+}
+
+impl<F: Fn(&[f64], &[f64], bool) -> (f64, Vec<f64>) + Sync> Objective for PredictionScore<'_, F> {
+    fn value(&self, z: &[f64]) -> f64 {
+        self.at(self.gps.iter().map(|g| {
+            let p = g.predict(z);
+            (p.mean, p.variance)
+        }))
+    }
+
+    fn values(&self, zs: &[Vec<f64>]) -> Vec<f64> {
+        let predictions: Vec<Vec<crate::gp::Prediction>> =
+            self.gps.iter().map(|g| g.predict_batch(zs)).collect();
+        (0..zs.len())
+            .map(|i| self.at(predictions.iter().map(|p| (p[i].mean, p[i].variance))))
+            .collect()
+    }
+
+    fn value_and_gradient(&self, z: &[f64]) -> (f64, Vec<f64>) {
+        let predictions: Vec<_> = self
+            .gps
+            .iter()
+            .map(|g| g.predict_with_gradient(z))
+            .collect();
+        let (mean, sd) = self.normalised(predictions.iter().map(|p| (p.mean, p.variance)));
+        let (value, g) = (self.score)(&mean, &sd, true);
+        let mut gradient = vec![0.0; z.len()];
+        for (j, p) in predictions.iter().enumerate() {
+            let clamped = p.variance <= MIN_VARIANCE;
+            let scale = self.scale[j];
+            for (i, out) in gradient.iter_mut().enumerate() {
+                // d mean/dz = −μ'/scale; d sd/dz = σ'/scale with σ' = v'/(2σ).
+                let d_sd = if clamped {
+                    0.0
+                } else {
+                    p.d_variance[i] / (2.0 * p.variance.sqrt()) / scale
+                };
+                *out += g[2 * j] * (-p.d_mean[i] / scale) + g[2 * j + 1] * d_sd;
+            }
+        }
+        if value.is_finite() && gradient.iter().all(|v| v.is_finite()) {
+            (value, gradient)
+        } else {
+            (finite_or_worst(value), vec![0.0; z.len()])
         }
     }
 }

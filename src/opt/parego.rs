@@ -39,9 +39,9 @@ use super::batch::Believer;
 use super::maximize::maximize_objective;
 use super::maximize::{maximize, Score, Space};
 use super::model::{cold_anchor, fit_gp, to_max, training_set, Settings, TrainingSet};
-use super::objectives::{self, ObjectiveFits};
+use super::objectives::{self, ObjectiveFits, PredictionScore};
 use super::random::recommend_observed;
-use super::scalarised::{lattice_draws, LogScalarisedEi};
+use super::scalarised::{lattice_draws, log_scalarised_ei};
 use super::{
     ask_rng, batch_rng, pareto, splitmix64, Observation, OptError, Optimizer, Outcome, Problem,
 };
@@ -310,14 +310,14 @@ impl Parego {
             let incumbents: Vec<Vec<f64>> =
                 order.iter().take(3).map(|&t| inputs[t].clone()).collect();
             let gps: Vec<Gp> = believers.iter().map(|b| b.gp().clone()).collect();
-            let objective = LogScalarisedEi {
+            let rho = self.rho;
+            let objective = PredictionScore {
                 gps: &gps,
-                low: &low,
-                range: &range,
-                weights: &weights,
-                rho: self.rho,
-                best,
-                draws: &draws,
+                shift: low.clone(),
+                scale: range.clone(),
+                score: |mean: &[f64], sd: &[f64], with_gradient: bool| {
+                    log_scalarised_ei(mean, sd, &weights, rho, best, &draws, with_gradient)
+                },
             };
             let space = self.space(&avoid, &incumbents);
             let mut rng = batch_rng(self.seed, told, i);

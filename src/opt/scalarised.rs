@@ -23,8 +23,6 @@
 use super::acquisition::{
     log1mexp, log_h, log_normal_cdf, log_normal_pdf, log_sum_exp_with_gradient,
 };
-use super::maximize::{finite_or_worst, Objective};
-use crate::gp::Gp;
 
 const MIN_VARIANCE: f64 = 1e-30;
 
@@ -219,116 +217,6 @@ pub(crate) fn log_scalarised_ei(
 /// the largest weighted sd instead switches the rule where two cross).
 fn pivot(weights: &[f64]) -> usize {
     (0..weights.len()).fold(0, |p, j| if weights[j] > weights[p] { j } else { p })
-}
-
-/// [`log_scalarised_ei`] as a function of the parameters, over one maximisation-form GP per
-/// objective; objective `j`'s minimisation-form prediction is normalised by `low[j]` and
-/// `range[j]`.
-pub(crate) struct LogScalarisedEi<'a> {
-    pub gps: &'a [Gp],
-    pub low: &'a [f64],
-    pub range: &'a [f64],
-    pub weights: &'a [f64],
-    pub rho: f64,
-    pub best: f64,
-    pub draws: &'a [Vec<f64>],
-}
-
-impl LogScalarisedEi<'_> {
-    /// Normalised minimisation-form mean and sd from a maximisation-form prediction.
-    fn normalised(&self, j: usize, mean: f64, variance: f64) -> (f64, f64) {
-        (
-            (-mean - self.low[j]) / self.range[j],
-            variance.max(MIN_VARIANCE).sqrt() / self.range[j],
-        )
-    }
-
-    fn at(&self, predictions: &[(f64, f64)]) -> f64 {
-        let (mean, sd): (Vec<f64>, Vec<f64>) = predictions
-            .iter()
-            .enumerate()
-            .map(|(j, &(m, v))| self.normalised(j, m, v))
-            .unzip();
-        let (value, _) = log_scalarised_ei(
-            &mean,
-            &sd,
-            self.weights,
-            self.rho,
-            self.best,
-            self.draws,
-            false,
-        );
-        finite_or_worst(value)
-    }
-}
-
-impl Objective for LogScalarisedEi<'_> {
-    fn value(&self, z: &[f64]) -> f64 {
-        let predictions: Vec<(f64, f64)> = self
-            .gps
-            .iter()
-            .map(|g| {
-                let p = g.predict(z);
-                (p.mean, p.variance)
-            })
-            .collect();
-        self.at(&predictions)
-    }
-
-    fn values(&self, zs: &[Vec<f64>]) -> Vec<f64> {
-        let predictions: Vec<Vec<crate::gp::Prediction>> =
-            self.gps.iter().map(|g| g.predict_batch(zs)).collect();
-        (0..zs.len())
-            .map(|i| {
-                let at: Vec<(f64, f64)> = predictions
-                    .iter()
-                    .map(|p| (p[i].mean, p[i].variance))
-                    .collect();
-                self.at(&at)
-            })
-            .collect()
-    }
-
-    fn value_and_gradient(&self, z: &[f64]) -> (f64, Vec<f64>) {
-        let predictions: Vec<_> = self
-            .gps
-            .iter()
-            .map(|g| g.predict_with_gradient(z))
-            .collect();
-        let (mean, sd): (Vec<f64>, Vec<f64>) = predictions
-            .iter()
-            .enumerate()
-            .map(|(j, p)| self.normalised(j, p.mean, p.variance))
-            .unzip();
-        let (value, g) = log_scalarised_ei(
-            &mean,
-            &sd,
-            self.weights,
-            self.rho,
-            self.best,
-            self.draws,
-            true,
-        );
-        let mut gradient = vec![0.0; z.len()];
-        for (j, p) in predictions.iter().enumerate() {
-            let clamped = p.variance <= MIN_VARIANCE;
-            let range = self.range[j];
-            for (i, out) in gradient.iter_mut().enumerate() {
-                // d mean/dz = −μ'/range; d sd/dz = σ'/range with σ' = v'/(2σ).
-                let d_sd = if clamped {
-                    0.0
-                } else {
-                    p.d_variance[i] / (2.0 * p.variance.sqrt()) / range
-                };
-                *out += g[2 * j] * (-p.d_mean[i] / range) + g[2 * j + 1] * d_sd;
-            }
-        }
-        if value.is_finite() && gradient.iter().all(|v| v.is_finite()) {
-            (value, gradient)
-        } else {
-            (finite_or_worst(value), vec![0.0; z.len()])
-        }
-    }
 }
 
 #[cfg(test)]
