@@ -136,6 +136,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             quiet: true,
             fresh: true,
             overrides_text: Vec::new(),
+            experiment: None,
         };
         let score = score_of(&problem);
         for experiment in &spec.experiments {

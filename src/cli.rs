@@ -65,6 +65,10 @@ enum Command {
         /// `k8s/N` (an Indexed Job of N completions); merge the folders with `flik merge`.
         #[arg(long, value_name = "i/n|slurm|k8s/N")]
         shard: Option<crate::shard::ShardArg>,
+        /// Run only this experiment of the file, into the folder a run of the whole file
+        /// gives it.
+        #[arg(long, value_name = "NAME")]
+        experiment: Option<String>,
     },
     /// Merge the folders of a sharded run into the folder an unsharded run writes.
     Merge {
@@ -97,6 +101,8 @@ pub struct RunArgs {
     pub fresh: bool,
     /// The resolved `--shard`.
     pub shard: Option<crate::shard::Shard>,
+    /// `--experiment`: only this experiment of the file.
+    pub experiment: Option<String>,
 }
 
 /// Entry point for the binary: parses `std::env::args`.
@@ -142,6 +148,7 @@ where
             quiet,
             fresh,
             shard,
+            experiment,
         } => {
             let shard = match shard.map(|arg| arg.resolve(|k| std::env::var(k).ok())) {
                 None => None,
@@ -160,6 +167,7 @@ where
                 quiet,
                 fresh,
                 shard,
+                experiment,
             };
             match crate::load::load(&opts.file, &opts.sets) {
                 Ok((mut spec, _)) => {
@@ -225,8 +233,8 @@ fn check_files(files: &[PathBuf]) -> i32 {
     code
 }
 
-/// Hands a checked spec to the interpreter. The interpreter (`flik::run::run_file`) is built
-/// in another issue; until then this reports so and exits 3.
+/// Hands a checked spec to the interpreter (`flik::run::run_shard`) and prints one line per
+/// experiment run; an experiment whose kind the interpreter lacks exits 3.
 pub fn dispatch_run(spec: Spec, path: &Path, opts: &RunArgs) -> i32 {
     let options = crate::run::RunOptions {
         out: opts.out.clone(),
@@ -235,6 +243,7 @@ pub fn dispatch_run(spec: Spec, path: &Path, opts: &RunArgs) -> i32 {
         quiet: opts.quiet,
         fresh: opts.fresh,
         overrides_text: opts.sets.clone(),
+        experiment: opts.experiment.clone(),
     };
     match crate::run::run_shard(&spec, path, &options, opts.shard) {
         Ok(report) => {
@@ -270,6 +279,10 @@ pub fn dispatch_run(spec: Spec, path: &Path, opts: &RunArgs) -> i32 {
         Err(crate::run::RunError::NotBuilt { experiment, what }) => {
             eprintln!("flik run: experiment '{experiment}': {what} is not built yet");
             exit::NOT_BUILT
+        }
+        Err(e @ crate::run::RunError::UnknownExperiment { .. }) => {
+            eprintln!("flik run: {e}");
+            exit::USAGE
         }
         Err(e @ crate::run::RunError::Interrupted { .. }) => {
             eprintln!("flik run: {e}");

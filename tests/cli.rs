@@ -213,3 +213,44 @@ fn run_checks_then_runs() {
         .code(1)
         .stderr("rippel");
 }
+
+#[test]
+fn run_experiment_runs_one_experiment_where_the_whole_file_would() {
+    let out = tempfile::tempdir().unwrap();
+    let out_dir = out.path().to_string_lossy().to_string();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            "examples/specs/benchmarks.flik",
+            "--out",
+            &out_dir,
+            "--set",
+            "repeat=1",
+            "--set",
+            "optimizer.iterations=2",
+            "--jobs",
+            "1",
+        ];
+        args.extend_from_slice(extra);
+        Test::new().args(&args).run()
+    };
+    let only = run(&["--experiment", "zdt1"]).code(0).stdout("zdt1: ");
+    let text = String::from_utf8_lossy(&only.out.stdout).to_string();
+    assert_eq!(text.lines().count(), 1, "one experiment ran:\n{text}");
+    assert!(out.path().join("zdt1/trials.jsonl").exists());
+    assert!(!out.path().join("branin_builtin").exists());
+    let zdt1 = std::fs::read(out.path().join("zdt1/trials.jsonl")).unwrap();
+    // The whole file then resumes zdt1 from that folder: nothing new for it.
+    let all = run(&[]).code(0);
+    let text = String::from_utf8_lossy(&all.out.stdout).to_string();
+    let line = text.lines().find(|l| l.starts_with("zdt1: ")).unwrap();
+    assert!(line.contains("(0 new, 0 failed)"), "{text}");
+    assert_eq!(text.lines().filter(|l| !l.starts_with(' ')).count(), 4);
+    assert_eq!(
+        std::fs::read(out.path().join("zdt1/trials.jsonl")).unwrap(),
+        zdt1
+    );
+    // A name the file lacks is refused before anything runs, with the names it has.
+    let bad = run(&["--experiment", "zdt"]).code(2);
+    insta::assert_snapshot!(bad.stderr_text());
+}

@@ -61,6 +61,9 @@ pub struct RunOptions {
     pub fresh: bool,
     /// The `--set key=value` texts, part of the fingerprint.
     pub overrides_text: Vec<String>,
+    /// Runs only this experiment of the file (`--experiment`), into the folder a run of the
+    /// whole file gives it; `None` runs them all.
+    pub experiment: Option<String>,
 }
 
 /// What a run did.
@@ -135,6 +138,13 @@ pub enum RunError {
     Locked { dir: PathBuf, pid: String },
     #[error(transparent)]
     Maze(Box<MazeError>),
+    #[error("--experiment: the file has no experiment '{name}' (it has {known}){hint}")]
+    UnknownExperiment {
+        name: String,
+        known: String,
+        /// `; did you mean '…'?`, or empty.
+        hint: String,
+    },
     #[error("experiment '{experiment}': {what} is not built into the interpreter yet")]
     NotBuilt { experiment: String, what: String },
     #[error("study '{study}': cannot set up the evaluator: {message}")]
@@ -262,9 +272,17 @@ pub fn run_shard_with(
     shard: Option<crate::shard::Shard>,
     factories: &Factories<'_>,
 ) -> Result<RunReport, RunError> {
+    if let Some(name) = &options.experiment {
+        check_experiment_name(spec, name)?;
+    }
+    let selected = |e: &Experiment| options.experiment.as_ref().is_none_or(|n| *n == e.name);
     if shard.is_some() {
         // Refused before any experiment runs, so a spec is sharded whole or not at all.
-        if let Some(e) = spec.experiments.iter().find(|e| shard::is_unshardable(e)) {
+        if let Some(e) = spec
+            .experiments
+            .iter()
+            .find(|e| selected(e) && shard::is_unshardable(e))
+        {
             return Err(RunError::ShardUnsupported {
                 experiment: e.name.clone(),
             });
@@ -274,9 +292,10 @@ pub fn run_shard_with(
         Some(dir) if !dir.as_os_str().is_empty() => dir.to_path_buf(),
         _ => PathBuf::from("."),
     };
+    // The whole file's count, so `--experiment` writes where a run of the whole file does.
     let several = spec.experiments.len() > 1;
     let mut experiments = Vec::new();
-    for experiment in &spec.experiments {
+    for experiment in spec.experiments.iter().filter(|e| selected(e)) {
         let out_dir = match (&options.out, several) {
             (Some(out), false) => out.clone(),
             (Some(out), true) => out.join(&experiment.name),
@@ -287,6 +306,26 @@ pub fn run_shard_with(
         )?);
     }
     Ok(RunReport { experiments })
+}
+
+/// `--experiment NAME` names one of the file's experiments.
+fn check_experiment_name(spec: &Spec, name: &str) -> Result<(), RunError> {
+    if spec.experiments.iter().any(|e| e.name == name) {
+        return Ok(());
+    }
+    let names: Vec<&str> = spec.experiments.iter().map(|e| e.name.as_str()).collect();
+    let known = names
+        .iter()
+        .map(|n| format!("'{n}'"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    Err(RunError::UnknownExperiment {
+        name: name.to_string(),
+        known,
+        hint: crate::diag::did_you_mean(name, names.iter().copied())
+            .map(|h| format!("; {h}"))
+            .unwrap_or_default(),
+    })
 }
 
 fn run_experiment(

@@ -219,6 +219,7 @@ fn run_data(
         quiet: options.quiet,
         fresh: false,
         overrides_text: overrides.to_vec(),
+        experiment: None,
     };
     crate::run::run_file(&spec, path, &run_options)
         .map(|_| ())
