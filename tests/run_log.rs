@@ -164,3 +164,26 @@ fn seed_override_changes_trials_and_seeds() {
         serde_json::from_str(&read(&b.path().join("summary.json"))).unwrap();
     assert_eq!(summary["seed"], 99);
 }
+
+/// An objective near `f64::MAX` (an evaluator's penalty value) used to hang the learning
+/// curve's tick search: the run now ends, every trial and the summary written, with the
+/// figure reported as undrawable.
+#[test]
+fn values_near_f64_max_end_the_run_with_every_file_but_the_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("huge.flik");
+    std::fs::write(
+        &spec_path,
+        "experiment huge {\n  evaluator benchmark branin\n  param x1 in [-5, 10]\n  \
+         param x2 in [0, 15]\n  minimize y - 1.7e308\n  optimizer random { iterations = 3 }\n}\n",
+    )
+    .unwrap();
+    let (spec, _) = flik::load::load(&spec_path, &[]).unwrap();
+    let out = dir.path().join("out");
+    let err = flik::run::run_file(&spec, &spec_path, &options(&out, 1)).unwrap_err();
+    let text = err.to_string();
+    assert!(text.contains("cannot be drawn"), "{text}");
+    assert_eq!(read(&out.join("trials.jsonl")).lines().count(), 3);
+    assert!(out.join("summary.json").exists());
+    assert!(out.join("learning_curve.csv").exists());
+}

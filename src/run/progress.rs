@@ -97,7 +97,7 @@ impl Progress {
         }
         let best = state
             .best
-            .map_or_else(|| "best -".to_string(), |b| format!("best {b:.4}"));
+            .map_or_else(|| "best -".to_string(), |b| format!("best {}", short(b)));
         match &self.mode {
             Mode::Bars(bars) => {
                 if let Some(bar) = bars.get(study) {
@@ -136,5 +136,15 @@ impl Progress {
                 bar.abandon();
             }
         }
+    }
+}
+
+/// A value for a progress line: four decimals, or four significant digits in exponent form
+/// when that would print a long string of digits.
+fn short(v: f64) -> String {
+    if v != 0.0 && !(1e-3..1e6).contains(&v.abs()) {
+        format!("{v:.3e}")
+    } else {
+        format!("{v:.4}")
     }
 }

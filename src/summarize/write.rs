@@ -33,15 +33,26 @@ pub fn write<S: Serialize>(
     summary_file: &str,
     outputs: &Outputs<S>,
 ) -> Result<Vec<String>, WriteError> {
+    // A figure that cannot be drawn does not keep the other files from being written; the
+    // first such error is returned after them.
+    let mut undrawn = None;
     for figure in &outputs.figures {
         for (file, drawing) in &figure.svgs {
-            report::render_svg(drawing, &out_dir.join(file))?;
+            match report::render_svg(drawing, &out_dir.join(file)) {
+                Err(ReportError::Draw(why)) => {
+                    undrawn.get_or_insert(ReportError::Draw(format!("{file}: {why}")));
+                }
+                other => other?,
+            }
         }
         let (file, csv) = &figure.csv;
         write_atomic(&out_dir.join(file), csv.as_bytes())?;
     }
     let text = report::json_string(&outputs.summary)?;
     write_atomic(&out_dir.join(summary_file), text.as_bytes())?;
+    if let Some(e) = undrawn {
+        return Err(e.into());
+    }
     let mut files = file_names(&outputs.figures);
     files.push(summary_file.to_string());
     Ok(files)

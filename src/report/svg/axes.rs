@@ -16,6 +16,8 @@ pub(super) fn chart<'a, 'b>(
     area: &'a Area<'b>,
     axes: &Axes<'_>,
 ) -> Result<Chart<'a, 'b>, ReportError> {
+    drawable("x", axes.x)?;
+    drawable("y", axes.y)?;
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(12)
@@ -53,6 +55,29 @@ pub(super) fn chart<'a, 'b>(
         .draw()
         .map_err(draw_err)?;
     Ok(chart)
+}
+
+/// The largest axis end drawn: plotters' tick search overflows (and never ends) for ranges
+/// near `f64::MAX`, such as an evaluator's `1.7976931348623157e308` penalty value.
+const AXIS_LIMIT: f64 = 1e200;
+
+/// An axis range plotters can draw: finite, ordered, within [`AXIS_LIMIT`], and wider than the
+/// float resolution at its ends.
+fn drawable(axis: &str, (lo, hi): (f64, f64)) -> Result<(), ReportError> {
+    let magnitude = lo.abs().max(hi.abs());
+    if lo.is_finite()
+        && hi.is_finite()
+        && hi > lo
+        && magnitude <= AXIS_LIMIT
+        && hi - lo > magnitude * 1e-12
+    {
+        Ok(())
+    } else {
+        Err(ReportError::Draw(format!(
+            "the {axis} axis range [{lo:e}, {hi:e}] cannot be drawn (values beyond ±{AXIS_LIMIT:e} \
+             or a span below the float resolution); its CSV has the data"
+        )))
+    }
 }
 
 pub(super) fn longer<'s>(a: &'s str, b: &'s str) -> &'s str {
