@@ -173,3 +173,45 @@ fn a_reply_is_too_long_as_soon_as_it_passes_the_limit() {
     assert!(error.contains("reply too long"), "{error}");
     assert_eq!(records[2]["status"], "ok");
 }
+
+fn records_of(dir: &Path) -> Vec<serde_json::Value> {
+    read(&dir.join("trials.jsonl"))
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+#[test]
+fn a_repeated_reply_that_echoes_its_trial_is_not_the_next_trials_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = spec_of(command_experiment("python3 chatty.py twice", 6));
+    let spec_path = evaluators_dir().join("chatty.flik");
+    let report = run_file_with(&spec, &spec_path, &options(dir.path()), &factories()).unwrap();
+    assert_eq!(report.experiments[0].failed, 0);
+    for record in records_of(dir.path()) {
+        let x = record["params"]["x1"].as_f64().unwrap();
+        let y = record["metrics"]["y"].as_f64().unwrap();
+        assert_eq!(y, x * x, "trial {} took another's answer", record["trial"]);
+    }
+}
+
+#[test]
+fn an_evaluator_that_never_reads_fails_its_trials_instead_of_blocking_the_run() {
+    // It prints answers without reading stdin. Its first requests fit in the pipe's buffer
+    // (so flik cannot tell them from read ones); once the buffer is full a request cannot be
+    // written, and that trial fails instead of blocking the run on the write.
+    let dir = tempfile::tempdir().unwrap();
+    let spec = spec_of(command_experiment("python3 chatty.py noread", 1200));
+    let spec_path = evaluators_dir().join("chatty.flik");
+    let report = run_file_with(&spec, &spec_path, &options(dir.path()), &factories()).unwrap();
+    assert_eq!(report.experiments[0].trials, 1200);
+    assert!(report.experiments[0].failed >= 1);
+    for record in records_of(dir.path()) {
+        if let Some(error) = record["error"].as_str() {
+            assert!(
+                error.contains("before the evaluator read the request"),
+                "{error}"
+            );
+        }
+    }
+}

@@ -20,7 +20,7 @@ use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, SyncSender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -29,6 +29,14 @@ use std::time::{Duration, Instant};
 pub const MAX_REPLY_BYTES: usize = 1 << 20;
 /// Bytes of one stderr line kept (the rest of the line is dropped).
 const MAX_STDERR_LINE: usize = 4096;
+
+/// Events queued from the child's stdout reader and stdin writer: a small bound, so output
+/// nobody asked for blocks the child instead of filling flik's memory.
+const QUEUED_EVENTS: usize = 8;
+/// How long a reply waits for the writer to report its request written (the two threads'
+/// reports may arrive in either order); a reply with no request written by then was sent
+/// without reading it.
+const WRITE_GRACE: Duration = Duration::from_millis(200);
 
 /// Lines of stderr kept for error messages.
 const STDERR_KEPT: usize = 20;
@@ -45,9 +53,11 @@ pub struct CommandEvaluator {
 
 struct Running {
     child: Child,
-    /// `None` once closed (asks a well-behaved evaluator to finish).
-    stdin: Option<ChildStdin>,
-    lines: Receiver<std::io::Result<Line>>,
+    /// Requests for the writer thread, which owns the child's stdin (so a child that stops
+    /// reading blocks that thread, never the trial's timeout). `None` once closed: the
+    /// writer then drops stdin, which asks a well-behaved evaluator to finish.
+    requests: Option<Sender<Vec<u8>>>,
+    events: Receiver<Event>,
     stderr_tail: Arc<Mutex<VecDeque<String>>>,
     stderr_reader: JoinHandle<()>,
 }
@@ -92,18 +102,22 @@ impl CommandEvaluator {
             let _ = child.wait();
             return Err(TrialFailure::Io("the child's pipes were not opened".into()));
         };
-        let (sender, lines) = mpsc::channel();
+        let (sender, events) = mpsc::sync_channel(QUEUED_EVENTS);
+        let to_reader = sender.clone();
         std::thread::spawn(move || {
             let mut stdout = BufReader::new(stdout);
             loop {
                 let line = read_line_bounded(&mut stdout, MAX_REPLY_BYTES, Rest::Leave);
                 let stop = !matches!(line, Ok(Some(Line::Complete(_))));
                 let Some(line) = line.transpose() else { break };
-                if sender.send(line).is_err() || stop {
+                if to_reader.send(Event::Line(line)).is_err() || stop {
                     break;
                 }
             }
+            let _ = to_reader.send(Event::StdoutClosed);
         });
+        let (requests, to_write) = mpsc::channel::<Vec<u8>>();
+        std::thread::spawn(move || write_requests(stdin, &to_write, &sender));
         let stderr_tail = Arc::new(Mutex::new(VecDeque::new()));
         let tail = Arc::clone(&stderr_tail);
         let stderr_reader = std::thread::spawn(move || {
@@ -121,8 +135,8 @@ impl CommandEvaluator {
         });
         Ok(Running {
             child,
-            stdin: Some(stdin),
-            lines,
+            requests: Some(requests),
+            events,
             stderr_tail,
             stderr_reader,
         })
@@ -204,7 +218,7 @@ impl Drop for CommandEvaluator {
     fn drop(&mut self) {
         if let Some(running) = self.running.as_mut() {
             // Closing stdin asks a well-behaved evaluator to finish; then make sure.
-            drop(running.stdin.take());
+            drop(running.requests.take());
             let deadline = Instant::now() + Duration::from_millis(200);
             while Instant::now() < deadline {
                 if let Ok(Some(_)) = running.child.try_wait() {
@@ -233,47 +247,120 @@ impl Evaluator for CommandEvaluator {
         };
         // Anything printed since the last reply was not asked for; it must not be taken as
         // this trial's answer.
-        while running.lines.try_recv().is_ok() {}
-        let sent = match running.stdin.as_mut() {
-            Some(stdin) => stdin
-                .write_all(line.as_bytes())
-                .and_then(|()| stdin.flush()),
-            None => Err(std::io::ErrorKind::BrokenPipe.into()),
-        };
-        if sent.is_err() {
+        while let Ok(Event::Line(_)) = running.events.try_recv() {}
+        let sent = running
+            .requests
+            .as_ref()
+            .is_some_and(|requests| requests.send(line.into_bytes()).is_ok());
+        if !sent {
             let how = self.reap();
             return Err(TrialFailure::Crashed(how));
         }
-        match running.lines.recv_timeout(self.timeout) {
-            Ok(Ok(Line::TooLong(_))) => {
-                self.stop();
-                Err(TrialFailure::ReplyTooLong {
-                    limit: MAX_REPLY_BYTES,
-                })
-            }
-            Ok(Ok(Line::Complete(reply))) => {
-                let parsed = parse_reply(&reply);
-                if matches!(parsed, Err(TrialFailure::Malformed(_))) {
+        let deadline = Instant::now() + self.timeout;
+        let mut written = false;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let Some(running) = self.running.as_mut() else {
+                return Err(TrialFailure::Io("no evaluator process".into()));
+            };
+            let event = match running.events.recv_timeout(left) {
+                Ok(event) => event,
+                Err(RecvTimeoutError::Timeout) => {
                     self.stop();
+                    return Err(TrialFailure::Timeout {
+                        seconds: self.timeout.as_secs_f64(),
+                    });
                 }
-                parsed
-            }
-            Ok(Err(e)) => {
-                self.stop();
-                Err(TrialFailure::Io(e.to_string()))
-            }
-            Err(RecvTimeoutError::Timeout) => {
-                self.stop();
-                Err(TrialFailure::Timeout {
-                    seconds: self.timeout.as_secs_f64(),
-                })
-            }
-            Err(RecvTimeoutError::Disconnected) => {
-                let how = self.reap();
-                Err(TrialFailure::Crashed(how))
+                Err(RecvTimeoutError::Disconnected) => {
+                    let how = self.reap();
+                    return Err(TrialFailure::Crashed(how));
+                }
+            };
+            match event {
+                Event::Written(Ok(())) => written = true,
+                Event::Written(Err(_)) | Event::StdoutClosed => {
+                    let how = self.reap();
+                    return Err(TrialFailure::Crashed(how));
+                }
+                Event::Line(Err(e)) => {
+                    self.stop();
+                    return Err(TrialFailure::Io(e.to_string()));
+                }
+                Event::Line(Ok(Line::TooLong(_))) => {
+                    self.stop();
+                    return Err(TrialFailure::ReplyTooLong {
+                        limit: MAX_REPLY_BYTES,
+                    });
+                }
+                Event::Line(Ok(Line::Complete(reply))) => {
+                    if !written && !running.await_written() {
+                        self.stop();
+                        return Err(TrialFailure::Malformed(
+                            "a reply arrived before the evaluator read the request \
+                             (it must answer each request line once, after reading it)"
+                                .into(),
+                        ));
+                    }
+                    written = true;
+                    // A reply that names another trial is a late or repeated one: not this
+                    // trial's answer.
+                    if echoed_trial(&reply).is_some_and(|t| t != input.trial as u64) {
+                        continue;
+                    }
+                    let parsed = parse_reply(&reply);
+                    if matches!(parsed, Err(TrialFailure::Malformed(_))) {
+                        self.stop();
+                    }
+                    return parsed;
+                }
             }
         }
     }
+}
+
+/// What the child's stdout reader and stdin writer report, in one queue.
+enum Event {
+    Line(std::io::Result<Line>),
+    StdoutClosed,
+    /// A request line was written (and flushed) to the child's stdin, or could not be.
+    Written(std::io::Result<()>),
+}
+
+impl Running {
+    /// Waits briefly for the writer's report of the request just sent, keeping any line that
+    /// comes first: whether the request was written.
+    fn await_written(&mut self) -> bool {
+        let deadline = Instant::now() + WRITE_GRACE;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.events.recv_timeout(left) {
+                Ok(Event::Written(Ok(()))) => return true,
+                Ok(Event::Line(_)) => continue,
+                _ => return false,
+            }
+        }
+    }
+}
+
+/// The stdin writer: each request written whole and flushed, then reported. It ends (closing
+/// stdin) when the requests' sender is dropped or a write fails.
+fn write_requests(mut stdin: ChildStdin, requests: &Receiver<Vec<u8>>, report: &SyncSender<Event>) {
+    for request in requests {
+        let written = stdin.write_all(&request).and_then(|()| stdin.flush());
+        let failed = written.is_err();
+        if report.send(Event::Written(written)).is_err() || failed {
+            break;
+        }
+    }
+}
+
+/// The `trial` a reply echoes, if it names one (docs/evaluator-protocol.md: optional).
+fn echoed_trial(reply: &str) -> Option<u64> {
+    #[derive(serde::Deserialize)]
+    struct Echo {
+        trial: Option<u64>,
+    }
+    serde_json::from_str::<Echo>(reply).ok()?.trial
 }
 
 /// One line read by [`read_line_bounded`].
