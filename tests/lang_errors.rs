@@ -161,3 +161,14 @@ fn set_reaches_the_plan_risk_and_refine() {
     let err = flik::load::load(path, &["plan.risk=1.5".to_string()]).expect_err("risk 1.5");
     assert!(located(&err.to_string(), "--set #1"), "{err}");
 }
+
+#[test]
+fn a_plan_needs_a_source_that_runs_the_trials_it_learns_from() {
+    let err = flik::load::load(std::path::Path::new("tests/reuse/chains.flik"), &[]).unwrap_err();
+    assert_eq!(
+        err.codes(),
+        ["flik::E052", "flik::E052", "flik::E052"],
+        "{err}"
+    );
+    insta::assert_snapshot!(err.to_string());
+}

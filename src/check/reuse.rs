@@ -143,5 +143,55 @@ fn reuse_fits(
             st.span,
         ));
     }
+    source_runs_what_the_plan_needs(x, path, source_exp)
+}
+
+/// The source must run its own trials (which also rules out a file reusing itself, or two
+/// files reusing each other), and a `plan` learns its primitives from simulated steps of the
+/// built-in hexapod, and its accuracy map compares against the source's cBO policy over a
+/// 2-D target context: caught here, not after the source has run.
+fn source_runs_what_the_plan_needs(
+    x: &Experiment,
+    path: &ast::StringLit,
+    source: &Experiment,
+) -> Result<(), Misfit> {
+    if source.reuse.is_some() || source.plan.is_some() {
+        return Err((
+            format!(
+                "'{}' experiment '{}' reuses data or plans a maze itself; `data from` needs an \
+                 experiment that runs its own trials (e.g. specs/curve.flik)",
+                path.value, source.name
+            ),
+            "not an experiment that runs trials",
+            path.span,
+        ));
+    }
+    if x.plan.is_none() {
+        return Ok(());
+    }
+    if !matches!(source.evaluator, EvaluatorSpec::Hexapod(_)) {
+        return Err((
+            format!(
+                "'{}' experiment '{}' does not run the built-in hexapod; a plan learns its \
+                 primitives from the robot's simulated steps",
+                path.value, source.name
+            ),
+            "not a hexapod experiment",
+            path.span,
+        ));
+    }
+    let target_cbo = source.optimizer.kind == OptimizerKind::Cbo
+        && source.context.as_ref().is_some_and(|c| c.dims.len() == 2);
+    if !target_cbo {
+        return Err((
+            format!(
+                "a plan's accuracy map compares g with '{}''s cBO policy, so '{}' must be a \
+                 cbo experiment over a 2-D target context, as in specs/curve.flik",
+                source.name, source.name
+            ),
+            "not a cBO study over a 2-D target",
+            path.span,
+        ));
+    }
     Ok(())
 }
