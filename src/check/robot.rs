@@ -66,11 +66,17 @@ impl Cx {
             if let Some(q) = self.quantity_value(&s.value, &what) {
                 if let Some((v, unit)) = self.quantity(q, &what, *d, *u) {
                     let v = v * unit.scale();
-                    if v < 0.0 {
+                    let (lo, hi, range) = hexapod_setting_range(&s.key.name).unwrap_or((
+                        0.0,
+                        f64::INFINITY,
+                        "[0, ∞)",
+                    ));
+                    let whole = s.key.name != "substeps" || v.fract() == 0.0;
+                    if !(lo..=hi).contains(&v) || !whole {
                         self.err(Error::OutOfRange {
                             what,
                             value: fmt_num(v),
-                            range: "[0, ∞)".into(),
+                            range: range.into(),
                             span: q.span.miette(),
                         });
                     } else {

@@ -89,13 +89,18 @@ pub const HEXAPOD_CONTEXTS: [(&str, Dim, Unit); 3] = [
 ];
 
 /// `robot hexapod { ... }` overrides: name, dimension, unit when none is written.
-pub const HEXAPOD_OVERRIDES: [(&str, Dim, Unit); 8] = [
+pub const HEXAPOD_OVERRIDES: [(&str, Dim, Unit); 3] = [
     ("friction", Dim::None, Unit::None),
-    ("bias_l", Dim::None, Unit::None),
-    ("bias_r", Dim::None, Unit::None),
-    ("coupling", Dim::None, Unit::None),
-    ("gain", Dim::None, Unit::None),
     ("dt", Dim::Time, Unit::Second),
-    ("warmup", Dim::Time, Unit::Second),
     ("substeps", Dim::None, Unit::None),
 ];
+
+/// The range of each robot setting, in canonical units (inclusive unless the name says
+/// otherwise), as the simulator accepts it: the checker reports a value outside it.
+pub fn hexapod_setting_range(name: &str) -> Option<(f64, f64, &'static str)> {
+    match name {
+        "dt" => Some((f64::MIN_POSITIVE, 0.02, "(0, 0.02] s")),
+        "substeps" => Some((1.0, 64.0, "1..=64 (a whole number)")),
+        _ => None,
+    }
+}
