@@ -282,10 +282,18 @@ fn shard_arguments_and_unshardable_experiments_are_refused() {
     assert!(stderr(&slurm).contains("SLURM_ARRAY_TASK_ID is not set"));
     let zero = f.run(&out, Some("0/3"));
     assert_eq!(zero.status.code(), Some(2));
-    // 12 units: a 13th shard would have none.
-    let empty = f.run(&out, Some("13/13"));
-    assert!(!empty.status.success());
-    assert!(stderr(&empty).contains("has no units: the run has 12 unit(s)"));
+    // 12 units: a set of 13 shards would leave one empty, so every shard of it is refused
+    // before doing any work (not only the empty one), naming the experiment.
+    for shard in ["13/13", "1/13"] {
+        let empty = f.run(&out, Some(shard));
+        assert!(!empty.status.success());
+        assert!(
+            stderr(&empty).contains("has 12 unit(s) (studies × repeats), so a set of 13 shards"),
+            "{}",
+            stderr(&empty)
+        );
+    }
+    assert!(!out.join("trials.jsonl").exists());
     // The maze stage runs no units of its own to split.
     let maze = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/maze.flik");
     let refused = flik(&[

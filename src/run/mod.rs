@@ -127,6 +127,16 @@ pub enum RunError {
          which is not split into shards; run it without --shard"
     )]
     ShardUnsupported { experiment: String },
+    #[error(
+        "--shard: experiment '{experiment}' has {units} unit(s) (studies × repeats), so a set \
+         of {count} shards would leave some empty and could never be merged; use at most \
+         {units} shards"
+    )]
+    TooManyShards {
+        experiment: String,
+        count: usize,
+        units: usize,
+    },
     #[error(transparent)]
     Merge(#[from] crate::shard::MergeErrors),
     #[error("{dir}: {reason}")]
@@ -286,6 +296,20 @@ pub fn run_shard_with(
             return Err(RunError::ShardUnsupported {
                 experiment: e.name.clone(),
             });
+        }
+    }
+    if let Some(shard) = shard {
+        // Every shard of the set must have units in every experiment, or the set can never
+        // be merged: refused before any shard does work.
+        for e in spec.experiments.iter().filter(|e| selected(e)) {
+            let units = plan::plan(e, options.seed).units.len();
+            if shard.count() > units {
+                return Err(RunError::TooManyShards {
+                    experiment: e.name.clone(),
+                    count: shard.count(),
+                    units,
+                });
+            }
         }
     }
     let spec_dir = match spec_path.parent() {
