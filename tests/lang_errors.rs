@@ -172,3 +172,18 @@ fn a_plan_needs_a_source_that_runs_the_trials_it_learns_from() {
     );
     insta::assert_snapshot!(err.to_string());
 }
+
+#[test]
+fn an_integer_literal_is_read_exactly() {
+    // 2^53 + 1 does not survive a trip through f64; the spec and --set both keep it.
+    let text = "experiment a {\n  param freq in [1, 60]\n  maximize speed\n  \
+                optimizer random { iterations = 2 }\n  seed 9007199254740993\n}\n";
+    let (spec, _) = flik::load::load_bytes("a.flik", text.as_bytes(), &[]).unwrap();
+    assert_eq!(spec.experiments[0].seed, 9_007_199_254_740_993);
+    let sets = ["seed=18446744073709551615".to_string()];
+    let (spec, _) = flik::load::load_bytes("a.flik", text.as_bytes(), &sets).unwrap();
+    assert_eq!(spec.experiments[0].seed, u64::MAX);
+    let sets = ["seed=18446744073709551616".to_string()];
+    let err = flik::load::load_bytes("a.flik", text.as_bytes(), &sets).unwrap_err();
+    assert_eq!(err.codes(), ["flik::E023"], "{err}");
+}

@@ -187,6 +187,30 @@ impl Cx {
         lo: u64,
         hi: u64,
     ) -> Option<u64> {
+        // A plain integer literal is read exactly from its text: through f64 a seed above
+        // 2^53 would lose its last bits, and one above u64::MAX would saturate.
+        if let (ast::ExprKind::Num(_), None) = (&q.expr.kind, &q.unit) {
+            let text = self.src.text.get(q.expr.span.start..q.expr.span.end);
+            if let Some(digits) =
+                text.filter(|t| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()))
+            {
+                return match digits.parse::<u64>() {
+                    Ok(n) if (lo..=hi).contains(&n) => Some(n),
+                    _ => {
+                        self.err(Error::OutOfRange {
+                            what: what.to_string(),
+                            value: match digits.trim_start_matches('0') {
+                                "" => "0".to_string(),
+                                shown => shown.to_string(),
+                            },
+                            range: format!("{lo}..={hi}"),
+                            span: q.span.miette(),
+                        });
+                        None
+                    }
+                };
+            }
+        }
         let (v, _) = self.quantity(q, what, Dim::None, Unit::None)?;
         self.integer_value(v, q.span, what, lo, hi)
     }
@@ -207,7 +231,9 @@ impl Cx {
             });
             return None;
         }
-        if v < lo as f64 || v > hi as f64 {
+        // `u64::MAX as f64` rounds up to 2^64, so the top of a u64 range is exclusive there.
+        let above = v > hi as f64 || (hi == u64::MAX && v >= 18_446_744_073_709_551_616.0);
+        if v < lo as f64 || above {
             self.err(Error::OutOfRange {
                 what: what.to_string(),
                 value: fmt_num(v),
