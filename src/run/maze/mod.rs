@@ -267,9 +267,12 @@ pub fn run_maze(
     stop_if_asked()?;
     let fitted = fit_g(&mut reused, options, &say)?;
     let steps_of = StepMapper::new(&reused.experiment, fitted.main.gait)?;
-    let measured = measure(&job, &reused, &fitted, &steps_of, &say)?;
     let in_folder = |e| MazeError::Folder(Box::new(e));
-    folder.write_trials(&measured.records).map_err(in_folder)?;
+    // Each stage's executions are on disk as soon as the stage ends, so an interrupted or
+    // failed run keeps what it measured (a re-run measures it again, to the same bytes).
+    let flush = |records: &[TrialRecord]| folder.write_trials(records).map_err(in_folder);
+    let measured = measure(&job, &reused, &fitted, &steps_of, &say, &flush)?;
+    flush(&measured.records)?;
     let input = summary_input(&job, &reused, &fitted, &measured);
     let summary = crate::run::outputs::write_maze_outputs(out_dir, &input).map_err(in_folder)?;
     let maze_summary = &summary.maze;
@@ -336,6 +339,7 @@ fn measure(
     fitted: &Fitted,
     steps_of: &StepMapper,
     say: &Progress,
+    flush: &dyn Fn(&[TrialRecord]) -> Result<(), MazeError>,
 ) -> Result<Measured, MazeError> {
     let options = job.options;
     let mut records = Vec::new();
@@ -343,6 +347,7 @@ fn measure(
         let pool = Pool::new(options.jobs);
         let map = run_accuracy_map(job, reused, fitted, steps_of, &pool, say)?;
         records.extend(map.records.iter().cloned());
+        flush(&records)?;
         Some(map)
     } else {
         None
@@ -363,9 +368,11 @@ fn measure(
     };
     let planner = planner_options(options, &job.plan_spec, &fitted.data);
     let planned = make_plan(job, fitted, &world, &planner, &mut records, say)?;
+    flush(&records)?;
     let model = planned.model.as_ref().unwrap_or(&fitted.g);
     let open = run_open_loop(&world, &planned.risk_plan, model, say)?;
     records.extend(open.execution.records.iter().cloned());
+    flush(&records)?;
     stop_if_asked()?;
     let replanned = if options.replan && !open.execution.summary.success() {
         let closed = run_replanned(job, &world, model, &planner, say)?;
