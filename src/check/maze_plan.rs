@@ -2,6 +2,10 @@
 
 use super::*;
 
+/// The most candidate steps a plan may score (`candidates × steps`): 50 times the paper's
+/// 10,000 × 4, and about 160 MB of the planner's memory.
+const MAX_PLANNED_STEPS: usize = 2_000_000;
+
 impl Cx {
     /// The `plan` statement's options.
     pub(super) fn plan_of(&mut self, s: &Slots) -> Option<MazePlan> {
@@ -65,6 +69,9 @@ impl Cx {
         Some(spec)
     }
 
+    /// One `plan { KEY = VALUE }` option (or `--set plan.KEY=VALUE`); candidates × steps is
+    /// capped at [`MAX_PLANNED_STEPS`], since the planner scores every candidate's steps at
+    /// once (about 80 bytes each).
     pub(super) fn plan_option(
         &mut self,
         spec: &mut MazePlan,
@@ -73,7 +80,7 @@ impl Cx {
     ) {
         let (lo, hi) = match key.name.as_str() {
             "steps" => (1, 100),
-            "candidates" => (1, 10_000_000),
+            "candidates" => (1, MAX_PLANNED_STEPS as u64),
             "grid" => (2, 1000),
             "refine" => (0, 1000),
             "risk" => (0, 0),
@@ -105,6 +112,22 @@ impl Cx {
                 "candidates" => spec.candidates = v as usize,
                 "refine" => spec.refine = v as usize,
                 _ => spec.grid = v as usize,
+            }
+            let shots = spec.steps.saturating_mul(spec.candidates);
+            if matches!(key.name.as_str(), "steps" | "candidates") && shots > MAX_PLANNED_STEPS {
+                self.err(Error::Conflict {
+                    what: format!(
+                        "plan: candidates × steps = {} × {} = {shots} candidate steps, more than \
+                         the planner holds ({MAX_PLANNED_STEPS})",
+                        spec.candidates, spec.steps
+                    ),
+                    span: q.span.miette(),
+                    label: "too many candidate steps".into(),
+                    help: Some(format!(
+                        "lower candidates or steps so their product is at most \
+                         {MAX_PLANNED_STEPS}; the paper's plan is 10000 × 4"
+                    )),
+                });
             }
         }
     }
