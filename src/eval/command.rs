@@ -95,11 +95,13 @@ impl CommandEvaluator {
                     self.dir.display()
                 ))
             })?;
+        register(&child);
         let (Some(stdin), Some(stdout), Some(stderr)) =
             (child.stdin.take(), child.stdout.take(), child.stderr.take())
         else {
             let _ = child.kill();
             let _ = child.wait();
+            unregister(&child);
             return Err(TrialFailure::Io("the child's pipes were not opened".into()));
         };
         let (sender, events) = mpsc::sync_channel(QUEUED_EVENTS);
@@ -153,6 +155,7 @@ impl CommandEvaluator {
             .wait()
             .map(|s| s.to_string())
             .unwrap_or_else(|e| format!("unknown exit status ({e})"));
+        unregister(&running.child);
         running.describe(status)
     }
 
@@ -177,6 +180,7 @@ impl CommandEvaluator {
                 Err(e) => break format!("unknown exit status ({e})"),
             }
         };
+        unregister(&running.child);
         running.describe(status)
     }
 }
@@ -199,6 +203,42 @@ impl Running {
         } else {
             format!("{status}; stderr: {}", quoted.join(" | "))
         }
+    }
+}
+
+/// The process groups of every evaluator running now, so a hard stop (a second Ctrl-C or
+/// SIGTERM, which exits without running destructors) can end them rather than leave them
+/// running after flik.
+static LIVE_GROUPS: Mutex<std::collections::BTreeSet<u32>> =
+    Mutex::new(std::collections::BTreeSet::new());
+
+fn register(child: &Child) {
+    if let Ok(mut live) = LIVE_GROUPS.lock() {
+        live.insert(child.id());
+    }
+}
+
+fn unregister(child: &Child) {
+    if let Ok(mut live) = LIVE_GROUPS.lock() {
+        live.remove(&child.id());
+    }
+}
+
+/// Kills the process group of every evaluator still running (the interrupt handler's hard
+/// stop calls this just before exiting).
+pub fn kill_live_evaluators() {
+    let groups: Vec<u32> = match LIVE_GROUPS.lock() {
+        Ok(live) => live.iter().copied().collect(),
+        Err(_) => return,
+    };
+    for group in groups {
+        let _ = Command::new("kill")
+            .arg("-KILL")
+            .arg("--")
+            .arg(format!("-{group}"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status();
     }
 }
 

@@ -2,8 +2,10 @@
 //! progress finish and are logged (an external evaluator runs in its own process group, so
 //! the terminal's SIGINT does not reach it), and `flik run` reports "interrupted after N
 //! trials; run the same command to resume" and exits 130. The log is then what a resumed
-//! run replays, so resume stays exact. A second SIGINT exits at once (130); the log then
-//! survives as after `kill -9` ([`super::log`]).
+//! run replays, so resume stays exact. A second SIGINT exits at once (130), after killing
+//! every external evaluator's process group (they would otherwise outlive flik); the log then
+//! survives as after `kill -9` ([`super::log`]). SIGTERM and SIGHUP (what `kill`, `timeout`
+//! and Slurm's `scancel` send) are handled the same way.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -26,6 +28,7 @@ pub fn request() {
 pub fn install_handler() -> Result<(), ctrlc::Error> {
     ctrlc::set_handler(|| {
         if requested() {
+            crate::eval::command::kill_live_evaluators();
             std::process::exit(EXIT_CODE);
         }
         request();
