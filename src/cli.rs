@@ -49,8 +49,8 @@ enum Command {
         seed: Option<u64>,
         /// Threads of the run: separate (study, repeat) units and the points of a batch
         /// (`optimizer { batch = q }`) run at once, and an optimizer's independent parts use
-        /// idle threads (default: number of CPUs).
-        #[arg(long, default_value_t = 0)]
+        /// idle threads (default: number of CPUs; at most 1024).
+        #[arg(long, default_value_t = 0, value_parser = jobs_parser())]
         jobs: usize,
         /// Override a setting, e.g. --set repeat=3 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -77,8 +77,8 @@ enum Command {
         /// Every shard's folder, in any order.
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
-        /// Workers replaying the shards (default: number of CPUs).
-        #[arg(long, default_value_t = 0)]
+        /// Workers replaying the shards (default: number of CPUs; at most 1024).
+        #[arg(long, default_value_t = 0, value_parser = jobs_parser())]
         jobs: usize,
         /// Discard another run in OUT instead of refusing it.
         #[arg(long)]
@@ -88,6 +88,15 @@ enum Command {
         quiet: bool,
     },
 }
+
+/// `--jobs`: 0 (one per CPU) to [`MAX_JOBS`]; each job is a thread, and thousands of them
+/// only slow a run down.
+fn jobs_parser() -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(0..=MAX_JOBS)
+}
+
+/// The most `--jobs` accepted.
+const MAX_JOBS: u64 = 1024;
 
 /// `flik run` arguments after parsing (`jobs` 0 = number of CPUs).
 #[derive(Debug, Clone, PartialEq)]

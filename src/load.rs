@@ -48,6 +48,8 @@ pub fn load_bytes(
 
 /// Decode, parse (recovering, so one run reports every syntax error) and check.
 fn front_end(name: &str, bytes: &[u8], sets: &[String]) -> Result<(Spec, Ast), Diagnostics> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the text.
+    let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
     let text = match std::str::from_utf8(bytes) {
         Ok(t) => t,
         Err(e) => {

@@ -129,6 +129,11 @@ fn usage_errors_exit_2() {
         .run()
         .code(2)
         .stderr("--jobs");
+    Test::new()
+        .args(&["run", "specs/incline.flik", "--jobs", "5000"])
+        .run()
+        .code(2)
+        .stderr("5000 is not in 0..=1024");
 }
 
 #[test]

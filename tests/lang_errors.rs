@@ -187,3 +187,11 @@ fn an_integer_literal_is_read_exactly() {
     let err = flik::load::load_bytes("a.flik", text.as_bytes(), &sets).unwrap_err();
     assert_eq!(err.codes(), ["flik::E023"], "{err}");
 }
+
+#[test]
+fn a_byte_order_mark_is_not_part_of_the_spec() {
+    let text = "\u{feff}experiment a {\n  param freq in [1, 60]\n  maximize speed\n  \
+                optimizer random { iterations = 2 }\n}\n";
+    let (spec, _) = flik::load::load_bytes("bom.flik", text.as_bytes(), &[]).unwrap();
+    assert_eq!(spec.experiments[0].name, "a");
+}

@@ -323,7 +323,16 @@ impl Cx {
         };
         let step = self.quantity_as(step_q, what, d.unit);
         let (lo, hi, step) = (lo?, hi?, step?);
-        if step <= 0.0 || lo > hi {
+        if step <= 0.0 {
+            self.err(Error::OutOfRange {
+                what: "the step of a context sweep".into(),
+                value: fmt_q(step, d.unit),
+                range: "(0, ∞): a positive step".into(),
+                span: step_q.span.miette(),
+            });
+            return None;
+        }
+        if lo > hi {
             self.err(Error::EmptyRange {
                 lo: fmt_q(lo, d.unit),
                 hi: fmt_q(hi, d.unit),

@@ -481,7 +481,8 @@ pub fn parse_reply(line: &str) -> Result<TrialOutput, TrialFailure> {
     let Some(object) = value.as_object() else {
         return Err(TrialFailure::Malformed(shorten(line)));
     };
-    if let Some(error) = object.get("error") {
+    // `"error": null` is no error (a serialiser's empty field).
+    if let Some(error) = object.get("error").filter(|e| !e.is_null()) {
         let message = match error {
             serde_json::Value::String(s) => s.clone(),
             other => other.to_string(),
@@ -640,6 +641,8 @@ mod tests {
             parse_reply(r#"{"error": "motor stalled"}"#),
             Err(TrialFailure::Reported("motor stalled".into()))
         );
+        let null_error = parse_reply(r#"{"metrics": {"y": 0.5}, "error": null}"#).unwrap();
+        assert_eq!(null_error.metrics["y"], 0.5);
         assert!(matches!(
             parse_reply("hello"),
             Err(TrialFailure::Malformed(_))
