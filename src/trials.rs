@@ -83,12 +83,31 @@ pub fn to_line(record: &TrialRecord) -> String {
 /// Reads the complete records of a log, truncating a torn last line off the file.
 /// A missing file is an empty log.
 pub fn load_and_repair(path: &Path) -> Result<Vec<TrialRecord>, LogError> {
+    let (records, complete, len) = read_complete(path)?;
+    if complete < len {
+        let file = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(io(path))?;
+        file.set_len(complete as u64).map_err(io(path))?;
+    }
+    Ok(records)
+}
+
+/// Reads the complete records of a log and leaves the file as it is (a torn last line is
+/// ignored): for readers of another run's folder, such as `flik merge` reading its shards.
+pub fn load_complete(path: &Path) -> Result<Vec<TrialRecord>, LogError> {
+    read_complete(path).map(|(records, _, _)| records)
+}
+
+/// The complete records, the byte length they take, and the file's length.
+fn read_complete(path: &Path) -> Result<(Vec<TrialRecord>, usize, usize), LogError> {
     let mut bytes = Vec::new();
     match File::open(path) {
         Ok(mut file) => {
             file.read_to_end(&mut bytes).map_err(io(path))?;
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((Vec::new(), 0, 0)),
         Err(e) => return Err(io(path)(e)),
     }
     let complete = bytes.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1);
@@ -110,14 +129,7 @@ pub fn load_and_repair(path: &Path) -> Result<Vec<TrialRecord>, LogError> {
         }
         records.push(record);
     }
-    if complete < bytes.len() {
-        let file = OpenOptions::new()
-            .write(true)
-            .open(path)
-            .map_err(io(path))?;
-        file.set_len(complete as u64).map_err(io(path))?;
-    }
-    Ok(records)
+    Ok((records, complete, bytes.len()))
 }
 
 /// The live appender shared by all workers.

@@ -243,10 +243,12 @@ fn a_killed_shard_is_refused_by_merge_then_resumes() {
     let keep = lines.len() / 2;
     let mut cut: String = lines[..keep].iter().map(|l| format!("{l}\n")).collect();
     cut.push_str(&lines[keep][..lines[keep].len() / 2]);
-    std::fs::write(&log_path, cut).unwrap();
+    std::fs::write(&log_path, &cut).unwrap();
 
     let refused = f.merge(&f.path("merged"), &shards);
     assert!(!refused.status.success());
+    // The merge only reads the shard: the torn line is still there for its resume.
+    assert_eq!(std::fs::read_to_string(&log_path).unwrap(), cut);
     let text = stderr(&refused);
     assert!(
         text.contains("(shard 2/2)") && text.contains("is incomplete"),

@@ -233,6 +233,30 @@ fn remove_owned(dir: &Path) -> Result<(), RunError> {
     Ok(())
 }
 
+/// Refuses a folder whose lock another process holds (a run or shard still writing it),
+/// without taking the lock or writing anything: for readers such as `flik merge`.
+pub(crate) fn refuse_if_in_use(dir: &Path) -> Result<(), RunError> {
+    let path = dir.join(LOCK_FILE);
+    let mut file = match File::open(&path) {
+        Ok(file) => file,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(io_error(&path)(e)),
+    };
+    if FileExt::try_lock_shared(&file).map_err(io_error(&path))? {
+        let _ = FileExt::unlock(&file);
+        return Ok(());
+    }
+    let mut holder = String::new();
+    let _ = file.read_to_string(&mut holder);
+    Err(RunError::Locked {
+        dir: dir.to_path_buf(),
+        pid: match holder.trim() {
+            "" => "unknown".into(),
+            pid => pid.into(),
+        },
+    })
+}
+
 /// The held lock on a run folder; dropping it removes `run.lock` and releases it.
 #[derive(Debug)]
 struct FolderLock {

@@ -3,8 +3,8 @@
 
 use crate::trials::io;
 pub use crate::trials::{
-    load_and_repair, to_line, write_atomic, write_canonical, LogError, LogSink, Status,
-    TrialRecord, TRIALS_FILE,
+    load_and_repair, load_complete, to_line, write_atomic, write_canonical, LogError, LogSink,
+    Status, TrialRecord, TRIALS_FILE,
 };
 use serde::{Deserialize, Serialize};
 use std::path::Path;

@@ -89,7 +89,9 @@ pub fn merge_with(
     let mut folders = Vec::new();
     let mut replayed: Vec<BTreeMap<usize, UnitResult>> = Vec::new();
     for (dir, (meta, shard, _)) in dirs.iter().zip(&metas) {
-        let records = log::load_and_repair(&dir.join(TRIALS_FILE))?;
+        // A shard's folder is read, never repaired: a torn last line is left in place.
+        super::folder::refuse_if_in_use(dir)?;
+        let records = log::load_complete(&dir.join(TRIALS_FILE))?;
         // Another run's shard is reported by check_merge; its units are not replayed.
         let ours = meta.run.fingerprint == run.fingerprint;
         let (folder, results) = replay.folder(dir, *shard, &meta.run.fingerprint, records, ours)?;
