@@ -5,12 +5,28 @@ use super::*;
 impl Cx {
     /// The `compare` statements.
     pub(super) fn compares(&mut self, s: &Slots, ctx: &Contexts) -> Vec<Compare> {
-        let mut out = Vec::new();
+        let mut out: Vec<Compare> = Vec::new();
+        let mut first_at: Vec<ast::Span> = Vec::new();
         for st in &s.compares {
             let K::Compare { optimizer: o, at } = &st.kind else {
                 continue;
             };
-            out.extend(self.compare(o, at, ctx.ast, ctx.spec.as_ref(), st));
+            let Some(c) = self.compare(o, at, ctx.ast, ctx.spec.as_ref(), st) else {
+                continue;
+            };
+            // The same baseline at the same point twice would run (and log) every trial twice
+            // under one study name.
+            if let Some(i) = out.iter().position(|x| *x == c) {
+                self.err(Error::Duplicate {
+                    what: "comparison",
+                    name: format!("{} at this point", o.name),
+                    span: st.span.miette(),
+                    first: first_at[i].miette(),
+                });
+                continue;
+            }
+            first_at.push(st.span);
+            out.push(c);
         }
         out
     }
@@ -55,7 +71,18 @@ impl Cx {
     ) -> Option<Vec<Option<f64>>> {
         let mut values: Vec<Option<f64>> = vec![None; ctx.dims.len()];
         let mut ok = true;
+        let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
         for (name, v) in at {
+            if let Some(first) = seen.insert(&name.name, name.span) {
+                self.err(Error::Duplicate {
+                    what: "comparison context",
+                    name: name.name.clone(),
+                    span: name.span.miette(),
+                    first: first.miette(),
+                });
+                ok = false;
+                continue;
+            }
             if c_ast.grouped && name.name == c_ast.name.name {
                 match self.context_point(v, &ctx.dims, "a comparison context") {
                     Some(ps) if ps.len() == 1 => {
