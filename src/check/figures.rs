@@ -2,14 +2,19 @@
 
 use super::*;
 
+/// What an experiment gives its figures: each kind needs some of it.
+pub(super) struct Feeds {
+    pub(super) opt: Option<OptimizerKind>,
+    pub(super) has_plan: bool,
+    /// The context has `test` values (the generalisation figure's x axis).
+    pub(super) has_test: bool,
+    /// A `compare` statement (the comparison curve's second study).
+    pub(super) has_compare: bool,
+}
+
 impl Cx {
     /// The `figure` statements; each kind at most once.
-    pub(super) fn figures(
-        &mut self,
-        s: &Slots,
-        opt: Option<OptimizerKind>,
-        has_plan: bool,
-    ) -> Vec<FigureSpec> {
+    pub(super) fn figures(&mut self, s: &Slots, feeds: &Feeds) -> Vec<FigureSpec> {
         let mut out = Vec::new();
         let mut spans: BTreeMap<String, ast::Span> = BTreeMap::new();
         for st in &s.figures {
@@ -27,7 +32,7 @@ impl Cx {
                 continue;
             }
             spans.insert(kind.name.clone(), kind.span);
-            out.extend(self.figure(kind, settings, opt, has_plan));
+            out.extend(self.figure(kind, settings, feeds));
         }
         out
     }
@@ -36,19 +41,22 @@ impl Cx {
         &mut self,
         kind: &ast::Ident,
         settings: &[ast::Setting],
-        opt: Option<OptimizerKind>,
-        has_plan: bool,
+        feeds: &Feeds,
     ) -> Option<FigureSpec> {
         let k = self.choice(kind, "figure", FigureKind::KEYWORDS)?;
+        let cbo = feeds.opt == Some(OptimizerKind::Cbo);
         let needs = match k {
             FigureKind::ParetoFront => {
-                (!matches!(opt, Some(OptimizerKind::Parego | OptimizerKind::Ehvi)))
+                (!matches!(feeds.opt, Some(OptimizerKind::Parego | OptimizerKind::Ehvi)))
                     .then_some("optimizer parego or ehvi")
             }
-            FigureKind::ContextGeneralisation | FigureKind::CompareCurve => {
-                (opt != Some(OptimizerKind::Cbo)).then_some("optimizer cbo")
-            }
-            FigureKind::AccuracyMap | FigureKind::MazePath => (!has_plan).then_some("a plan"),
+            FigureKind::ContextGeneralisation if !cbo => Some("optimizer cbo"),
+            FigureKind::ContextGeneralisation => (!feeds.has_test)
+                .then_some("`test` context values (e.g. `test 0 deg .. 30 deg step 1 deg`)"),
+            FigureKind::CompareCurve if !cbo => Some("optimizer cbo"),
+            FigureKind::CompareCurve => (!feeds.has_compare)
+                .then_some("a `compare` statement (e.g. `compare bo at slope = 12 deg`)"),
+            FigureKind::AccuracyMap | FigureKind::MazePath => (!feeds.has_plan).then_some("a plan"),
             _ => None,
         };
         if let Some(needs) = needs {

@@ -163,7 +163,14 @@ impl Cx {
         self.missing_statements(e, &s);
         self.optimizer_fit(&s, opt.as_ref());
         let compare = self.compares(&s, &ctx);
-        let figures = self.figures(&s, opt.as_ref().map(|o| o.kind), s.plan.is_some());
+        let feeds = figures::Feeds {
+            opt: opt.as_ref().map(|o| o.kind),
+            has_plan: s.plan.is_some(),
+            // Unknown (an error already reported) counts as present: no second error.
+            has_test: ctx.spec.as_ref().is_none_or(|c| !c.test.is_empty()),
+            has_compare: !compare.is_empty() || !s.compares.is_empty(),
+        };
+        let figures = self.figures(&s, &feeds);
         Some(Experiment {
             name: e.name.name.clone(),
             evaluator,
