@@ -2,6 +2,9 @@
 
 use super::*;
 
+/// The smallest interior radius accepted, in the unit cube the box is scaled to.
+const MIN_INTERIOR: f64 = 1e-6;
+
 impl Cx {
     /// The `constraint` statements.
     pub(super) fn constraints(&mut self, s: &Slots, params: &[Param]) -> Vec<LinearConstraint> {
@@ -12,7 +15,70 @@ impl Cx {
             };
             out.extend(self.constraint(lhs, *op, rhs, params, st.span));
         }
+        if out.len() == s.constraints.len() && !out.is_empty() {
+            if let Some(st) = s.constraints.first() {
+                self.interior(&out, params, st.span);
+            }
+        }
         out
+    }
+
+    /// The constraints together must leave the box an interior: the optimizers sample and
+    /// search strictly inside it, so a region that is empty, a line (`x1 - x2 <= 0` with
+    /// `x1 - x2 >= 0`) or a point cannot be run. Measured as the widest ball inside, in the
+    /// box scaled to the unit cube (the Chebyshev centre, one LP).
+    fn interior(&mut self, constraints: &[LinearConstraint], params: &[Param], span: ast::Span) {
+        let d = params.len();
+        let mut rows = Vec::new();
+        for c in constraints {
+            let mut a = vec![0.0; d + 1];
+            let mut rhs = c.rhs;
+            for &(i, coef) in &c.terms {
+                a[i] = coef * (params[i].hi - params[i].lo);
+                rhs -= coef * params[i].lo;
+            }
+            let norm = a[..d].iter().map(|v| v * v).sum::<f64>().sqrt();
+            a[d] = norm;
+            rows.push(crate::opt::qp::Row {
+                coefficients: a,
+                rhs,
+            });
+        }
+        for i in 0..d {
+            for (sign, rhs) in [(1.0, 1.0), (-1.0, 0.0)] {
+                let mut a = vec![0.0; d + 1];
+                a[i] = sign;
+                a[d] = 1.0;
+                rows.push(crate::opt::qp::Row {
+                    coefficients: a,
+                    rhs,
+                });
+            }
+        }
+        let mut q = vec![0.0; d + 1];
+        q[d] = -1.0;
+        let radius = crate::opt::qp::solve(&vec![0.0; d + 1], &q, &[], &rows)
+            .ok()
+            .and_then(|u| u.get(d).copied());
+        // A solver failure is not the user's error: the run's own checks still apply.
+        let Some(radius) = radius else { return };
+        if radius < MIN_INTERIOR {
+            self.err(Error::Conflict {
+                what: format!(
+                    "the constraints together leave no room inside the parameter box (the \
+                     widest ball that fits has radius {} of the box's unit side)",
+                    fmt_num(radius.max(0.0))
+                ),
+                span: span.miette(),
+                label: "the first of the constraints".into(),
+                help: Some(
+                    "the optimizers sample strictly inside the feasible region: relax a \
+                     constraint (an equality written as two opposite inequalities leaves only \
+                     a line), or fix a parameter by leaving it out"
+                        .into(),
+                ),
+            });
+        }
     }
 
     pub(super) fn constraint(

@@ -140,7 +140,7 @@ mod model;
 mod objectives;
 mod parego;
 pub mod pareto;
-mod qp;
+pub(crate) mod qp;
 mod random;
 mod scalarised;
 mod warp;
