@@ -195,3 +195,21 @@ fn a_byte_order_mark_is_not_part_of_the_spec() {
     let (spec, _) = flik::load::load_bytes("bom.flik", text.as_bytes(), &[]).unwrap();
     assert_eq!(spec.experiments[0].name, "a");
 }
+
+#[test]
+fn optimizer_sets_skip_a_plan_experiment_that_runs_no_optimizer() {
+    // A file of curve and its maze: `--set optimizer.init` is for curve; the maze runs no
+    // optimizer, so the setting does not apply to it (it used to be an E041 error there).
+    let curve = std::fs::read_to_string("specs/curve.flik").unwrap();
+    let maze = std::fs::read_to_string("specs/maze.flik").unwrap().replace(
+        "data  from \"curve.flik\"",
+        "data from \"both.flik\" experiment curve",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("both.flik");
+    std::fs::write(&path, format!("{curve}\n{maze}")).unwrap();
+    let sets = ["optimizer.init=6".to_string(), "plan.grid=3".to_string()];
+    let (spec, _) = flik::load::load(&path, &sets).unwrap();
+    assert_eq!(spec.experiments[0].optimizer.init, 6);
+    assert_eq!(spec.experiments[1].plan.as_ref().unwrap().grid, 3);
+}

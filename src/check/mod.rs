@@ -157,7 +157,14 @@ impl Cx {
         let mut plan = self.plan_of(&s);
         let reuse = self.reuse_of(&s);
         self.plan_needs(e, &s, &evaluator);
+        // A plan experiment without an optimizer runs none: `--set optimizer.…` given for
+        // the other experiments of its file does not apply to it (as `plan.…` does not
+        // apply to those without a plan).
+        let runs_no_optimizer = s.optimizer.is_none() && s.plan.is_some();
         for ov in overrides {
+            if runs_no_optimizer && (ov.key == "design" || ov.key.starts_with("optimizer.")) {
+                continue;
+            }
             self.apply_override(ov, &mut opt, &mut plan, &mut run);
         }
         self.missing_statements(e, &s);
