@@ -240,11 +240,42 @@ impl Cx {
         let walls = self.maze_walls(m);
         let start = self.maze_start(m);
         let goal = self.maze_goal(m);
+        if let (Some(walls), Some(start), Some(first)) = (&walls, &start, m.starts.first()) {
+            self.start_clear(walls, start, first.2);
+        }
         Some(Maze {
             walls: walls?,
             start: start?,
             goal: goal?,
         })
+    }
+
+    /// The robot must fit at its start: every wall at least the footprint radius away (the
+    /// planner refuses it otherwise, after the data run and the accuracy map).
+    fn start_clear(&mut self, walls: &[Segment], start: &Pose2, span: ast::Span) {
+        let at = Point2 {
+            x: start.x,
+            y: start.y,
+        };
+        let radius = crate::primitives::FOOTPRINT_RADIUS_MM;
+        let nearest = walls
+            .iter()
+            .map(|w| crate::primitives::point_segment_distance(at, w.a, w.b))
+            .fold(f64::INFINITY, f64::min);
+        if nearest < radius {
+            self.err(Error::Conflict {
+                what: format!(
+                    "the maze's start is {} mm from a wall, inside the robot's footprint \
+                     ({radius} mm radius)",
+                    fmt_num((nearest * 100.0).round() / 100.0)
+                ),
+                span: span.miette(),
+                label: "the robot does not fit here".into(),
+                help: Some(format!(
+                    "move the start, or the wall, at least {radius} mm apart"
+                )),
+            });
+        }
     }
 
     /// Every `wall a -> b -> ...` as segments; at least one wall.
