@@ -190,24 +190,27 @@ fn bad_set_is_located_and_a_usage_error() {
         .stderr("--set #2:1:8");
 }
 
+/// `flik run examples/specs/benchmarks.flik` into `out` on a tiny budget, plus `extra`.
+fn benchmarks_run(out: &std::path::Path, extra: &[&str]) -> Done {
+    let out_dir = out.to_string_lossy().to_string();
+    let mut args = vec![
+        "run",
+        "examples/specs/benchmarks.flik",
+        "--out",
+        &out_dir,
+        "--set",
+        "repeat=1",
+        "--set",
+        "optimizer.iterations=2",
+    ];
+    args.extend_from_slice(extra);
+    Test::new().args(&args).run()
+}
+
 #[test]
 fn run_checks_then_runs() {
     let out = tempfile::tempdir().unwrap();
-    let out_dir = out.path().to_string_lossy().to_string();
-    Test::new()
-        .args(&[
-            "run",
-            "examples/specs/benchmarks.flik",
-            "--out",
-            &out_dir,
-            "--set",
-            "repeat=1",
-            "--set",
-            "optimizer.iterations=2",
-            "--seed",
-            "3",
-        ])
-        .run()
+    benchmarks_run(out.path(), &["--seed", "3"])
         .code(0)
         .stdout("branin_builtin: 24 trials");
     assert!(out.path().join("branin_builtin/trials.jsonl").exists());
@@ -222,22 +225,10 @@ fn run_checks_then_runs() {
 #[test]
 fn run_experiment_runs_one_experiment_where_the_whole_file_would() {
     let out = tempfile::tempdir().unwrap();
-    let out_dir = out.path().to_string_lossy().to_string();
     let run = |extra: &[&str]| {
-        let mut args = vec![
-            "run",
-            "examples/specs/benchmarks.flik",
-            "--out",
-            &out_dir,
-            "--set",
-            "repeat=1",
-            "--set",
-            "optimizer.iterations=2",
-            "--jobs",
-            "1",
-        ];
+        let mut args = vec!["--jobs", "1"];
         args.extend_from_slice(extra);
-        Test::new().args(&args).run()
+        benchmarks_run(out.path(), &args)
     };
     let only = run(&["--experiment", "zdt1"]).code(0).stdout("zdt1: ");
     let text = String::from_utf8_lossy(&only.out.stdout).to_string();

@@ -143,10 +143,7 @@ fn a_reply_over_the_limit_fails_its_trial_and_the_run_goes_on() {
     let report = run_file_with(&spec, &spec_path, &options(dir.path()), &factories()).unwrap();
     assert_eq!(report.experiments[0].trials, 4);
     assert_eq!(report.experiments[0].failed, 1);
-    let records: Vec<serde_json::Value> = read(&dir.path().join("trials.jsonl"))
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let records = records_of(dir.path());
     let status: Vec<&str> = records
         .iter()
         .map(|r| r["status"].as_str().unwrap())
@@ -165,10 +162,7 @@ fn a_reply_is_too_long_as_soon_as_it_passes_the_limit() {
     let spec_path = evaluators_dir().join("huge.flik");
     let report = run_file_with(&spec, &spec_path, &options(dir.path()), &factories()).unwrap();
     assert_eq!(report.experiments[0].failed, 1);
-    let records: Vec<serde_json::Value> = read(&dir.path().join("trials.jsonl"))
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let records = records_of(dir.path());
     let error = records[1]["error"].as_str().unwrap();
     assert!(error.contains("reply too long"), "{error}");
     assert_eq!(records[2]["status"], "ok");
