@@ -126,6 +126,18 @@
 //! only): 30 % off on the slow corners, where a loaded stance leg's micro-vibration integrates
 //! as positive work. The set-point work (`world`) is kept.
 //!
+//! rapier's contact and solver settings on the current model (full table, 1/480 × 2 against
+//! 1/1920 × 2, `--average 2`, cases failing of 64; measured 2026-12-23 through a throwaway
+//! environment override of `IntegrationParameters`, not kept): defaults (contact 30 Hz,
+//! damping ratio 10; static 60 Hz, 10) 5; damping ratio 1 / 1 5 (four-two worst 1.36 instead
+//! of 1.83); 0.5 / 0.5 5; 2 / 2 5; ratio 1 on contacts only 5; 60 / 120 Hz 5; 60 / 120 Hz
+//! with ratio 1 4; ratio 1 with `friction_in_bias_pass` 4 (free corner speed 1.36);
+//! 15 / 30 Hz 8; `normalized_allowed_linear_error` 1e-3 and
+//! `normalized_max_corrective_velocity` 10 5 (identical to the defaults); 2 internal
+//! stabilisation iterations 15. No setting passes four-two's 60-rad/s corners, so none was
+//! adopted. Single-substep steps in the 10-ms budget fail more: 1/720 × 1 (9.4 ms a trial) 9,
+//! 1/600 × 1 12; 1/960 × 1 (11.9 ms, over the budget) was not tabled.
+//!
 //! Also measured on single cases (old model; speed at 1/480 against 1/1920, no change in
 //! the errors): rapier's allowed linear error 5e-4 (was 5e-3), static contact softness
 //! 240 Hz, joint warm-starting, 4 PGS iterations.
