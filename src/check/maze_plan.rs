@@ -69,9 +69,29 @@ impl Cx {
         Some(spec)
     }
 
-    /// One `plan { KEY = VALUE }` option (or `--set plan.KEY=VALUE`); candidates × steps is
-    /// capped at [`MAX_PLANNED_STEPS`], since the planner scores every candidate's steps at
-    /// once (about 80 bytes each).
+    /// After the plan's options and the overrides: candidates × steps is capped at
+    /// [`MAX_PLANNED_STEPS`], since the planner scores every candidate's steps at once
+    /// (about 80 bytes each).
+    pub(super) fn plan_size(&mut self, plan: &MazePlan, span: ast::Span) {
+        let shots = plan.steps.saturating_mul(plan.candidates);
+        if shots > MAX_PLANNED_STEPS {
+            self.err(Error::Conflict {
+                what: format!(
+                    "plan: candidates × steps = {} × {} = {shots} candidate steps, more than \
+                     the planner holds ({MAX_PLANNED_STEPS})",
+                    plan.candidates, plan.steps
+                ),
+                span: span.miette(),
+                label: "too many candidate steps".into(),
+                help: Some(format!(
+                    "lower candidates or steps so their product is at most \
+                     {MAX_PLANNED_STEPS}; the paper's plan is 10000 × 4"
+                )),
+            });
+        }
+    }
+
+    /// One `plan { KEY = VALUE }` option (or `--set plan.KEY=VALUE`).
     pub(super) fn plan_option(
         &mut self,
         spec: &mut MazePlan,
@@ -112,22 +132,6 @@ impl Cx {
                 "candidates" => spec.candidates = v as usize,
                 "refine" => spec.refine = v as usize,
                 _ => spec.grid = v as usize,
-            }
-            let shots = spec.steps.saturating_mul(spec.candidates);
-            if matches!(key.name.as_str(), "steps" | "candidates") && shots > MAX_PLANNED_STEPS {
-                self.err(Error::Conflict {
-                    what: format!(
-                        "plan: candidates × steps = {} × {} = {shots} candidate steps, more than \
-                         the planner holds ({MAX_PLANNED_STEPS})",
-                        spec.candidates, spec.steps
-                    ),
-                    span: q.span.miette(),
-                    label: "too many candidate steps".into(),
-                    help: Some(format!(
-                        "lower candidates or steps so their product is at most \
-                         {MAX_PLANNED_STEPS}; the paper's plan is 10000 × 4"
-                    )),
-                });
             }
         }
     }

@@ -167,6 +167,9 @@ impl Cx {
             }
             self.apply_override(ov, &mut opt, &mut plan, &mut run);
         }
+        if let (Some(p), Some(st)) = (&plan, s.plan) {
+            self.plan_size(p, st.span);
+        }
         self.missing_statements(e, &s);
         self.optimizer_fit(&s, opt.as_ref());
         let compare = self.compares(&s, &ctx);

@@ -71,8 +71,13 @@ impl Cx {
                         f64::INFINITY,
                         "[0, ∞)",
                     ));
-                    let whole = s.key.name != "substeps" || v.fract() == 0.0;
-                    if !(lo..=hi).contains(&v) || !whole {
+                    if s.key.name == "substeps" && v.fract() != 0.0 {
+                        self.err(Error::NotInteger {
+                            what,
+                            value: fmt_num(v),
+                            span: q.span.miette(),
+                        });
+                    } else if !(lo..=hi).contains(&v) {
                         self.err(Error::OutOfRange {
                             what,
                             value: fmt_num(v),

@@ -100,7 +100,7 @@ pub const HEXAPOD_OVERRIDES: [(&str, Dim, Unit); 3] = [
 pub fn hexapod_setting_range(name: &str) -> Option<(f64, f64, &'static str)> {
     match name {
         "dt" => Some((f64::MIN_POSITIVE, 0.02, "(0, 0.02] s")),
-        "substeps" => Some((1.0, 64.0, "1..=64 (a whole number)")),
+        "substeps" => Some((1.0, 64.0, "1..=64")),
         _ => None,
     }
 }

@@ -33,10 +33,6 @@ const MAX_STDERR_LINE: usize = 4096;
 /// Events queued from the child's stdout reader and stdin writer: a small bound, so output
 /// nobody asked for blocks the child instead of filling flik's memory.
 const QUEUED_EVENTS: usize = 8;
-/// How long a reply waits for the writer to report its request written (the two threads'
-/// reports may arrive in either order); a reply with no request written by then was sent
-/// without reading it.
-const WRITE_GRACE: Duration = Duration::from_millis(200);
 
 /// Lines of stderr kept for error messages.
 const STDERR_KEPT: usize = 20;
@@ -273,6 +269,13 @@ impl Drop for CommandEvaluator {
 
 impl Evaluator for CommandEvaluator {
     fn evaluate(&mut self, input: &TrialInput) -> Result<TrialOutput, TrialFailure> {
+        // Anything printed since the last reply was not asked for; it must not be taken as
+        // this trial's answer. A stream that has ended meanwhile (closed, or a line over the
+        // limit) leaves the process unusable: it is replaced before the request.
+        let stale_ok = self.running.as_mut().is_none_or(Running::drain_unasked);
+        if !stale_ok {
+            self.stop();
+        }
         if self.running.is_none() {
             self.running = Some(self.start()?);
         }
@@ -282,77 +285,35 @@ impl Evaluator for CommandEvaluator {
             "context": input.context,
         });
         let line = format!("{request}\n");
-        let Some(running) = self.running.as_mut() else {
-            return Err(TrialFailure::Io("no evaluator process".into()));
-        };
-        // Anything printed since the last reply was not asked for; it must not be taken as
-        // this trial's answer.
-        while let Ok(Event::Line(_)) = running.events.try_recv() {}
-        let sent = running
-            .requests
-            .as_ref()
-            .is_some_and(|requests| requests.send(line.into_bytes()).is_ok());
+        let sent = self.running.as_ref().is_some_and(|running| {
+            running
+                .requests
+                .as_ref()
+                .is_some_and(|requests| requests.send(line.into_bytes()).is_ok())
+        });
         if !sent {
             let how = self.reap();
             return Err(TrialFailure::Crashed(how));
         }
-        let deadline = Instant::now() + self.timeout;
-        let mut written = false;
-        loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            let Some(running) = self.running.as_mut() else {
-                return Err(TrialFailure::Io("no evaluator process".into()));
-            };
-            let event = match running.events.recv_timeout(left) {
-                Ok(event) => event,
-                Err(RecvTimeoutError::Timeout) => {
+        let outcome = match self.running.as_mut() {
+            Some(running) => running.await_reply(input.trial as u64, self.timeout),
+            None => Awaited::Crashed,
+        };
+        match outcome {
+            Awaited::Answer(reply) => {
+                let parsed = parse_reply(&reply);
+                if matches!(parsed, Err(TrialFailure::Malformed(_))) {
                     self.stop();
-                    return Err(TrialFailure::Timeout {
-                        seconds: self.timeout.as_secs_f64(),
-                    });
                 }
-                Err(RecvTimeoutError::Disconnected) => {
-                    let how = self.reap();
-                    return Err(TrialFailure::Crashed(how));
-                }
-            };
-            match event {
-                Event::Written(Ok(())) => written = true,
-                Event::Written(Err(_)) | Event::StdoutClosed => {
-                    let how = self.reap();
-                    return Err(TrialFailure::Crashed(how));
-                }
-                Event::Line(Err(e)) => {
-                    self.stop();
-                    return Err(TrialFailure::Io(e.to_string()));
-                }
-                Event::Line(Ok(Line::TooLong(_))) => {
-                    self.stop();
-                    return Err(TrialFailure::ReplyTooLong {
-                        limit: MAX_REPLY_BYTES,
-                    });
-                }
-                Event::Line(Ok(Line::Complete(reply))) => {
-                    if !written && !running.await_written() {
-                        self.stop();
-                        return Err(TrialFailure::Malformed(
-                            "a reply arrived before the evaluator read the request \
-                             (it must answer each request line once, after reading it)"
-                                .into(),
-                        ));
-                    }
-                    written = true;
-                    // A reply that names another trial is a late or repeated one: not this
-                    // trial's answer.
-                    if echoed_trial(&reply).is_some_and(|t| t != input.trial as u64) {
-                        continue;
-                    }
-                    let parsed = parse_reply(&reply);
-                    if matches!(parsed, Err(TrialFailure::Malformed(_))) {
-                        self.stop();
-                    }
-                    return parsed;
-                }
+                parsed
+            }
+            Awaited::Fail(failure) => {
+                self.stop();
+                Err(failure)
+            }
+            Awaited::Crashed => {
+                let how = self.reap();
+                Err(TrialFailure::Crashed(how))
             }
         }
     }
@@ -366,17 +327,102 @@ enum Event {
     Written(std::io::Result<()>),
 }
 
+/// How waiting for a trial's reply ended.
+enum Awaited {
+    /// The reply line (to be parsed).
+    Answer(String),
+    /// The trial fails and the process is dropped.
+    Fail(TrialFailure),
+    /// The process ended (or will not answer): reap it and report how it ended.
+    Crashed,
+}
+
+/// Lines held while a request is still being written: lines that come before the request is
+/// written cannot be its answer unless the child read it first, which the writer's report
+/// settles; a child that floods without reading keeps no more than this.
+const HELD_LINES: usize = 8;
+
 impl Running {
-    /// Waits briefly for the writer's report of the request just sent, keeping any line that
-    /// comes first: whether the request was written.
-    fn await_written(&mut self) -> bool {
-        let deadline = Instant::now() + WRITE_GRACE;
+    /// Drops the output queued since the last reply; false when the stream has ended.
+    fn drain_unasked(&mut self) -> bool {
+        while let Ok(event) = self.events.try_recv() {
+            match event {
+                Event::Line(Ok(Line::Complete(_))) | Event::Written(Ok(())) => {}
+                Event::Line(_) | Event::StdoutClosed | Event::Written(Err(_)) => return false,
+            }
+        }
+        true
+    }
+
+    /// Waits for the answer to request `trial` until `timeout`: the first complete line
+    /// after the request is written that does not echo another trial. Lines that arrive
+    /// before the writer reports the request written are held and judged once it does (the
+    /// child may read, answer and be heard before the writer's report comes in).
+    fn await_reply(&mut self, trial: u64, timeout: Duration) -> Awaited {
+        let deadline = Instant::now() + timeout;
+        let mut held: VecDeque<String> = VecDeque::new();
+        let mut unheld = 0usize;
+        let mut written = false;
+        let mut closed = false;
+        let mut other_trials = 0usize;
         loop {
+            if written {
+                while let Some(line) = held.pop_front() {
+                    // A reply naming another trial is a late or repeated one.
+                    if echoed_trial(&line).is_some_and(|t| t != trial) {
+                        other_trials += 1;
+                        continue;
+                    }
+                    return Awaited::Answer(line);
+                }
+                if closed {
+                    return Awaited::Crashed;
+                }
+            }
             let left = deadline.saturating_duration_since(Instant::now());
-            match self.events.recv_timeout(left) {
-                Ok(Event::Written(Ok(()))) => return true,
-                Ok(Event::Line(_)) => continue,
-                _ => return false,
+            let event = match self.events.recv_timeout(left) {
+                Ok(event) => event,
+                Err(RecvTimeoutError::Timeout) => {
+                    return Awaited::Fail(if !written && (unheld > 0 || !held.is_empty()) {
+                        TrialFailure::Malformed(
+                            "replies arrived before the evaluator read the request (it must \
+                             answer each request line once, after reading it)"
+                                .into(),
+                        )
+                    } else if other_trials > 0 {
+                        TrialFailure::Malformed(format!(
+                            "no reply named trial {trial}; {other_trials} named another (a \
+                             reply's \"trial\" must echo the request's)"
+                        ))
+                    } else {
+                        TrialFailure::Timeout {
+                            seconds: timeout.as_secs_f64(),
+                        }
+                    });
+                }
+                Err(RecvTimeoutError::Disconnected) => return Awaited::Crashed,
+            };
+            match event {
+                Event::Written(Ok(())) => written = true,
+                // The child stopped reading and exited (or closed stdin): what it printed
+                // before that answered nothing.
+                Event::Written(Err(_)) => return Awaited::Crashed,
+                // Keep waiting for the writer's report: the child may have answered, then
+                // exited.
+                Event::StdoutClosed => closed = true,
+                Event::Line(Err(e)) => return Awaited::Fail(TrialFailure::Io(e.to_string())),
+                Event::Line(Ok(Line::TooLong(_))) => {
+                    return Awaited::Fail(TrialFailure::ReplyTooLong {
+                        limit: MAX_REPLY_BYTES,
+                    })
+                }
+                Event::Line(Ok(Line::Complete(line))) => {
+                    if held.len() < HELD_LINES {
+                        held.push_back(line);
+                    } else {
+                        unheld += 1;
+                    }
+                }
             }
         }
     }

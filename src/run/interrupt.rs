@@ -4,8 +4,9 @@
 //! trials; run the same command to resume" and exits 130. The log is then what a resumed
 //! run replays, so resume stays exact. A second SIGINT exits at once (130), after killing
 //! every external evaluator's process group (they would otherwise outlive flik); the log then
-//! survives as after `kill -9` ([`super::log`]). SIGTERM and SIGHUP (what `kill`, `timeout`
-//! and Slurm's `scancel` send) are handled the same way.
+//! survives as after `kill -9` ([`super::log`]). SIGTERM keeps its default (the process ends
+//! at once, the log as after `kill -9`): ctrlc's SIGTERM handling also takes SIGHUP, which
+//! would undo `nohup`.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 

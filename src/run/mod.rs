@@ -325,11 +325,34 @@ pub fn run_shard_with(
             (Some(out), true) => out.join(&experiment.name),
             (None, _) => Path::new("runs").join(&experiment.name),
         };
+        let data_dir = sibling_data_dir(spec, spec_path, experiment, options, several);
         experiments.push(run_experiment(
-            experiment, &spec_dir, &out_dir, options, shard, factories,
+            experiment, &spec_dir, &out_dir, options, shard, factories, data_dir,
         )?);
     }
     Ok(RunReport { experiments })
+}
+
+/// For a maze that reuses another experiment of its own file, run with `--out DIR`: the folder
+/// this run gives that experiment (`DIR/<name>/`), when it holds a run, so the maze reuses what
+/// the same command ran instead of looking in `runs/<name>/`.
+fn sibling_data_dir(
+    spec: &Spec,
+    spec_path: &Path,
+    experiment: &Experiment,
+    options: &RunOptions,
+    several: bool,
+) -> Option<PathBuf> {
+    let (Some(out), Some(reuse)) = (&options.out, &experiment.reuse) else {
+        return None;
+    };
+    let dir_of = |p: &Path| p.parent().map(Path::to_path_buf).unwrap_or_default();
+    let same_file = std::fs::canonicalize(dir_of(spec_path).join(&reuse.path)).ok()
+        == std::fs::canonicalize(spec_path).ok();
+    let name = reuse.experiment.as_deref()?;
+    let in_file = spec.experiments.iter().any(|e| e.name == name);
+    let dir = out.join(name);
+    (several && same_file && in_file && dir.join(RUN_FILE).exists()).then_some(dir)
 }
 
 /// `--experiment NAME` names one of the file's experiments.
@@ -359,20 +382,20 @@ fn run_experiment(
     options: &RunOptions,
     shard: Option<crate::shard::Shard>,
     factories: &Factories<'_>,
+    data_dir: Option<PathBuf>,
 ) -> Result<ExperimentReport, RunError> {
     let started = Instant::now();
     // WIRE: `data from` + `plan { }` (maze planning with learned primitives) belong to the
     // primitives module; such experiments learn nothing themselves.
     if experiment.reuse.is_some() || experiment.plan.is_some() {
-        return maze::run_for_interpreter(experiment, spec_dir, out_dir, options).map_err(
-            |e| match e {
+        return maze::run_for_interpreter(experiment, spec_dir, out_dir, options, data_dir)
+            .map_err(|e| match e {
                 MazeError::DataRun(inner) if matches!(*inner, RunError::Interrupted { .. }) => {
                     *inner
                 }
                 MazeError::Interrupted => RunError::Interrupted { trials: 0 },
                 e => RunError::Maze(Box::new(e)),
-            },
-        );
+            });
     }
     if experiment.objectives.is_empty() {
         return Err(RunError::NotBuilt {

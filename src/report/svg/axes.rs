@@ -16,8 +16,8 @@ pub(super) fn chart<'a, 'b>(
     area: &'a Area<'b>,
     axes: &Axes<'_>,
 ) -> Result<Chart<'a, 'b>, ReportError> {
-    drawable("x", axes.x)?;
-    drawable("y", axes.y)?;
+    let x = drawable("x", axes.x)?;
+    let y = drawable("y", axes.y)?;
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(12)
@@ -32,7 +32,7 @@ pub(super) fn chart<'a, 'b>(
         );
     }
     let mut chart = builder
-        .build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(draw_err)?;
     chart
         .configure_mesh()
@@ -61,23 +61,23 @@ pub(super) fn chart<'a, 'b>(
 /// near `f64::MAX`, such as an evaluator's `1.7976931348623157e308` penalty value.
 const AXIS_LIMIT: f64 = 1e200;
 
-/// An axis range plotters can draw: finite, ordered, within [`AXIS_LIMIT`], and wider than the
-/// float resolution at its ends.
-fn drawable(axis: &str, (lo, hi): (f64, f64)) -> Result<(), ReportError> {
+/// The axis range drawn: finite and within [`AXIS_LIMIT`] (an error otherwise), and widened
+/// about its middle when narrower than the float resolution there (flat data).
+fn drawable(axis: &str, (lo, hi): (f64, f64)) -> Result<(f64, f64), ReportError> {
     let magnitude = lo.abs().max(hi.abs());
-    if lo.is_finite()
-        && hi.is_finite()
-        && hi > lo
-        && magnitude <= AXIS_LIMIT
-        && hi - lo > magnitude * 1e-12
-    {
-        Ok(())
-    } else {
-        Err(ReportError::Draw(format!(
-            "the {axis} axis range [{lo:e}, {hi:e}] cannot be drawn (values beyond ±{AXIS_LIMIT:e} \
-             or a span below the float resolution); its CSV has the data"
-        )))
+    if !(lo.is_finite() && hi.is_finite() && hi >= lo && magnitude <= AXIS_LIMIT) {
+        return Err(ReportError::Draw(format!(
+            "the {axis} axis range [{lo:e}, {hi:e}] cannot be drawn (values beyond \
+             ±{AXIS_LIMIT:e}); its CSV has the data"
+        )));
     }
+    let floor = magnitude * 1e-9;
+    if hi - lo > floor && hi > lo {
+        return Ok((lo, hi));
+    }
+    let mid = 0.5 * (lo + hi);
+    let half = if floor > 0.0 { floor } else { 1.0 };
+    Ok((mid - half, mid + half))
 }
 
 pub(super) fn longer<'s>(a: &'s str, b: &'s str) -> &'s str {

@@ -117,28 +117,17 @@ impl DataRun {
     }
 }
 
-/// `--data-dir`, else the maze folder's sibling `<name>/` when it holds a run of the data
-/// experiment (a file of several experiments run with `--out DIR` writes `DIR/<name>/`), else
-/// `runs/<name>/`; with no run there (and no `--data-dir`), the maze's own `data-<name>/`.
+/// `--data-dir` (or, for a file holding both, the data experiment's folder of the same run),
+/// else `runs/<name>/`; with no run there (and no data folder given), the maze's own
+/// `data-<name>/`.
 fn find_data_run(
     base: &Experiment,
     out_dir: &Path,
     options: &MazeOptions,
 ) -> Result<DataRun, MazeError> {
-    let sibling = out_dir
-        .parent()
-        .map(|parent| parent.join(&base.name))
-        .filter(|dir| dir != out_dir)
-        .filter(|dir| {
-            log::read_meta(&dir.join(RUN_FILE))
-                .ok()
-                .flatten()
-                .is_some_and(|meta| meta.experiment == base.name)
-        });
     let dir = options
         .data_dir
         .clone()
-        .or(sibling)
         .unwrap_or_else(|| Path::new("runs").join(&base.name));
     let meta = log::read_meta(&dir.join(RUN_FILE))?;
     // With no run of the data experiment at hand, run only what the maze uses — the main

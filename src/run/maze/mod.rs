@@ -212,12 +212,16 @@ pub fn run_for_interpreter(
     spec_dir: &Path,
     out_dir: &Path,
     options: &RunOptions,
+    data_dir: Option<PathBuf>,
 ) -> Result<ExperimentReport, MazeError> {
     let outcome = run_maze(
         experiment,
         spec_dir,
         out_dir,
-        &MazeOptions::from_run(options),
+        &MazeOptions {
+            data_dir,
+            ..MazeOptions::from_run(options)
+        },
     )?;
     let mut failed_by_study = BTreeMap::new();
     for record in outcome.records.iter().filter(|r| !r.is_ok()) {
@@ -271,6 +275,18 @@ pub fn run_maze(
     // Each stage's executions are on disk as soon as the stage ends, so an interrupted or
     // failed run keeps what it measured (a re-run measures it again, to the same bytes).
     let flush = |records: &[TrialRecord]| folder.write_trials(records).map_err(in_folder);
+    // A re-run measures again from the first stage: until it has written its own summary, the
+    // folder must not pair a previous run's summary with this run's shorter log.
+    let summary_path = out_dir.join(crate::run::folder::SUMMARY_FILE);
+    match std::fs::remove_file(&summary_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(MazeError::Folder(Box::new(crate::run::RunError::Io {
+                path: summary_path,
+                source: e,
+            })));
+        }
+        _ => {}
+    }
     let measured = measure(&job, &reused, &fitted, &steps_of, &say, &flush)?;
     flush(&measured.records)?;
     let input = summary_input(&job, &reused, &fitted, &measured);
