@@ -55,6 +55,15 @@ pub(super) fn fit_g(
     ));
     let cv = cross_validated_with(&data, options.calibration_folds, |d| {
         LearnedPrimitives::fit(d, &options.gp)
+    })
+    .map_err(|e| match e {
+        // g itself fitted: it is each fold's smaller training set that falls short.
+        PrimitiveFitError::TooFew { got, need } => MazeError::Unsupported(format!(
+            "calibrating g: {} training trials leave {got} per cross-validation fold, and \
+             each fold's fit needs at least {need}; the data run needs more trials",
+            data.len()
+        )),
+        e => MazeError::Fit(e),
     })?;
     let trained = outcomes(&data);
     Ok(Fitted {
