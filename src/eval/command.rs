@@ -228,25 +228,24 @@ pub fn kill_live_evaluators() {
         Err(_) => return,
     };
     for group in groups {
-        let _ = Command::new("kill")
-            .arg("-KILL")
-            .arg("--")
-            .arg(format!("-{group}"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status();
+        kill_process_group(group);
     }
+}
+
+/// `kill -KILL -- -GROUP`: every process of the group.
+fn kill_process_group(group: u32) {
+    let _ = Command::new("kill")
+        .arg("-KILL")
+        .arg("--")
+        .arg(format!("-{group}"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status();
 }
 
 /// Kills the child's whole process group (`sh -c` may have forked the real evaluator).
 fn kill_group(child: &mut Child) {
-    let _ = Command::new("kill")
-        .arg("-KILL")
-        .arg("--")
-        .arg(format!("-{}", child.id()))
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status();
+    kill_process_group(child.id());
     let _ = child.kill();
 }
 

@@ -246,15 +246,20 @@ pub(crate) fn refuse_if_in_use(dir: &Path) -> Result<(), RunError> {
         let _ = FileExt::unlock(&file);
         return Ok(());
     }
+    Err(locked(dir, &mut file))
+}
+
+/// The refusal of a folder whose lock `file` another process holds, naming its pid.
+fn locked(dir: &Path, file: &mut File) -> RunError {
     let mut holder = String::new();
     let _ = file.read_to_string(&mut holder);
-    Err(RunError::Locked {
+    RunError::Locked {
         dir: dir.to_path_buf(),
         pid: match holder.trim() {
             "" => "unknown".into(),
             pid => pid.into(),
         },
-    })
+    }
 }
 
 /// The held lock on a run folder; dropping it removes `run.lock` and releases it.
@@ -278,17 +283,7 @@ impl FolderLock {
                 .open(&path)
                 .map_err(io_error(&path))?;
             if !file.try_lock_exclusive().map_err(io_error(&path))? {
-                let mut holder = String::new();
-                let _ = file.read_to_string(&mut holder);
-                let pid = holder.trim();
-                return Err(RunError::Locked {
-                    dir: dir.to_path_buf(),
-                    pid: if pid.is_empty() {
-                        "unknown".into()
-                    } else {
-                        pid.into()
-                    },
-                });
+                return Err(locked(dir, &mut file));
             }
             let same = match (std::fs::metadata(&path), file.metadata()) {
                 (Ok(at_path), Ok(held)) => {
