@@ -289,19 +289,70 @@ fn integration_converges_with_the_step() {
 fn advance_is_deterministic_and_independent_of_slicing() {
     let p = params("wave", 5.0, 0.3, 0.8, 0.8);
     let config = CpgConfig::default();
-    let mut whole = Cpg::new(p, &config, None);
-    whole.advance(1.0);
-    let mut sliced = Cpg::new(p, &config, None);
-    for _ in 0..240 {
-        sliced.advance(1.0 / 240.0);
+    // The default start (closed form) and an arbitrary one (RK4).
+    let random = random_phases(&mut ChaCha8Rng::seed_from_u64(8));
+    for start in [None, Some(random)] {
+        let mut whole = Cpg::new(p, &config, start);
+        whole.advance(1.0);
+        let mut sliced = Cpg::new(p, &config, start);
+        for _ in 0..240 {
+            sliced.advance(1.0 / 240.0);
+        }
+        let mut again = Cpg::new(p, &config, start);
+        again.advance(1.0);
+        assert_eq!(whole.commands(), again.commands());
+        for (a, b) in whole.commands().iter().zip(sliced.commands()) {
+            assert!((a.vertical - b.vertical).abs() < 1e-9);
+            assert!((a.horizontal - b.horizontal).abs() < 1e-9);
+        }
     }
-    let mut again = Cpg::new(p, &config, None);
-    again.advance(1.0);
-    assert_eq!(whole.commands(), again.commands());
-    for (a, b) in whole.commands().iter().zip(sliced.commands()) {
-        assert!((a.vertical - b.vertical).abs() < 1e-9);
-        assert!((a.horizontal - b.horizontal).abs() < 1e-9);
+}
+
+/// The default start is evaluated in closed form; RK4 from the same (locked, at rest) state,
+/// forced by passing the locked phases explicitly, must follow it: through the warm-up and
+/// 5 s of physics steps, for every built-in gait and random free tables, one side's
+/// amplitude 0 included.
+#[test]
+fn closed_form_from_the_locked_start_matches_rk4() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let config = CpgConfig::default();
+    let mut worst: f64 = 0.0;
+    for case in 0..12 {
+        let mut p = params(
+            BUILTIN_GAITS[case % BUILTIN_GAITS.len()],
+            rng.random_range(0.15..9.6),
+            rng.random_range(-PI..PI),
+            if case == 5 {
+                0.0
+            } else {
+                rng.random_range(0.0..1.0)
+            },
+            rng.random_range(0.0..1.0),
+        );
+        if case >= 8 {
+            p.leg_phases = std::array::from_fn(|_| rng.random_range(-PI..PI));
+        }
+        let mut closed = Cpg::new(p, &config, None);
+        let mut rk4 = Cpg::new(p, &config, Some(flik::cpg::locked_phases(&p)));
+        assert_eq!(closed.warm_up(), rk4.warm_up());
+        for _ in 0..5 * 480 {
+            for (a, b) in closed.commands().iter().zip(rk4.commands()) {
+                worst = worst
+                    .max((a.vertical - b.vertical).abs())
+                    .max((a.horizontal - b.horizontal).abs());
+            }
+            for (a, b) in closed.phases().iter().zip(rk4.phases()) {
+                worst = worst.max(angle_distance(*a, b));
+            }
+            for (a, b) in closed.amplitudes().iter().zip(rk4.amplitudes()) {
+                worst = worst.max((a - b).abs());
+            }
+            closed.advance(1.0 / 480.0);
+            rk4.advance(1.0 / 480.0);
+        }
     }
+    eprintln!("closed form against RK4 from the locked start: {worst:.2e}");
+    assert!(worst < 1e-9, "{worst}");
 }
 
 #[test]

@@ -41,6 +41,18 @@
 //! point, so any `seconds` is exact to the integrator's order and the grid itself does not
 //! depend on how a caller slices time (up to rounding of the accumulated remainder).
 //!
+//! That is for an arbitrary start. From the default start, the gait's locked phases with
+//! amplitudes and offsets at rest, the network's solution is known in closed form and
+//! evaluated directly ([`network::Network::state_from_locked_rest`]): every coupling term is
+//! `sin 0`, so the phases advance at exactly ω, and amplitudes and offsets follow their
+//! linear, critically damped equations. That start is what every trial, maze step and figure
+//! uses. The locked state is stable for any gait table: with `ψᵢ = φᵢ + table[i]` the
+//! verticals are Kuramoto oscillators of equal frequency and non-negative coupling `w rⱼ`,
+//! whose synchronised state `ψᵢ = ψⱼ` is stable, and each horizontal is driven one way toward
+//! its lag. So RK4 from there stays on it (tests/cpg_network.rs compares the two: within
+//! 1e-9 over 5 s). Before issue 11's profile the RK4 path ran in every trial and cost 16 % of
+//! a simulated 1-s trial: 600 steps of warm-up and a partial step per physics step.
+//!
 //! # Warm-up and locking
 //!
 //! By default a controller starts on the gait's locked phases with amplitudes and offsets at
@@ -241,6 +253,27 @@ pub struct LegCommand {
     pub horizontal: f64,
 }
 
+/// How a [`Cpg`]'s network state is evaluated.
+#[derive(Clone, Debug)]
+enum Solution {
+    /// Started on the gait's locked phases with amplitudes and offsets at rest (the default):
+    /// the state at any time is [`Network::state_from_locked_rest`] of these (wrapped) phases.
+    /// The locked state is stable (module docs, "Integration"), so RK4 from there stays on
+    /// it too, up to its truncation error.
+    Locked { start: [f64; OSCILLATORS] },
+    /// Any other start: classical RK4 on the grid.
+    Grid(Box<Grid>),
+}
+
+/// The RK4 solution's grid point.
+#[derive(Clone, Debug)]
+struct Grid {
+    /// State on the integration grid.
+    state: State,
+    /// The network's slope at `state`: RK4's first stage for every step taken from it.
+    slope: State,
+}
+
 /// The controller of one trial: network state plus shaping.
 #[derive(Clone, Debug)]
 pub struct Cpg {
@@ -252,14 +285,13 @@ pub struct Cpg {
     lock_tolerance: f64,
     max_warmup_seconds: f64,
     stroke: (f64, f64),
-    /// State on the integration grid.
-    grid: State,
-    /// The network's slope at `grid`: RK4's first stage for every step taken from it.
-    grid_slope: State,
+    /// How the state is evaluated: in closed form from the locked start, else by RK4.
+    solution: Solution,
+    /// Grid steps of `dt` since construction (the clock of both solutions).
     grid_steps: u64,
     /// Time since the last grid point, in `[0, dt)`.
     remainder: f64,
-    /// State now (`grid` advanced by `remainder`).
+    /// State now, at [`Cpg::elapsed`].
     now: State,
 }
 
@@ -332,9 +364,20 @@ impl Cpg {
             targets,
         );
         let duty = gait_duty(&params.leg_phases, config.duty);
+        let locked = initial_phases.is_none();
         let phases = initial_phases.unwrap_or_else(|| locked_phases(&params));
         let mut grid = Network::initial_state(&phases);
         network::wrap_phases(&mut grid);
+        let solution = if locked {
+            Solution::Locked {
+                start: network::phases(&grid),
+            }
+        } else {
+            Solution::Grid(Box::new(Grid {
+                slope: network.slope(&grid),
+                state: grid,
+            }))
+        };
         Cpg {
             params,
             dt: config.dt,
@@ -343,9 +386,8 @@ impl Cpg {
             lock_tolerance: config.lock_tolerance,
             max_warmup_seconds: config.max_warmup_seconds,
             stroke: shaping::horizontal_stroke(duty),
-            grid_slope: network.slope(&grid),
             network,
-            grid,
+            solution,
             grid_steps: 0,
             remainder: 0.0,
             now: grid,
@@ -366,7 +408,7 @@ impl Cpg {
     /// Integrates the warm-up so the trial starts on the limit cycle: `warmup_seconds`, then
     /// half-second chunks until the phases are locked within `lock_tolerance` or
     /// `max_warmup_seconds` have passed. Deterministic; from the default (locked) start it
-    /// is exactly `warmup_seconds`. Returns the seconds integrated.
+    /// is exactly `warmup_seconds`, evaluated in closed form. Returns the seconds integrated.
     pub fn warm_up(&mut self) -> f64 {
         const CHUNK: f64 = 0.5;
         let start = self.elapsed();
@@ -381,7 +423,8 @@ impl Cpg {
         self.elapsed() - start
     }
 
-    /// Integrates `seconds` forward (fixed RK4 grid plus a partial step; deterministic).
+    /// Moves `seconds` forward: the closed form at the new time from the locked start, else
+    /// the fixed RK4 grid plus a partial step (deterministic either way).
     /// Non-finite or negative durations do nothing.
     pub fn advance(&mut self, seconds: f64) {
         if !(seconds.is_finite() && seconds > 0.0) {
@@ -396,21 +439,25 @@ impl Cpg {
             remainder -= self.dt;
         }
         let remainder = remainder.max(0.0);
-        for _ in 0..steps {
-            self.grid = self.network.rk4_step(&self.grid, &self.grid_slope, self.dt);
-            network::wrap_phases(&mut self.grid);
-            self.grid_slope = self.network.slope(&self.grid);
-        }
         self.grid_steps += steps;
         self.remainder = remainder;
-        self.now = if remainder > 0.0 {
-            let mut now = self
-                .network
-                .rk4_step(&self.grid, &self.grid_slope, remainder);
-            network::wrap_phases(&mut now);
-            now
-        } else {
-            self.grid
+        let t = self.elapsed();
+        self.now = match &mut self.solution {
+            Solution::Locked { start } => self.network.state_from_locked_rest(start, t),
+            Solution::Grid(grid) => {
+                for _ in 0..steps {
+                    grid.state = self.network.rk4_step(&grid.state, &grid.slope, self.dt);
+                    network::wrap_phases(&mut grid.state);
+                    grid.slope = self.network.slope(&grid.state);
+                }
+                if remainder > 0.0 {
+                    let mut now = self.network.rk4_step(&grid.state, &grid.slope, remainder);
+                    network::wrap_phases(&mut now);
+                    now
+                } else {
+                    grid.state
+                }
+            }
         };
     }
 

@@ -1,4 +1,5 @@
-//! The 12-oscillator network of paper eq. (1)–(3) and its fixed-step RK4 integrator.
+//! The 12-oscillator network of paper eq. (1)–(3), its fixed-step RK4 integrator, and the
+//! closed form of its solution from the locked start.
 //!
 //! Oscillators `0..6` drive the legs' vertical motors, `6..12` their horizontal motors (same
 //! leg order). Dynamics:
@@ -126,6 +127,32 @@ impl Network {
                 * (self.a_x / 4.0 * (self.offset_target[k] - y[OFFSET + k]) - y[OFFSET_RATE + k]);
         }
         dy
+    }
+
+    /// The state `t` seconds after the locked start at rest ([`Network::initial_state`] of the
+    /// gait's locked phases), in closed form. From there every coupling term is
+    /// `sin(0) = 0`, so each phase advances at exactly ω, and the amplitudes and offsets
+    /// follow their critically damped linear equations:
+    /// `r(t) = R (1 − (1 + a t/2) e^(−a t/2))`, `ṙ(t) = R (a/2)² t e^(−a t/2)`. What RK4
+    /// integrates from that start is this, up to its truncation and rounding error. Phases
+    /// are wrapped as [`wrap_phases`] does.
+    pub(crate) fn state_from_locked_rest(&self, phases: &[f64; OSCILLATORS], t: f64) -> State {
+        // (fraction of the target reached, rate per unit target) of `ẍ = a (a/4 (X − x) − ẋ)`
+        let settle = |a: f64| {
+            let decay = (-0.5 * a * t).exp();
+            (1.0 - (1.0 + 0.5 * a * t) * decay, 0.25 * a * a * t * decay)
+        };
+        let (amp, offset) = (settle(self.a_r), settle(self.a_x));
+        let mut y = [0.0; STATE_LEN];
+        for k in 0..OSCILLATORS {
+            y[PHASE + k] = phases[k] + self.omega * t;
+            y[AMP + k] = self.amp_target[k] * amp.0;
+            y[AMP_RATE + k] = self.amp_target[k] * amp.1;
+            y[OFFSET + k] = self.offset_target[k] * offset.0;
+            y[OFFSET_RATE + k] = self.offset_target[k] * offset.1;
+        }
+        wrap_phases(&mut y);
+        y
     }
 
     /// One classical RK4 step of length `h` from `y`, given its first stage

@@ -31,8 +31,13 @@
 //! by the same PGS/TGS solver: 3.7 ms per 1-s trial at 1/240 × 2 and 6.3 ms at 1/480 × 2,
 //! against the multibody's 18.8 ms at 1/240 × 2 (medians of 41 trials, side by side in one
 //! sitting on a quiet machine; on today's model `cargo bench --bench sim`
-//! reads 8.7–8.9 ms at 1/480 × 2 and 5.0–5.2 ms at 1/240 × 2, 148–162 trials/s on two
-//! threads), with the same convergence behaviour at equal dt (the tables
+//! read 8.7–8.9 ms at 1/480 × 2 and 5.0–5.2 ms at 1/240 × 2, 148–162 trials/s on two
+//! threads, before the CPG's closed form: that cut a 1-s, 53-rad/s tripod trial at
+//! 1/480 × 2 from 76.6 M to 62.8 M instructions (callgrind) and, side by side on a noisy
+//! sitting, from 9.66 to 8.28 ms (medians of five runs of 100 trials; fastest runs 8.19 and
+//! 7.06 ms), so about 7.1 ms on the quiet machine of the 8.29-ms measurement; the profile
+//! before it had 15 % of a trial in the CPG, after it rapier is 94 %), with the same
+//! convergence behaviour at equal dt (the tables
 //! below) and every property of
 //! tests/sim_robot.rs kept (walks on its feet, turns, climbs 15°, no NaN, bit-identical).
 //! rapier also writes an impulse joint's motor impulses back (`JointMotor::impulse`), which a
