@@ -309,18 +309,33 @@ fn advance_is_deterministic_and_independent_of_slicing() {
 }
 
 /// The default start is evaluated in closed form; RK4 from the same (locked, at rest) state,
-/// forced by passing the locked phases explicitly, must follow it: through the warm-up and
-/// 5 s of physics steps, for every built-in gait and random free tables, one side's
-/// amplitude 0 included.
+/// forced by passing the locked phases explicitly, must follow it: at the end of the warm-up
+/// and over the 5 s of physics steps after it, for every built-in gait and random free
+/// tables, one side's amplitude 0, both 0, and a frequency of 0 included, at the default
+/// settings and at others (amplitude and offset gains apart, another step).
 #[test]
 fn closed_form_from_the_locked_start_matches_rk4() {
     let mut rng = ChaCha8Rng::seed_from_u64(21);
-    let config = CpgConfig::default();
+    let other = CpgConfig {
+        a_r: 30.0,
+        a_x: 12.0,
+        dt: 1.0 / 240.0,
+        ..CpgConfig::default()
+    };
     let mut worst: f64 = 0.0;
-    for case in 0..12 {
+    for case in 0..16 {
+        let config = if case % 2 == 1 {
+            other.clone()
+        } else {
+            CpgConfig::default()
+        };
         let mut p = params(
             BUILTIN_GAITS[case % BUILTIN_GAITS.len()],
-            rng.random_range(0.15..9.6),
+            if case == 14 {
+                0.0
+            } else {
+                rng.random_range(0.15..9.6)
+            },
             rng.random_range(-PI..PI),
             if case == 5 {
                 0.0
@@ -329,7 +344,10 @@ fn closed_form_from_the_locked_start_matches_rk4() {
             },
             rng.random_range(0.0..1.0),
         );
-        if case >= 8 {
+        if case == 15 {
+            (p.amp_left, p.amp_right) = (0.0, 0.0);
+        }
+        if (8..12).contains(&case) {
             p.leg_phases = std::array::from_fn(|_| rng.random_range(-PI..PI));
         }
         let mut closed = Cpg::new(p, &config, None);
@@ -345,6 +363,9 @@ fn closed_form_from_the_locked_start_matches_rk4() {
                 worst = worst.max(angle_distance(*a, b));
             }
             for (a, b) in closed.amplitudes().iter().zip(rk4.amplitudes()) {
+                worst = worst.max((a - b).abs());
+            }
+            for (a, b) in closed.offsets().iter().zip(rk4.offsets()) {
                 worst = worst.max((a - b).abs());
             }
             closed.advance(1.0 / 480.0);

@@ -43,15 +43,20 @@
 //!
 //! That is for an arbitrary start. From the default start, the gait's locked phases with
 //! amplitudes and offsets at rest, the network's solution is known in closed form and
-//! evaluated directly ([`network::Network::state_from_locked_rest`]): every coupling term is
-//! `sin 0`, so the phases advance at exactly ω, and amplitudes and offsets follow their
-//! linear, critically damped equations. That start is what every trial, maze step and figure
-//! uses. The locked state is stable for any gait table: with `ψᵢ = φᵢ + table[i]` the
-//! verticals are Kuramoto oscillators of equal frequency and non-negative coupling `w rⱼ`,
-//! whose synchronised state `ψᵢ = ψⱼ` is stable, and each horizontal is driven one way toward
-//! its lag. So RK4 from there stays on it (tests/cpg_network.rs compares the two: within
-//! 1e-9 over 5 s). Before issue 11's profile the RK4 path ran in every trial and cost 16 % of
-//! a simulated 1-s trial: 600 steps of warm-up and a partial step per physics step.
+//! evaluated directly (`Network::state_from_locked_rest`): every coupling term is `sin 0`, so
+//! the phases advance at exactly ω, and amplitudes and offsets follow their linear,
+//! critically damped equations. That start is what every trial, maze step and figure uses.
+//! The closed form is exact whether or not the locked state is stable (the locked set is
+//! invariant); stability decides whether RK4 from there stays on it. Linearised with
+//! `ψᵢ = φᵢ + table[i]`, the verticals obey `δ̇ᵢ = w (Σⱼ rⱼ δⱼ − S δᵢ)` with `S = Σⱼ rⱼ`, so
+//! every phase difference decays at the rate `w S` for any gait table; it is neutral when
+//! `w S = 0` (both amplitudes, or the coupling, 0), as is a horizontal whose leg's amplitude
+//! is 0. RK4 follows it while its step is within RK4's stability limit (`w S dt < 2.78` and
+//! `a dt < 5.5`; the defaults give 0.3 and 0.1). tests/cpg_network.rs compares the two over
+//! the 5 s after the warm-up in 16 cases (default and other settings): 7.8e-13 apart
+//! (asserted below 1e-9). Before issue 11's profile the RK4 path ran in every trial, 600
+//! steps of warm-up and a partial step per physics step: 18 % of a simulated 1-s trial's
+//! instructions (callgrind; 15–16 % of `perf` samples).
 //!
 //! # Warm-up and locking
 //!
@@ -145,7 +150,8 @@ pub struct CpgConfig {
     pub a_r: f64,
     /// Offset convergence gain a_x, 1/s (original code: 20).
     pub a_x: f64,
-    /// Integration step, s (RK4).
+    /// Integration step of RK4, s; from the default (locked) start, which is evaluated in
+    /// closed form, only the step of the controller's clock.
     pub dt: f64,
     /// Seconds [`Cpg::warm_up`] integrates at least, so amplitudes and offsets settle
     /// (critically damped at rate a/2: after 3 s at a = 20 they are within 1e-11).
@@ -258,8 +264,8 @@ pub struct LegCommand {
 enum Solution {
     /// Started on the gait's locked phases with amplitudes and offsets at rest (the default):
     /// the state at any time is [`Network::state_from_locked_rest`] of these (wrapped) phases.
-    /// The locked state is stable (module docs, "Integration"), so RK4 from there stays on
-    /// it too, up to its truncation error.
+    /// RK4 from there stays on it too, up to its truncation error, within its stability limit
+    /// (module docs, "Integration").
     Locked { start: [f64; OSCILLATORS] },
     /// Any other start: classical RK4 on the grid.
     Grid(Box<Grid>),
@@ -297,7 +303,8 @@ pub struct Cpg {
 
 impl Cpg {
     /// A controller for `params`. `initial_phases` (vertical 0..6, horizontal 6..12) default to
-    /// the gait's locked phases; amplitudes and offsets start at rest (0). Invalid values are
+    /// the gait's locked phases; amplitudes and offsets start at rest (0). `None` is evaluated
+    /// in closed form; any `Some` (even the locked phases themselves) by RK4. Invalid values are
     /// sanitised (non-finite parameters → 0, invalid settings → defaults); use
     /// [`Cpg::try_new`] to have them reported instead.
     pub fn new(

@@ -35,8 +35,9 @@
 //! threads, before the CPG's closed form: that cut a 1-s, 53-rad/s tripod trial at
 //! 1/480 × 2 from 76.6 M to 62.8 M instructions (callgrind) and, side by side on a noisy
 //! sitting, from 9.66 to 8.28 ms (medians of five runs of 100 trials; fastest runs 8.19 and
-//! 7.06 ms), so about 7.1 ms on the quiet machine of the 8.29-ms measurement; the profile
-//! before it had 15 % of a trial in the CPG, after it rapier is 94 %), with the same
+//! 7.06 ms); scaled by that ratio, the bench's 8.7–8.9 ms would be about 7.5 ms. In
+//! callgrind the CPG was 18 % of a trial's instructions before, and rapier is 94 % after),
+//! with the same
 //! convergence behaviour at equal dt (the tables
 //! below) and every property of
 //! tests/sim_robot.rs kept (walks on its feet, turns, climbs 15°, no NaN, bit-identical).
@@ -50,8 +51,11 @@
 //! 1/720 × 1 and only 6 fewer at 1/960 × 1; measured on the earlier kp-1e6 motor). On the
 //! current motor 1/480 × 2 fails 5 of 64 cases, 1/600 × 2 3 and 1/720 × 2 1 (four-two's
 //! 60-rad/s corner speed, 1.18; also the only one at kd 850, 1.28), at 1.19 and 1.43 times the instructions of a 1/480 × 2 trial
-//! (callgrind, 79 M per 1-s tripod trial at 1/480 × 2, the same as the earlier motor's): about
-//! 7.5 and 9.0 ms, not yet timed on a quiet machine. Joints have no limit constraints:
+//! (callgrind, 79 M per 1-s tripod trial at 1/480 × 2, the same as the earlier motor's; both
+//! before the CPG's closed form): about 7.5 and 9.0 ms, not yet timed on a quiet machine. With
+//! the closed form, 1/600 × 2 costs 80.1 M instructions (the RK4 CPG's 1/480 × 2: 76.6 M) and
+//! still fails 3 of 64; it is not adopted, since curve's 5-s trials would cost about 10 % more
+//! than with the RK4 CPG at 1/480 × 2, and curve was 5 min 42 s of its 6-minute budget. Joints have no limit constraints:
 //! set-points never leave [0, travel] and the motors hold the legs there.
 //!
 //! Collision groups: robot colliders only meet terrain colliders. The feet hang 1 cm (sim)
