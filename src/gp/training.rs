@@ -265,7 +265,7 @@ fn sigmoid(z: f64) -> f64 {
 }
 
 /// Log marginal likelihood and its gradient w.r.t. `[ln ℓ_1.., ln σ_f², ln σ_n²]` for given
-/// hyperparameters (standardised outputs, unit-cube inputs as in [`Gp::fit`]); exposed for
+/// hyperparameters (standardised outputs, unit-cube inputs as in [`crate::gp::Gp::fit`]); exposed for
 /// gradient checks and diagnostics.
 pub fn log_marginal_likelihood(
     x: &[Vec<f64>],

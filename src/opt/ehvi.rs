@@ -94,7 +94,7 @@ impl Ehvi {
 }
 
 /// The reference point (minimisation form): the nadir of `observed` plus
-/// [`REFERENCE_MARGIN`] of its range (of the front's range, then 1, where that is zero).
+/// `REFERENCE_MARGIN` of its range (of the front's range, then 1, where that is zero).
 pub fn infer_reference(front: &[Vec<f64>], observed: &[Vec<f64>]) -> Vec<f64> {
     let k = front.first().map_or(0, Vec::len);
     (0..k)

@@ -24,7 +24,7 @@
 //!   [`Parego`]. The model-based ones propose their initial design (`init` points from the
 //!   seed alone, [`design`]) first, then one acquisition maximisation per ask ([`maximize`]).
 //! - Internally every objective is maximised (minimised ones are negated). BO and cBO fit
-//!   their GP to those values after a Yeo–Johnson output warp ([`warp`]), so the GP models
+//!   their GP to those values after a Yeo–Johnson output warp (`warp`), so the GP models
 //!   exposed by `Bo::model` / `Cbo::model` / `Cbo::predict` are in warped, maximisation units
 //!   (the same order as the values, not their scale).
 //! - Every optimizer's GP takes MAP hyperparameters under the dimension-scaled log-normal

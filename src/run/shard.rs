@@ -12,7 +12,7 @@
 //! evaluator that refuses to evaluate: a unit whose replay would run a trial is incomplete,
 //! one that replays to its end (or to a stop by the spec's rules) is complete. With
 //! [`check_merge`] satisfied, the replayed units, taken in canonical order from their shards,
-//! go through the same final step as an unsharded run ([`super::Finished`]): the canonical
+//! go through the same final step as an unsharded run (`run::Finished`): the canonical
 //! log, summary.json, every CSV and SVG. So OUT is byte for byte the unsharded run's folder
 //! (each trial's wall-clock `seconds` aside), and nothing is evaluated twice.
 

@@ -8,7 +8,7 @@
 //! ([`DEFAULT_FREQ`], phase 0, amplitude 1: a straight tripod-like walk at 4 Hz).
 //! Contexts: `slope` (angle; sets the incline when the terrain is `incline(slope)`),
 //! `target`, `target_x`, `target_y` (passed through: they do not change the physics).
-//! Robot overrides: every [`RobotModel`] field by name, plus `dt` (s), `substeps` and
+//! Robot overrides: every [`super::RobotModel`] field by name, plus `dt` (s), `substeps` and
 //! `fail_on_fall` (1 = a fall is a failed trial).
 
 use std::collections::BTreeMap;

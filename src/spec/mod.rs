@@ -8,7 +8,7 @@
 //! No spans live here: diagnostics are the checker's business; a `Spec` is known-good.
 //!
 //! The keywords that name these values (`bo`, `ei`, `sobol`, `learning_curve`, ...) and the
-//! defaults live in one place, [`vocab`]: `OptimizerKind::from_keyword("bo")`,
+//! defaults live in one place, `spec::vocab`: `OptimizerKind::from_keyword("bo")`,
 //! `FigureKind::LearningCurve.keyword()`, `OptimizerSpec::defaults(kind)`, [`defaults`].
 
 mod vocab;
