@@ -71,15 +71,9 @@ impl Cx {
     ) -> Option<Vec<Option<f64>>> {
         let mut values: Vec<Option<f64>> = vec![None; ctx.dims.len()];
         let mut ok = true;
-        let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
+        let mut seen: BTreeMap<String, ast::Span> = BTreeMap::new();
         for (name, v) in at {
-            if let Some(first) = seen.insert(&name.name, name.span) {
-                self.err(Error::Duplicate {
-                    what: "comparison context",
-                    name: name.name.clone(),
-                    span: name.span.miette(),
-                    first: first.miette(),
-                });
+            if !self.first_occurrence(&mut seen, "comparison context", name) {
                 ok = false;
                 continue;
             }

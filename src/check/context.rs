@@ -57,20 +57,12 @@ impl Cx {
     pub(super) fn context(&mut self, c: &ast::ContextAst, eval: EvalKind) -> Option<ContextSpec> {
         let mut dims = Vec::new();
         let mut ok = true;
-        let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
+        let mut seen: BTreeMap<String, ast::Span> = BTreeMap::new();
         for (name, range) in &c.dims {
-            if let Some(first) = seen.get(name.name.as_str()) {
-                let first = *first;
-                self.err(Error::Duplicate {
-                    what: "context dimension",
-                    name: name.name.clone(),
-                    span: name.span.miette(),
-                    first: first.miette(),
-                });
+            if !self.first_occurrence(&mut seen, "context dimension", name) {
                 ok = false;
                 continue;
             }
-            seen.insert(&name.name, name.span);
             let (want, default) = if eval == EvalKind::Hexapod {
                 match HEXAPOD_CONTEXTS.iter().find(|(n, _, _)| *n == name.name) {
                     Some((_, d, u)) => (Some(*d), *u),

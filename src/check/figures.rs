@@ -21,17 +21,9 @@ impl Cx {
             let K::Figure { kind, settings } = &st.kind else {
                 continue;
             };
-            if let Some(first) = spans.get(&kind.name) {
-                let first = *first;
-                self.err(Error::Duplicate {
-                    what: "figure",
-                    name: kind.name.clone(),
-                    span: kind.span.miette(),
-                    first: first.miette(),
-                });
+            if !self.first_occurrence(&mut spans, "figure", kind) {
                 continue;
             }
-            spans.insert(kind.name.clone(), kind.span);
             out.extend(self.figure(kind, settings, feeds));
         }
         out

@@ -38,19 +38,11 @@ impl Cx {
         match g {
             ast::GaitAst::Named(id) => gaits.extend(self.gait_by_name(id, &mut free)),
             ast::GaitAst::Each(ids) => {
-                let mut names: BTreeMap<&str, ast::Span> = BTreeMap::new();
+                let mut names: BTreeMap<String, ast::Span> = BTreeMap::new();
                 for id in ids {
-                    if let Some(first) = names.get(id.name.as_str()) {
-                        let first = *first;
-                        self.err(Error::Duplicate {
-                            what: "gait",
-                            name: id.name.clone(),
-                            span: id.span.miette(),
-                            first: first.miette(),
-                        });
+                    if !self.first_occurrence(&mut names, "gait", id) {
                         continue;
                     }
-                    names.insert(&id.name, id.span);
                     gaits.extend(self.gait_by_name(id, &mut free));
                 }
             }

@@ -72,16 +72,8 @@ pub fn check_recovering(
     let mut names: BTreeMap<String, ast::Span> = BTreeMap::new();
     for item in &ast.items {
         if let Item::Experiment(e) = item {
-            if let Some(first) = names.get(&e.name.name) {
-                cx.err(Error::Duplicate {
-                    what: "experiment",
-                    name: e.name.name.clone(),
-                    span: e.name.span.miette(),
-                    first: first.miette(),
-                });
-            } else {
-                names.insert(e.name.name.clone(), e.name.span);
-            }
+            // A duplicate is reported and still checked, so its own errors show too.
+            cx.first_occurrence(&mut names, "experiment", &e.name);
             cx.suppress_missing = e.incomplete;
             if let Some(x) = cx.experiment(e, overrides) {
                 experiments.push(x);
@@ -119,6 +111,29 @@ struct Cx {
 impl Cx {
     fn err(&mut self, e: Error) {
         self.diags.push(&self.src, e);
+    }
+
+    /// Records `ident` in `seen` (name → span of its first occurrence) and returns true the
+    /// first time; a name seen before is reported as a duplicate of that first occurrence
+    /// (`what` names the kind: "parameter", "figure", ...) and false returned.
+    fn first_occurrence(
+        &mut self,
+        seen: &mut BTreeMap<String, ast::Span>,
+        what: &'static str,
+        ident: &ast::Ident,
+    ) -> bool {
+        if let Some(first) = seen.get(&ident.name) {
+            let first = *first;
+            self.err(Error::Duplicate {
+                what,
+                name: ident.name.clone(),
+                span: ident.span.miette(),
+                first: first.miette(),
+            });
+            return false;
+        }
+        seen.insert(ident.name.clone(), ident.span);
+        true
     }
 
     pub(super) fn experiment(

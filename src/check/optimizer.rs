@@ -123,19 +123,11 @@ impl Cx {
     ) -> Option<OptimizerSpec> {
         let k = self.choice(kind, "optimizer", OptimizerKind::KEYWORDS)?;
         let mut spec = OptimizerSpec::defaults(k);
-        let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
+        let mut seen: BTreeMap<String, ast::Span> = BTreeMap::new();
         for s in settings {
-            if let Some(first) = seen.get(s.key.name.as_str()) {
-                let first = *first;
-                self.err(Error::Duplicate {
-                    what: "optimizer option",
-                    name: s.key.name.clone(),
-                    span: s.key.span.miette(),
-                    first: first.miette(),
-                });
+            if !self.first_occurrence(&mut seen, "optimizer option", &s.key) {
                 continue;
             }
-            seen.insert(&s.key.name, s.key.span);
             self.optimizer_option(&mut spec, &s.key, &s.value);
         }
         Some(spec)

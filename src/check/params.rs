@@ -19,17 +19,9 @@ impl Cx {
             let K::Param { name, range } = &st.kind else {
                 continue;
             };
-            if let Some(first) = spans.get(&name.name) {
-                let first = *first;
-                self.err(Error::Duplicate {
-                    what: "parameter",
-                    name: name.name.clone(),
-                    span: name.span.miette(),
-                    first: first.miette(),
-                });
+            if !self.first_occurrence(&mut spans, "parameter", name) {
                 continue;
             }
-            spans.insert(name.name.clone(), name.span);
             out.extend(self.param(name, range, eval_kind, free));
         }
         if eval_kind == EvalKind::Hexapod && spans.contains_key("amp") {

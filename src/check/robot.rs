@@ -29,19 +29,11 @@ impl Cx {
                 }),
             });
         }
-        let mut seen: BTreeMap<&str, ast::Span> = BTreeMap::new();
+        let mut seen: BTreeMap<String, ast::Span> = BTreeMap::new();
         for s in settings {
-            if let Some(first) = seen.get(s.key.name.as_str()) {
-                let first = *first;
-                self.err(Error::Duplicate {
-                    what: "robot setting",
-                    name: s.key.name.clone(),
-                    span: s.key.span.miette(),
-                    first: first.miette(),
-                });
+            if !self.first_occurrence(&mut seen, "robot setting", &s.key) {
                 continue;
             }
-            seen.insert(&s.key.name, s.key.span);
             if s.key.name == "terrain" {
                 if let Some(t) = self.terrain(&s.value, ctx, used) {
                     spec.terrain = t;
