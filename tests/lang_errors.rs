@@ -76,6 +76,34 @@ fn set_errors_point_into_the_argument() {
 }
 
 #[test]
+fn a_set_that_no_experiment_takes_is_an_error() {
+    let cases = [
+        ("specs/walk_straight.flik", "plan.steps=3"),
+        ("specs/maze.flik", "optimizer.init=4"),
+        ("specs/maze.flik", "design=sobol"),
+    ];
+    let mut out = String::new();
+    for (path, set) in cases {
+        let err = flik::load::load(std::path::Path::new(path), &[set.to_string()]).expect_err(set);
+        let rendered = err.to_string();
+        assert!(
+            located(&rendered, "--set #1"),
+            "{set} not located:\n{rendered}"
+        );
+        out.push_str(&format!("$ flik run {path} --set {set}\n{rendered}\n"));
+    }
+    // Taken by one experiment of a file is enough (curve takes optimizer.*, the maze plan.*).
+    for set in ["repeat=2", "optimizer.iterations=5"] {
+        flik::load::load(
+            std::path::Path::new("specs/walk_straight.flik"),
+            &[set.to_string()],
+        )
+        .expect(set);
+    }
+    insta::assert_snapshot!(out);
+}
+
+#[test]
 fn every_error_in_a_file_is_reported() {
     let text = std::fs::read("tests/bad/29_several_syntax_errors.flik").unwrap();
     let err = flik::load::load_bytes("x.flik", &text, &[]).unwrap_err();

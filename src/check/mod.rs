@@ -61,6 +61,7 @@ pub fn check_recovering(
         diags: Diagnostics::new(),
         tables: BTreeMap::new(),
         suppress_missing: false,
+        applied: vec![false; overrides.len()],
     };
     // Shared gait tables first (order-independent).
     for item in &ast.items {
@@ -93,6 +94,9 @@ pub fn check_recovering(
             help: Some("see specs/walk_straight.flik for a complete example".into()),
         });
     }
+    if cx.diags.is_empty() && !names.is_empty() {
+        cx.unapplied_overrides(overrides);
+    }
     if cx.diags.is_empty() {
         Ok(Spec { experiments })
     } else {
@@ -106,6 +110,8 @@ struct Cx {
     /// Gait tables visible to the experiment being checked.
     tables: BTreeMap<String, ([f64; 6], ast::Span)>,
     suppress_missing: bool,
+    /// Per `--set` override: whether some experiment of the file took it.
+    applied: Vec<bool>,
 }
 
 impl Cx {
@@ -176,9 +182,20 @@ impl Cx {
         // the other experiments of its file does not apply to it (as `plan.…` does not
         // apply to those without a plan).
         let runs_no_optimizer = s.optimizer.is_none() && s.plan.is_some();
-        for ov in overrides {
-            if runs_no_optimizer && (ov.key == "design" || ov.key.starts_with("optimizer.")) {
+        for (i, ov) in overrides.iter().enumerate() {
+            let for_optimizer = ov.key == "design" || ov.key.starts_with("optimizer.");
+            if runs_no_optimizer && for_optimizer {
                 continue;
+            }
+            let applies = if for_optimizer {
+                opt.is_some()
+            } else if ov.key.starts_with("plan.") {
+                plan.is_some()
+            } else {
+                true
+            };
+            if let Some(a) = self.applied.get_mut(i) {
+                *a |= applies;
             }
             self.apply_override(ov, &mut opt, &mut plan, &mut run);
         }

@@ -85,6 +85,36 @@ pub fn parse_override(index: usize, arg: &str) -> Result<Override, Diagnostics> 
 }
 
 impl Cx {
+    /// Reports each `--set` that no experiment of the file took (`plan.…` in a file without
+    /// a plan, `optimizer.…` or `design` in one whose experiments run no optimizer), so a
+    /// setting never vanishes silently.
+    pub(super) fn unapplied_overrides(&mut self, overrides: &[Override]) {
+        for (ov, applied) in overrides.iter().zip(self.applied.clone()) {
+            if applied {
+                continue;
+            }
+            let (label, help) = if ov.key.starts_with("plan.") {
+                (
+                    "no experiment in this file has a `plan { … }`",
+                    "`plan.…` keys set a maze experiment's plan; drop this --set, or run the maze's file",
+                )
+            } else {
+                (
+                    "no experiment in this file runs an optimizer",
+                    "`optimizer.…` and `design` set an experiment's optimizer; drop this --set",
+                )
+            };
+            let saved = std::mem::replace(&mut self.src, ov.source.clone());
+            self.err(Error::BadSet {
+                message: format!("'{}' applies to no experiment of the file", ov.key),
+                span: ov.key_span.miette(),
+                label: label.into(),
+                help: Some(help.into()),
+            });
+            self.src = saved;
+        }
+    }
+
     /// Applies one `--set`, its errors pointing into the override's own source.
     pub(super) fn apply_override(
         &mut self,

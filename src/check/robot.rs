@@ -4,6 +4,10 @@ use super::*;
 
 const TERRAINS: [&str; 3] = ["flat", "incline", "maze"];
 
+/// How far from the origin a maze's walls, start and goal may lie, mm (5 m; the simulated
+/// ground reaches 10 m).
+const MAZE_EXTENT_MM: f64 = 5000.0;
+
 impl Cx {
     pub(super) fn robot(
         &mut self,
@@ -228,9 +232,29 @@ impl Cx {
             });
             return None;
         }
-        let x = self.quantity_as(&p.coords[0], what, Unit::Millimetre);
-        let y = self.quantity_as(&p.coords[1], what, Unit::Millimetre);
+        let x = self.maze_coordinate(&p.coords[0], what);
+        let y = self.maze_coordinate(&p.coords[1], what);
         Some(Point2 { x: x?, y: y? })
+    }
+
+    /// One coordinate of a maze point, mm: within [`MAZE_EXTENT_MM`] of the origin (E023),
+    /// well inside the simulated ground (20 m across, centred on the origin), so the robot
+    /// never walks off its edge and rapier's f32 positions keep micrometres.
+    fn maze_coordinate(&mut self, q: &ast::Quantity, what: &str) -> Option<f64> {
+        let v = self.quantity_as(q, what, Unit::Millimetre)?;
+        if v.abs() <= MAZE_EXTENT_MM {
+            return Some(v);
+        }
+        self.err(Error::OutOfRange {
+            what: format!("a coordinate of {what}"),
+            value: match v {
+                v if v.abs() >= 1e9 => format!("{v:e} mm"),
+                v => fmt_q(v, Unit::Millimetre),
+            },
+            range: format!("[-{MAZE_EXTENT_MM} mm, {MAZE_EXTENT_MM} mm]"),
+            span: q.span.miette(),
+        });
+        None
     }
 
     pub(super) fn maze(&mut self, m: &ast::MazeAst) -> Option<Maze> {
@@ -305,8 +329,8 @@ impl Cx {
     fn maze_start(&mut self, m: &ast::MazeAst) -> Option<Pose2> {
         let (p, heading, _) = self.exactly_one(&m.starts, |s| s.2, m.span, "start")?;
         let (xy, h) = if p.coords.len() == 3 && heading.is_none() {
-            let x = self.quantity_as(&p.coords[0], "the start", Unit::Millimetre);
-            let y = self.quantity_as(&p.coords[1], "the start", Unit::Millimetre);
+            let x = self.maze_coordinate(&p.coords[0], "the start");
+            let y = self.maze_coordinate(&p.coords[1], "the start");
             let h = self.quantity_as(&p.coords[2], "the start heading", Unit::Rad);
             (x.zip(y).map(|(x, y)| Point2 { x, y }), h)
         } else {
@@ -317,11 +341,37 @@ impl Cx {
             };
             (xy, h)
         };
+        let heading_span = match (p.coords.get(2), heading) {
+            (_, Some(q)) => q.span,
+            (Some(q), None) => q.span,
+            (None, None) => p.span,
+        };
+        let h = h.filter(|&h| self.start_heading_in_range(h, heading_span));
         xy.zip(h).map(|(p, h)| Pose2 {
             x: p.x,
             y: p.y,
             heading: h,
         })
+    }
+
+    /// A start heading beyond one turn either way is refused (E023): beyond a few turns a
+    /// float no longer holds the angle's fraction of a turn (1e50° is no direction at all),
+    /// and within one turn every direction can be written.
+    fn start_heading_in_range(&mut self, h: f64, span: ast::Span) -> bool {
+        let turn = std::f64::consts::TAU;
+        if h.abs() <= turn * (1.0 + 1e-12) {
+            return true;
+        }
+        self.err(Error::OutOfRange {
+            what: "the start heading".into(),
+            value: match h.to_degrees() {
+                d if d.abs() >= 1e6 => format!("{d:e}°"),
+                d => format!("{}°", fmt_num(d)),
+            },
+            range: "[-360°, 360°]".into(),
+            span: span.miette(),
+        });
+        false
     }
 
     /// The one `start` or `goal` of a maze (else an error at the second one, or at the maze
