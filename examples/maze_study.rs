@@ -18,7 +18,9 @@
 //! step: g's prediction and sd, the step as executed in the chain, the same θ from rest on
 //! flat ground (a fresh settled robot, as the curve trials start), and the same θ after a
 //! 5-s walk of itself without re-centring (steady gait); diagnoses the chained-step
-//! calibration).
+//! calibration), `--recorded-data` (fit g on the data run's own outcomes, where each trial
+//! ended with the body still moving, instead of on each θ executed rest to rest as the maze
+//! stage does).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use flik::eval::{TrialInput, Values};
@@ -46,6 +48,7 @@ struct Args {
     steps_csv: Option<PathBuf>,
     jitter: Option<f64>,
     refine_rounds: Option<usize>,
+    recorded_data: bool,
 }
 
 fn parse_args() -> Result<Args, Error> {
@@ -61,6 +64,7 @@ fn parse_args() -> Result<Args, Error> {
         steps_csv: None,
         jitter: None,
         refine_rounds: None,
+        recorded_data: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -81,6 +85,7 @@ fn parse_args() -> Result<Args, Error> {
             "--steps-csv" => args.steps_csv = Some(value()?.into()),
             "--jitter" => args.jitter = Some(value()?.parse()?),
             "--refine-rounds" => args.refine_rounds = Some(value()?.parse()?),
+            "--recorded-data" => args.recorded_data = true,
             _ => args.mazes.push(a.into()),
         }
     }
@@ -278,7 +283,23 @@ fn main() -> Result<(), Error> {
             Some(&study),
         )?;
         // repeat 0 of the main study: the first 250 lines of that study in a minimal run.
-        let data = all.subset(&(0..all.len().min(250)).collect::<Vec<_>>());
+        let mut data = all.subset(&(0..all.len().min(250)).collect::<Vec<_>>());
+        if !args.recorded_data {
+            // As the maze stage does (`run::maze`'s `library`): each library θ executed once
+            // more as a chained primitive is (from rest, walk, re-centre, at rest), and g
+            // fitted on those steps.
+            use rayon::prelude::*;
+            let outcomes = data
+                .theta
+                .par_iter()
+                .map(|t| steps_of.single(t).map_err(|e| e.to_string()))
+                .collect::<Result<Vec<_>, _>>()?;
+            for (i, o) in outcomes.into_iter().enumerate() {
+                data.dx[i] = o.dx;
+                data.dy[i] = o.dy;
+                data.heading[i] = o.dheading;
+            }
+        }
         let t0 = std::time::Instant::now();
         let g = LearnedPrimitives::fit(&data, &gp)?;
         println!(

@@ -104,6 +104,12 @@ fn maze_runs_end_to_end_on_a_tiny_curve_run() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     let count = |study: &str| lines.iter().filter(|l| l["study"] == study).count();
+    // g is fitted on the library's rest-to-rest steps: one logged execution per training θ.
+    let library_ok = lines
+        .iter()
+        .filter(|l| l["study"] == "maze/library" && l["status"] == "ok")
+        .count();
+    assert_eq!(library_ok, data.trials_used);
     assert_eq!(count("accuracy/cbo"), 9);
     assert_eq!(count("accuracy/g"), 9);
     assert_eq!(

@@ -61,7 +61,7 @@ pub struct PositionCalibration {
 /// `maze.calibration` (one per source of held-out steps).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Calibration {
-    /// Where the steps came from, e.g. `"curve trials, 5-fold cross-validation"`.
+    /// Where the steps came from, e.g. `"training steps, 5-fold cross-validation"`.
     pub source: String,
     /// Steps scored (those with a finite prediction and outcome).
     pub samples: usize,
@@ -204,7 +204,7 @@ pub fn cross_validated(
 ) -> Result<Calibration, PrimitiveFitError> {
     let predictions = cross_validated_with(data, folds, |d| LearnedPrimitives::fit(d, config))?;
     Ok(calibration(
-        &format!("curve trials, {folds}-fold cross-validation"),
+        &format!("training steps, {folds}-fold cross-validation"),
         &predictions,
         &outcomes(data),
     ))

@@ -11,7 +11,10 @@
 //! reused as such and said so in `summary.json`) and its log is complete; an incomplete one is
 //! resumed, a missing one is run first at the file's own budget; a run of a different version
 //! of the file is refused. The training set is the paper's "learned within 250 trials": the
-//! trials of repeat 0 of the main cBO study, failed ones left out.
+//! trials of repeat 0 of the main cBO study, failed ones left out, each θ executed once more
+//! as the maze executes a primitive (from rest, walk, re-centre, at rest; study
+//! `maze/library`, `library`), so g learns the step a primitive makes when chained and not
+//! where a trial's still-moving body was at its end.
 //!
 //! Accuracy map: an `n × n` grid of targets over the front area (`x ∈ [0, e]`,
 //! `y ∈ [−e, e]`, `e` the smallest context bound); at each, the cBO policy (the curve's
@@ -42,7 +45,8 @@
 //! reported, and `reached_by` says which one reached the goal.
 //!
 //! Outputs: `trials.jsonl` (every simulator execution, the interpreter's record format;
-//! studies `accuracy/cbo`, `accuracy/g`, `maze/refine`, `maze/open_loop`, `maze/replanned`),
+//! studies `maze/library`, `accuracy/cbo`, `accuracy/g`, `maze/refine`, `maze/open_loop`,
+//! `maze/replanned`),
 //! `run.json`, `summary.json`, `accuracy_map.{svg,csv}`, `maze_path.{svg,csv}` (and
 //! `maze_path_replanned.{svg,csv}`), `maze_plan.csv`, `maze_calibration.{svg,csv}`.
 //! The summary and the figures' data are [`crate::summarize::maze`]'s, written after the log
@@ -53,6 +57,7 @@
 //! | the driver ([`run_maze`]): the folder, the stages in order, the log, the summary | this file |
 //! | finding (or making) the `data from` run and reading its trials | `data` |
 //! | the stages: fit g, accuracy map, plan, open loop, replanned | `stages` |
+//! | the library's rest-to-rest steps, what g is fitted on | `library` |
 //! | the accuracy map's executions | `accuracy` |
 //! | executing step sequences in the maze, open loop and replanned | `execute` |
 //! | θ → the CPG of one step | `steps` |
@@ -60,6 +65,7 @@
 mod accuracy;
 mod data;
 mod execute;
+mod library;
 mod stages;
 mod steps;
 
@@ -91,6 +97,7 @@ pub use crate::summarize::maze::{
 use accuracy::*;
 use data::*;
 use execute::*;
+use library::*;
 use stages::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -269,8 +276,9 @@ pub fn run_maze(
     let folder = open_folder(&job, out_dir)?;
     let mut reused = resolve_data(experiment, spec_dir, out_dir, options)?;
     stop_if_asked()?;
-    let fitted = fit_g(&mut reused, options, &say)?;
-    let steps_of = StepMapper::new(&reused.experiment, fitted.main.gait)?;
+    let main = main_study(&reused)?;
+    let steps_of = StepMapper::new(&reused.experiment, main.gait)?;
+    let pool = Pool::new(options.jobs);
     let in_folder = |e| MazeError::Folder(Box::new(e));
     // Each stage's executions are on disk as soon as the stage ends, so an interrupted or
     // failed run keeps what it measured (a re-run measures it again, to the same bytes).
@@ -287,7 +295,10 @@ pub fn run_maze(
         }
         _ => {}
     }
-    let measured = measure(&job, &reused, &fitted, &steps_of, &say, &flush)?;
+    let fitted = fit_g(&mut reused, &job, main, &steps_of, &pool, &say)?;
+    flush(&fitted.library)?;
+    stop_if_asked()?;
+    let measured = measure(&job, &reused, &fitted, &steps_of, &pool, &say, &flush)?;
     flush(&measured.records)?;
     let input = summary_input(&job, &reused, &fitted, &measured);
     let summary = crate::run::outputs::write_maze_outputs(out_dir, &input).map_err(in_folder)?;
@@ -354,14 +365,14 @@ fn measure(
     reused: &Reused,
     fitted: &Fitted,
     steps_of: &StepMapper,
+    pool: &Pool,
     say: &Progress,
     flush: &dyn Fn(&[TrialRecord]) -> Result<(), MazeError>,
 ) -> Result<Measured, MazeError> {
     let options = job.options;
-    let mut records = Vec::new();
+    let mut records = fitted.library.clone();
     let accuracy = if job.plan_spec.grid > 0 {
-        let pool = Pool::new(options.jobs);
-        let map = run_accuracy_map(job, reused, fitted, steps_of, &pool, say)?;
+        let map = run_accuracy_map(job, reused, fitted, steps_of, pool, say)?;
         records.extend(map.records.iter().cloned());
         flush(&records)?;
         Some(map)

@@ -14,16 +14,22 @@ pub(super) struct Fitted {
     /// Each training trial predicted by g fitted without its fold, and what happened.
     pub(super) cv: Vec<StepPrediction>,
     pub(super) trained: Vec<StepOutcome>,
+    /// The trial line of each library step (`library`), logged before every other stage's.
+    pub(super) library: Vec<TrialRecord>,
 }
 
-/// Fits g on repeat 0 of the data run's main study (recorded in the data summary) and
-/// cross-validates it on those trials.
+/// Fits g on the rest-to-rest steps of repeat 0 of the data run's main study (recorded in
+/// the data summary; each θ executed once more by [`measure_library`]) and cross-validates
+/// it on those steps.
 pub(super) fn fit_g(
     reused: &mut Reused,
-    options: &MazeOptions,
+    job: &Job,
+    main: run_plan::StudyPlan,
+    steps_of: &StepMapper,
+    pool: &Pool,
     say: &Progress,
 ) -> Result<Fitted, MazeError> {
-    let main = main_study(reused)?;
+    let options = job.options;
     let training: Vec<TrialRecord> = reused
         .records
         .iter()
@@ -39,13 +45,26 @@ pub(super) fn fit_g(
             ok: r.is_ok(),
         }),
     )?;
+    say.line(format!(
+        "measuring the {} primitives of {} repeat 0 rest to rest ({} left out)",
+        data.len(),
+        main.name,
+        data.excluded
+    ));
+    let library = measure_library(
+        &data,
+        job.robot,
+        steps_of,
+        reused.experiment.trial_seconds,
+        pool,
+    )?;
+    let data = library.data;
     reused.summary.study = main.name.clone();
     reused.summary.trials_used = data.len();
     reused.summary.trials_excluded = data.excluded;
     say.line(format!(
-        "fitting g on {} trials of {} repeat 0 ({} left out)",
+        "fitting g on {} rest-to-rest steps ({} left out)",
         data.len(),
-        main.name,
         data.excluded
     ));
     let g = LearnedPrimitives::fit(&data, &options.gp)?;
@@ -73,6 +92,7 @@ pub(super) fn fit_g(
         g,
         cv,
         trained,
+        library: library.records,
     })
 }
 

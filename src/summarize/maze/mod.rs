@@ -140,7 +140,7 @@ fn calibrations(input: &Input) -> (MazeCalibration, Figure) {
     let folds = input.folds;
     let calibration = MazeCalibration {
         held_out_curve: of(
-            &format!("curve trials, {folds}-fold cross-validation"),
+            &format!("training steps (each θ rest to rest), {folds}-fold cross-validation"),
             input.held_out,
         ),
         accuracy_map: input.accuracy.map(|a| {
@@ -155,7 +155,7 @@ fn calibrations(input: &Input) -> (MazeCalibration, Figure) {
         ),
     };
     let mut sets = vec![calibration_points_of(
-        "held-out curve trials",
+        "held-out training steps",
         input.held_out,
     )];
     if let Some(a) = input.accuracy {
