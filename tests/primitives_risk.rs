@@ -339,3 +339,48 @@ fn refining_adds_the_executed_steps_and_replans() {
     let added: usize = refined.rounds[..2].iter().map(|r| r.plan.steps.len()).sum();
     assert_eq!(refined.data.len(), 25 + added);
 }
+
+#[test]
+fn the_beam_search_crosses_a_winding_maze_that_shooting_does_not() {
+    // Two baffles from alternate sides: up round the first, down round the second. Random
+    // sequences of library steps rarely string the turns together; the beam extends the
+    // best partial plans step by step down the geodesic distance to the goal.
+    let model = SyntheticPrimitives::new();
+    let bounds = model.bounds().to_vec();
+    let library: Vec<Vec<f64>> = (0..7)
+        .flat_map(|i| (0..7).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let at = |(lo, hi): (f64, f64), u: f64| lo + (hi - lo) * u;
+            vec![at(bounds[0], i as f64 / 6.0), at(bounds[1], j as f64 / 6.0)]
+        })
+        .collect();
+    let mut maze = detour();
+    maze.walls = vec![
+        seg(-40.0, -110.0, 220.0, -110.0),
+        seg(220.0, -110.0, 220.0, 110.0),
+        seg(220.0, 110.0, -40.0, 110.0),
+        seg(-40.0, 110.0, -40.0, -110.0),
+        seg(60.0, -110.0, 60.0, 20.0),
+        seg(150.0, 110.0, 150.0, -20.0),
+    ];
+    maze.goal = Goal {
+        center: p(190.0, -70.0),
+        radius: 15.0,
+    };
+    let options = |beam_width| RiskOptions {
+        proposals: Some(library.clone()),
+        proposal_jitter: 0.0,
+        beam_width,
+        ..quick()
+    };
+    let plan_spec = spec(10, 2000);
+    let shooting = plan_risk_aware(&model, &maze, &plan_spec, 3, &options(0)).unwrap();
+    let beam = plan_risk_aware(&model, &maze, &plan_spec, 3, &options(16)).unwrap();
+    let again = plan_risk_aware(&model, &maze, &plan_spec, 3, &options(16)).unwrap();
+    assert_eq!(beam, again);
+    assert!(beam.plan.steps.iter().all(|t| library.contains(t)));
+    // The synthetic model's errors grow along the six turning steps (0.28 here); what is
+    // asserted is that the beam finds a plan that reaches the goal where shooting finds none.
+    assert!(beam.success_probability > 0.2, "beam {beam:?}");
+    assert!(beam.success_probability > shooting.success_probability + 0.2);
+}

@@ -18,9 +18,14 @@
 //!    `field.rs`; a failed particle counts as the field's largest value), which orders the
 //!    candidates that nobody reaches, so that the search still makes progress.
 //!
-//! The best prefix over all candidates is refined locally: with proposals and no jitter (a
-//! library of trials' θ) by swapping one step for another library entry per round, so every
-//! step stays one the model has seen; else by perturbation (as [`super::plan_with`] does).
+//! With proposals and no jitter (a library of trials' θ) a beam search runs beside the
+//! shooting: from the start, the best [`RiskOptions::beam_width`] prefixes are each extended by
+//! every library entry, one step at a time, ranked as above (`beam_search`; its width is cut
+//! so it walks no more particle steps than the shooting does). Random shooting rarely strings
+//! together the seven or eight right steps of a long maze, and the beam follows the geodesic
+//! cost step by step. The better of the two (by the ranking above) is refined locally: with
+//! a library by swapping one step for another library entry per round, so every step stays one
+//! the model has seen; else by perturbation (as [`super::plan_with`] does).
 //! The reported probabilities are re-estimated for the chosen plan on
 //! [`RiskOptions::evaluation_particles`] fresh particles (a separate stream), so they are not
 //! biased upwards by the selection.
@@ -52,6 +57,9 @@ pub struct RiskOptions {
     pub arc_segments: usize,
     /// Local perturbation rounds on the best candidate (0: none).
     pub refine_rounds: usize,
+    /// With a library (proposals without jitter): the width of the beam search that extends
+    /// the best prefixes one library step at a time (0: none). Default 16.
+    pub beam_width: usize,
     /// Cell size (mm) of the geodesic distance field used to order unlikely candidates.
     pub geodesic_cell_mm: f64,
     /// Candidate steps drawn round these θ (jittered), else uniformly; see
@@ -72,6 +80,7 @@ impl Default for RiskOptions {
             clearance_mm: FOOTPRINT_RADIUS_MM,
             arc_segments: 4,
             refine_rounds: 200,
+            beam_width: 16,
             geodesic_cell_mm: 2.5,
             proposals: None,
             proposal_jitter: 0.05,
@@ -246,7 +255,17 @@ impl<'a, M: PrimitiveModel + ?Sized> Scorer<'a, M> {
     /// The best prefix of a candidate under the particles `z`.
     fn best_prefix(&self, thetas: &[Vec<f64>], z: &[Vec<[f64; 3]>]) -> Option<Value> {
         let steps = self.model.predict_batch(thetas);
-        let tally = self.tally(&steps, z);
+        self.prefix_values(&steps, z)
+            .into_iter()
+            .fold(None, |best: Option<Value>, v| match best {
+                Some(b) if !v.better(&b) => Some(b),
+                _ => Some(v),
+            })
+    }
+
+    /// The value of every prefix of the predicted `steps` under the particles `z`.
+    fn prefix_values(&self, steps: &[StepPrediction], z: &[Vec<[f64; 3]>]) -> Vec<Value> {
+        let tally = self.tally(steps, z);
         let n = z.len().max(1);
         let allowed = (self.options.risk * n as f64 + 1e-9).floor() as usize;
         tally
@@ -259,10 +278,7 @@ impl<'a, M: PrimitiveModel + ?Sized> Scorer<'a, M> {
                 success,
                 cost,
             })
-            .fold(None, |best: Option<Value>, v| match best {
-                Some(b) if !v.better(&b) => Some(b),
-                _ => Some(v),
-            })
+            .collect()
     }
 }
 
@@ -327,14 +343,16 @@ pub fn plan_risk_aware<M: PrimitiveModel + ?Sized>(
     let mut noise_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0C0F_FEE0_5EED_u64);
     let z = normals(&mut noise_rng, options.particles, spec.steps);
     let search = best_candidate(&scorer, &candidates, &z)?;
-    let (best_thetas, best_value) = refine(
-        &scorer,
-        &bounds,
-        candidates[search.index].clone(),
-        search.value,
-        &z,
-        seed,
-    );
+    let (mut start_thetas, mut start_value) = (candidates[search.index].clone(), search.value);
+    if let (Some(library), 0.0) = (proposals, options.proposal_jitter) {
+        let budget = spec.candidates.saturating_mul(spec.steps);
+        if let Some((thetas, value)) = beam_search(&scorer, library, spec.steps, budget, &z) {
+            if value.better(&start_value) {
+                (start_thetas, start_value) = (thetas, value);
+            }
+        }
+    }
+    let (best_thetas, best_value) = refine(&scorer, &bounds, start_thetas, start_value, &z, seed);
 
     // Fresh particles for the reported probabilities.
     let mut eval_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0E7A_1CA7_E5EE_u64);
@@ -412,6 +430,80 @@ fn best_candidate<M: PrimitiveModel + ?Sized>(
         clear: count(|v| v.feasible),
         reached: count(|v| v.success > 0),
     })
+}
+
+/// Beam search over a library of steps: from the start, every prefix in the beam is extended
+/// by every library entry, and the [`RiskOptions::beam_width`] best extensions (by
+/// [`Value`], ties in library order) are kept, to `depth` steps. Random shooting rarely
+/// strings together the seven or eight right steps a long maze needs; the beam follows the
+/// geodesic cost to the goal step by step. Its width is cut so that it walks at most
+/// `budget` particle steps per particle (the shooting walks `candidates × steps`), and no
+/// beam runs when even a width of 1 would walk more. Returns the best prefix seen, valued by
+/// [`Scorer::best_prefix`] as the shooting candidates are.
+fn beam_search<M: PrimitiveModel + ?Sized>(
+    scorer: &Scorer<'_, M>,
+    library: &[Vec<f64>],
+    depth: usize,
+    budget: usize,
+    z: &[Vec<[f64; 3]>],
+) -> Option<(Vec<Vec<f64>>, Value)> {
+    // One beam member costs library × (1 + 2 + … + depth) steps walked.
+    let per_member = library
+        .len()
+        .saturating_mul(depth.saturating_mul(depth + 1) / 2);
+    let width = scorer
+        .options
+        .beam_width
+        .min(budget.checked_div(per_member).unwrap_or(0));
+    if width == 0 || library.is_empty() || depth == 0 {
+        return None;
+    }
+    let predicted = scorer.model.predict_batch(library);
+    let mut beam: Vec<Vec<usize>> = vec![Vec::new()];
+    let mut best: Option<(Vec<usize>, Value)> = None;
+    for _ in 0..depth {
+        let extensions: Vec<Vec<usize>> = beam
+            .iter()
+            .flat_map(|prefix| {
+                (0..library.len()).map(move |i| {
+                    let mut next = prefix.clone();
+                    next.push(i);
+                    next
+                })
+            })
+            .collect();
+        let values: Vec<Option<Value>> = extensions
+            .par_iter()
+            .map(|seq| {
+                let steps: Vec<StepPrediction> = seq.iter().map(|&i| predicted[i]).collect();
+                scorer.prefix_values(&steps, z).last().copied()
+            })
+            .collect();
+        let mut ranked: Vec<(usize, Value)> = values
+            .iter()
+            .enumerate()
+            .filter_map(|(i, v)| v.map(|v| (i, v)))
+            .collect();
+        // Best first; a stable sort keeps ties in the order they were generated.
+        ranked.sort_by(|a, b| b.1.cmp_key(&a.1));
+        if let Some(&(i, v)) = ranked.first() {
+            if best.as_ref().is_none_or(|(_, b)| v.better(b)) {
+                best = Some((extensions[i].clone(), v));
+            }
+        }
+        beam = ranked
+            .iter()
+            .take(width)
+            .map(|&(i, _)| extensions[i].clone())
+            .collect();
+        if beam.is_empty() {
+            break;
+        }
+    }
+    let (seq, _) = best?;
+    let thetas: Vec<Vec<f64>> = seq.iter().map(|&i| library[i].clone()).collect();
+    let value = scorer.best_prefix(&thetas, z)?;
+    Some((thetas, value))
 }
 
 /// Local refinement ([`super::planner::refine_steps`]) under the search particles; returns

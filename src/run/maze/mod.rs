@@ -31,7 +31,8 @@
 //! each of `plan.candidates` random sequences is scored by the probability, sampling g's
 //! posterior through the chained steps, that it ends inside the goal and touches no wall,
 //! under the chance constraint P(wall) ≤ `plan.risk`; among equally likely ones the shorter
-//! wins. Every candidate step is the θ of one of g's training trials (the primitive library:
+//! wins. A beam search over the library runs beside the random sequences
+//! (`primitives::risk`). Every candidate step is the θ of one of g's training trials (the primitive library:
 //! no jitter, no local perturbation off the data; [`MazeOptions::default`]): g, trained on
 //! 250 cBO trials clustered round five targets, predicts best where it has seen the robot
 //! walk, and knows little elsewhere. With
