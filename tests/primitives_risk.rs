@@ -50,6 +50,18 @@ fn spec(steps: usize, candidates: usize) -> PlanSpec {
     }
 }
 
+/// A 7 × 7 grid over the synthetic model's box: a library of steps.
+fn grid_library(model: &SyntheticPrimitives) -> Vec<Vec<f64>> {
+    let bounds = model.bounds().to_vec();
+    (0..7)
+        .flat_map(|i| (0..7).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let at = |(lo, hi): (f64, f64), u: f64| lo + (hi - lo) * u;
+            vec![at(bounds[0], i as f64 / 6.0), at(bounds[1], j as f64 / 6.0)]
+        })
+        .collect()
+}
+
 fn quick() -> RiskOptions {
     RiskOptions {
         particles: 16,
@@ -154,14 +166,7 @@ fn a_library_plan_uses_only_library_steps_and_refining_helps() {
     // Proposals without jitter: every candidate step, and every step the refinement swaps
     // in, is one of the library's θ (the trials the robot has walked).
     let model = SyntheticPrimitives::new();
-    let bounds = model.bounds().to_vec();
-    let library: Vec<Vec<f64>> = (0..7)
-        .flat_map(|i| (0..7).map(move |j| (i, j)))
-        .map(|(i, j)| {
-            let at = |(lo, hi): (f64, f64), u: f64| lo + (hi - lo) * u;
-            vec![at(bounds[0], i as f64 / 6.0), at(bounds[1], j as f64 / 6.0)]
-        })
-        .collect();
+    let library = grid_library(&model);
     let options = |rounds| RiskOptions {
         proposals: Some(library.clone()),
         proposal_jitter: 0.0,
@@ -346,14 +351,7 @@ fn the_beam_search_crosses_a_winding_maze_that_shooting_does_not() {
     // sequences of library steps rarely string the turns together; the beam extends the
     // best partial plans step by step down the geodesic distance to the goal.
     let model = SyntheticPrimitives::new();
-    let bounds = model.bounds().to_vec();
-    let library: Vec<Vec<f64>> = (0..7)
-        .flat_map(|i| (0..7).map(move |j| (i, j)))
-        .map(|(i, j)| {
-            let at = |(lo, hi): (f64, f64), u: f64| lo + (hi - lo) * u;
-            vec![at(bounds[0], i as f64 / 6.0), at(bounds[1], j as f64 / 6.0)]
-        })
-        .collect();
+    let library = grid_library(&model);
     let mut maze = detour();
     maze.walls = vec![
         seg(-40.0, -110.0, 220.0, -110.0),
