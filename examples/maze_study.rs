@@ -20,7 +20,8 @@
 //! 5-s walk of itself without re-centring (steady gait); diagnoses the chained-step
 //! calibration), `--recorded-data` (fit g on the data run's own outcomes, where each trial
 //! ended with the body still moving, instead of on each θ executed rest to rest as the maze
-//! stage does).
+//! stage does), `--beam-width N` (the planner's beam search, default the maze stage's 16;
+//! 0 for random shooting alone).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use flik::eval::{TrialInput, Values};
@@ -49,6 +50,7 @@ struct Args {
     jitter: Option<f64>,
     refine_rounds: Option<usize>,
     recorded_data: bool,
+    beam_width: Option<usize>,
 }
 
 fn parse_args() -> Result<Args, Error> {
@@ -65,6 +67,7 @@ fn parse_args() -> Result<Args, Error> {
         jitter: None,
         refine_rounds: None,
         recorded_data: false,
+        beam_width: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -86,6 +89,7 @@ fn parse_args() -> Result<Args, Error> {
             "--jitter" => args.jitter = Some(value()?.parse()?),
             "--refine-rounds" => args.refine_rounds = Some(value()?.parse()?),
             "--recorded-data" => args.recorded_data = true,
+            "--beam-width" => args.beam_width = Some(value()?.parse()?),
             _ => args.mazes.push(a.into()),
         }
     }
@@ -341,6 +345,7 @@ fn main() -> Result<(), Error> {
                 proposals: Some(data.theta.clone()),
                 proposal_jitter: args.jitter.unwrap_or(defaults.proposal_jitter),
                 refine_rounds: args.refine_rounds.unwrap_or(defaults.refine_rounds),
+                beam_width: args.beam_width.unwrap_or(defaults.beam_width),
                 ..defaults
             };
             let setup = TrialSetup::from_overrides(&robot.overrides, maze.walls.clone())?;
