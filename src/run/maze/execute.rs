@@ -27,14 +27,15 @@ pub(super) fn goal_distance(maze: &Maze, pose: &Pose2) -> f64 {
     (pose.x - maze.goal.center.x).hypot(pose.y - maze.goal.center.y)
 }
 
-/// Executes `steps` from the maze's start, each followed by re-centring the legs
+/// Executes `steps` from `start` (the maze's start; the origin of open ground for the
+/// library's rest-to-rest steps), each followed by re-centring the legs
 /// ([`crate::sim::Transition::Recentre`], so every step starts as g's training trials did).
 /// Its `step_poses` are the settled start pose, then the pose at rest after each step (so the
 /// first step is measured from where the settled robot stands, not from the nominal start
 /// ~1 mm behind it).
 pub(super) fn simulate_steps(
     setup: &TrialSetup,
-    maze: &Maze,
+    start: Pose2,
     steps: &[Vec<f64>],
     steps_of: &StepMapper,
     seconds: f64,
@@ -45,7 +46,7 @@ pub(super) fn simulate_steps(
         .collect::<Result<Vec<_>, _>>()?;
     let result = crate::sim::simulate_sequence(
         setup,
-        maze.start,
+        start,
         &cpgs,
         seconds,
         crate::sim::Transition::Recentre,
@@ -101,7 +102,7 @@ pub(super) fn execute_open_loop(
     seconds: f64,
 ) -> Result<Execution, MazeError> {
     let started = Instant::now();
-    let result = simulate_steps(setup, maze, &plan.steps, steps_of, seconds)?;
+    let result = simulate_steps(setup, maze.start, &plan.steps, steps_of, seconds)?;
     let elapsed = started.elapsed().as_secs_f64() / plan.steps.len().max(1) as f64;
     let end = result.end_pose();
     let planned_end = plan.predicted.last().copied().unwrap_or(maze.start);
@@ -184,7 +185,7 @@ pub(super) fn execute_replanned<M: PrimitiveModel + ?Sized>(
         predicted.push(prediction);
         sds.push(next.predicted_sd_mm.get(1).copied().unwrap_or(0.0));
         let started = Instant::now();
-        let result = simulate_steps(setup, maze, &executed, steps_of, seconds)?;
+        let result = simulate_steps(setup, maze.start, &executed, steps_of, seconds)?;
         pose = result.end_pose();
         let k = executed.len() - 1;
         records.push(step_record(

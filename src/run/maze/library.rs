@@ -39,11 +39,13 @@ pub(super) fn measure_library(
         |_, &i| execute_from_rest(&setup, steps_of, &trained.theta[i], seconds),
     );
     let mut data = PrimitiveData {
+        param_names: trained.param_names.clone(),
+        bounds: trained.bounds.clone(),
         theta: Vec::new(),
         dx: Vec::new(),
         dy: Vec::new(),
         heading: Vec::new(),
-        ..trained.clone()
+        excluded: trained.excluded,
     };
     let mut records = Vec::with_capacity(indices.len());
     for (i, (outcome, elapsed)) in outcomes.into_iter().enumerate() {
@@ -102,19 +104,8 @@ fn execute_from_rest(
         y: 0.0,
         heading: 0.0,
     };
-    let step = steps_of
-        .cpg(theta)
+    let step = simulate_steps(setup, origin, &[theta.to_vec()], steps_of, seconds)
         .map_err(|e| e.to_string())
-        .and_then(|cpg| {
-            crate::sim::simulate_sequence(
-                setup,
-                origin,
-                &[cpg],
-                seconds,
-                crate::sim::Transition::Recentre,
-            )
-            .map_err(|e| e.to_string())
-        })
         .and_then(|result| match result.step_poses.as_slice() {
             [start, end, ..] => Ok(relative_step(*start, *end)),
             _ => Err("the simulator returned no step".to_string()),

@@ -206,7 +206,7 @@ pub(super) fn make_plan(
         |steps: &[Vec<f64>]| {
             let result = simulate_steps(
                 &world.setup,
-                world.maze,
+                world.maze.start,
                 steps,
                 world.steps_of,
                 world.seconds,
