@@ -1,5 +1,6 @@
 //! The batch rule of the model-based optimizers (`optimizer … { batch = q }`): the Kriging
-//! believer (Ginsbourger, Le Riche & Carraro 2010). A batch is built one point at a time:
+//! believer (Ginsbourger, Le Riche & Carraro 2010), with the later points of a
+//! single-objective batch kept local. A batch is built one point at a time:
 //! after each pick the model is told its own posterior mean there, as if observed exactly,
 //! and is conditioned on it with the hyperparameters it already has (no refit, one
 //! Cholesky), so the latent variance at the pick collapses and the next maximisation of the
@@ -11,6 +12,19 @@
 //! BO and cBO believe their one GP, ParEGO the GP of each point's own scalarisation (the
 //! weights a sequential run would draw for it), EHVI each objective's GP. Believed points count as observed everywhere: in EI's incumbent (BO,
 //! cBO, ParEGO) and in the front the hypervolume improvement is measured against (EHVI).
+//!
+//! Local later points (BO and cBO). The first point of a batch is the plain ask, the
+//! acquisition's maximiser over the whole box. Each later one maximises the believer's
+//! acquisition inside [`local_box`]: the box cut to ± [`LOCAL_HALF_WIDTH`] (a tenth) of each
+//! parameter's range round the believed model's incumbent (the point, told or believed,
+//! with the best posterior mean at that point's context); should nothing there be feasible,
+//! over the whole box. Left global, the believer sends the later points to wherever the
+//! variance is still high, so a batch explores three points for every one it refines:
+//! on Hartmann-6 (10 initial points, 10 rounds of 4, 500 seeds) the global believer's median
+//! regret at 48 evaluations was 5.5 times the sequential optimizer's, the local one's 1.2
+//! times (BENCHMARKS.md, "Batch proposals", with the half-widths 0.05 and 0.2 and the
+//! problems outside the suite). ParEGO's and EHVI's batches are global: they were already at
+//! the sequential optimizers' hypervolume.
 //!
 //! Conditioning ([`crate::gp::Gp::condition_keeping_scale`]) takes believed values without
 //! observation noise and keeps the fit's output standardisation. Each variant was measured
@@ -25,6 +39,30 @@
 use super::model::TrainingSet;
 use super::{OptError, Problem};
 use crate::gp::Gp;
+
+/// Half the side of [`local_box`], as a fraction of each parameter's range.
+pub(crate) const LOCAL_HALF_WIDTH: f64 = 0.1;
+
+/// Where a single-objective batch's points after the first are maximised: `bounds` cut to
+/// `centre` ± [`LOCAL_HALF_WIDTH`] of each range.
+pub(crate) fn local_box(bounds: &[(f64, f64)], centre: &[f64]) -> Vec<(f64, f64)> {
+    bounds
+        .iter()
+        .zip(centre)
+        .map(|(&(lo, hi), &c)| {
+            let r = LOCAL_HALF_WIDTH * (hi - lo);
+            ((c - r).max(lo), (c + r).min(hi))
+        })
+        .collect()
+}
+
+/// Whether `theta` lies in `bounds`.
+pub(crate) fn within(theta: &[f64], bounds: &[(f64, f64)]) -> bool {
+    theta
+        .iter()
+        .zip(bounds)
+        .all(|(v, &(lo, hi))| (lo..=hi).contains(v))
+}
 
 /// The one point of a single-context `ask_batch`: how every batch-capable optimizer's `ask`
 /// answers (point 0 of a batch is the plain ask).
@@ -236,6 +274,27 @@ mod tests {
                 b.ask_batch(&contexts).unwrap(),
                 "{kind:?}"
             );
+        }
+    }
+
+    /// BO's and cBO's later batch points are local ([`super::local_box`]).
+    #[test]
+    fn a_single_objective_batch_refines_near_its_incumbent() {
+        use super::LOCAL_HALF_WIDTH;
+        for kind in [OptimizerKind::Bo, OptimizerKind::Cbo] {
+            let mut opt = told(kind, 1, 9);
+            let seen: Vec<Vec<f64>> = opt.observations().iter().map(|o| o.x.clone()).collect();
+            let batch = opt.ask_batch(&vec![Vec::new(); 4]).unwrap();
+            // Each later point lies in the box round the incumbent of the model believed so
+            // far: a told point or one of the batch's earlier points (the box is on [0, 1]).
+            for i in 1..batch.len() {
+                let near = seen.iter().chain(&batch[..i]).any(|c| {
+                    c.iter()
+                        .zip(&batch[i])
+                        .all(|(a, b)| (a - b).abs() <= LOCAL_HALF_WIDTH + 1e-12)
+                });
+                assert!(near, "{kind:?} point {i}: {batch:?}");
+            }
         }
     }
 

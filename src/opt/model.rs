@@ -433,7 +433,8 @@ impl SingleObjective {
     }
 
     /// One point per context (at most [`SingleObjective::batch_limit`]): design points, or
-    /// acquisition maximisations under the Kriging believer ([`super::batch`]).
+    /// acquisition maximisations under the Kriging believer, the later ones local
+    /// ([`super::batch`]).
     pub fn ask_batch(&mut self, contexts: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, OptError> {
         let told = self.observations.len();
         let q = match super::batch::batch_start(&self.problem, &self.design, told, contexts)? {
@@ -450,9 +451,10 @@ impl SingleObjective {
         let mut batch = Vec::with_capacity(q);
         for (i, context) in contexts[..q].iter().enumerate() {
             let mut rng = batch_rng(self.seed, told, i);
-            // Believed points count as observed, also for EI's incumbent (`opt::batch`).
+            // Believed points count as observed, also for EI's incumbent, and the points
+            // after the first are local (`opt::batch`).
             let x = match &believer {
-                Some(b) => self.propose(b.gp(), b.inputs(), context, &avoid, &mut rng)?,
+                Some(b) => self.propose(b.gp(), b.inputs(), context, &avoid, i > 0, &mut rng)?,
                 None => self.fallback(&avoid, &mut rng)?,
             };
             let z = self.gp_input(&x, context);
@@ -467,14 +469,17 @@ impl SingleObjective {
         Ok(batch)
     }
 
-    /// The acquisition's maximiser at `context` on `gp`, conditioned on `inputs`; the
-    /// fallback when no incumbent is finite.
+    /// The acquisition's maximiser at `context` on `gp`, conditioned on `inputs`: over the
+    /// whole box, or (`local`) over [`super::batch::local_box`] round the incumbent, falling
+    /// back to the whole box should no candidate there be feasible. The fallback when no
+    /// incumbent is finite.
     fn propose(
         &self,
         gp: &Gp,
         inputs: &[Vec<f64>],
         context: &[f64],
         avoid: &[Vec<f64>],
+        local: bool,
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> Result<Vec<f64>, OptError> {
         let Some((best, incumbents)) = self.incumbents_on(gp, inputs, context) else {
@@ -485,18 +490,33 @@ impl SingleObjective {
         } else {
             Vec::new()
         };
-        let space = Space {
-            bounds: &self.problem.bounds,
-            constraints: &self.problem.constraints,
-            fixed: &fixed,
-            avoid,
-            incumbents: &incumbents,
-        };
         let score = Score::Acquisition {
             acquisition: self.settings.acquisition,
             best,
         };
-        maximize(gp, &score, &space, &self.settings.maximize, rng).map(|(theta, _)| theta)
+        let maximize_in = |bounds: &[(f64, f64)], incumbents: &[Vec<f64>], rng: &mut _| {
+            let space = Space {
+                bounds,
+                constraints: &self.problem.constraints,
+                fixed: &fixed,
+                avoid,
+                incumbents,
+            };
+            maximize(gp, &score, &space, &self.settings.maximize, rng).map(|(theta, _)| theta)
+        };
+        if let (true, Some(centre)) = (local, incumbents.first()) {
+            let bounds = super::batch::local_box(&self.problem.bounds, centre);
+            let inside: Vec<Vec<f64>> = incumbents
+                .iter()
+                .filter(|t| super::batch::within(t, &bounds))
+                .cloned()
+                .collect();
+            match maximize_in(&bounds, &inside, rng) {
+                Err(OptError::Infeasible) => {}
+                other => return other,
+            }
+        }
+        maximize_in(&self.problem.bounds, &incumbents, rng)
     }
 
     /// The plug-in incumbent `max_i μ(θ_i, c)` over the training parameters at the asked
