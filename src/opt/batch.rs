@@ -298,6 +298,39 @@ mod tests {
         }
     }
 
+    /// Local later points keep to the problem's linear constraints, also where the constraint
+    /// cuts through the box round the incumbent.
+    #[test]
+    fn a_local_batch_stays_feasible_under_a_linear_constraint() {
+        use crate::opt::{design::is_feasible, Constraint};
+        let mut problem = Problem::new(vec![(0.0, 1.0); 3], vec![Sense::Minimize]);
+        // x1 + x2 <= 0.6, with the unconstrained optimum (0.3, 0.7, 0) outside it.
+        problem.constraints = vec![Constraint {
+            coefficients: vec![1.0, 1.0, 0.0],
+            rhs: 0.6,
+        }];
+        let spec = OptimizerSpec {
+            candidates: 300,
+            ..default_spec(OptimizerKind::Bo, 6, 20)
+        };
+        let mut opt = build(&spec, problem.clone(), 5).unwrap();
+        for _ in 0..4 {
+            let batch = opt.ask_batch(&vec![Vec::new(); 4]).unwrap();
+            for x in batch {
+                assert!(
+                    is_feasible(&x, &problem.bounds, &problem.constraints),
+                    "{x:?}"
+                );
+                let y = (x[0] - 0.3).powi(2) + (x[1] - 0.7).powi(2) + x[2];
+                opt.tell(Observation {
+                    x,
+                    context: vec![],
+                    outcome: Outcome::Values(vec![y]),
+                });
+            }
+        }
+    }
+
     /// The believer spreads a batch: its later points are not all at the first one.
     #[test]
     fn believed_points_spread_the_batch() {
