@@ -56,14 +56,6 @@ pub(crate) fn local_box(bounds: &[(f64, f64)], centre: &[f64]) -> Vec<(f64, f64)
         .collect()
 }
 
-/// Whether `theta` lies in `bounds`.
-pub(crate) fn within(theta: &[f64], bounds: &[(f64, f64)]) -> bool {
-    theta
-        .iter()
-        .zip(bounds)
-        .all(|(v, &(lo, hi))| (lo..=hi).contains(v))
-}
-
 /// The one point of a single-context `ask_batch`: how every batch-capable optimizer's `ask`
 /// answers (point 0 of a batch is the plain ask).
 pub(crate) fn ask_one(

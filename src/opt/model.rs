@@ -4,7 +4,7 @@
 
 use super::acquisition::Acquisition;
 use super::batch::Believer;
-use super::design::{initial_design, uniform_feasible};
+use super::design::{initial_design, is_feasible, uniform_feasible};
 use super::maximize::{maximize, MaximizeConfig, Score, Space};
 use super::random::best_observed;
 use super::{ask_rng, batch_rng, splitmix64, Observation, OptError, Outcome, Problem};
@@ -508,7 +508,7 @@ impl SingleObjective {
             let bounds = super::batch::local_box(&self.problem.bounds, centre);
             let inside: Vec<Vec<f64>> = incumbents
                 .iter()
-                .filter(|t| super::batch::within(t, &bounds))
+                .filter(|t| is_feasible(t, &bounds, &[]))
                 .cloned()
                 .collect();
             match maximize_in(&bounds, &inside, rng) {
