@@ -147,6 +147,13 @@
 //! adopted. Single-substep steps in the 10-ms budget fail more: 1/720 × 1 (9.4 ms a trial) 9,
 //! 1/600 × 1 12; 1/960 × 1 (11.9 ms, over the budget) was not tabled.
 //!
+//! The rate limiter on finer samples (measured 2026-12-24 through a throwaway change, not
+//! kept): each step's set-point ramp built from the CPG's commands at four evenly spaced
+//! times within the step, so a ramp starts and ends to a quarter step, at 1/480 × 2 and at
+//! the reference alike. 6 of 64 fail (four-two's 60-rad/s corner speed 1.71, its best-wave
+//! point 1.37, its found point 1.05; the free 60-rad/s corner 1.30), against 5: the ramps'
+//! step-quantised ends are not the four-two bias.
+//!
 //! Also measured on single cases (old model; speed at 1/480 against 1/1920, no change in
 //! the errors): rapier's allowed linear error 5e-4 (was 5e-3), static contact softness
 //! 240 Hz, joint warm-starting, 4 PGS iterations.
