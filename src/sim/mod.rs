@@ -152,7 +152,11 @@
 //! times within the step, so a ramp starts and ends to a quarter step, at 1/480 × 2 and at
 //! the reference alike. 6 of 64 fail (four-two's 60-rad/s corner speed 1.71, its best-wave
 //! point 1.37, its found point 1.05; the free 60-rad/s corner 1.30), against 5: the ramps'
-//! step-quantised ends are not the four-two bias.
+//! step-quantised ends are not the four-two bias. A finer step does not cure it within reach
+//! either: at 1/960 × 2 (against 1/3840 × 2, the same day) 2 of 64 fail, the tripod's 1-rad/s
+//! corner dx (1.24) and four-two's 60-rad/s corner dx (1.11). That corner's speed reads
+//! 0.296, 0.277, 0.260 and 0.254 cm/s at 1/480, 1/960, 1/1920 and 1/3840: down to 1/1920 its
+//! error shrinks by less than half per halving of the step.
 //!
 //! Also measured on single cases (old model; speed at 1/480 against 1/1920, no change in
 //! the errors): rapier's allowed linear error 5e-4 (was 5e-3), static contact softness
