@@ -19,8 +19,8 @@
 //! parameter's range round the believed model's incumbent (the point, told or believed,
 //! with the best posterior mean at that point's context); should nothing there be feasible,
 //! over the whole box. Left global, the believer sends the later points to wherever the
-//! variance is still high, so a batch explores three points for every one it refines:
-//! on Hartmann-6 (10 initial points, 10 rounds of 4, 500 seeds) the global believer's median
+//! variance is still high, so most of each round explores and little of it refines. On
+//! Hartmann-6 (10 initial points, 10 rounds of 4, 500 seeds) the global believer's median
 //! regret at 48 evaluations was 5.5 times the sequential optimizer's, the local one's 1.2
 //! times (BENCHMARKS.md, "Batch proposals", with the half-widths 0.05 and 0.2 and the
 //! problems outside the suite). ParEGO's and EHVI's batches are global: they were already at
