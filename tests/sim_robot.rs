@@ -599,12 +599,7 @@ fn zero_amplitude_stands_still_without_falling() {
 /// energy within 5 % (floors 0.02 cm/s, 0.2 mm) and heading within 10 % or 2° of a
 /// reference at a quarter of the step. The full table is
 /// `cargo run --release --example convergence`.
-///
-/// Ignored: pointwise, free best walk's dy still misses (−0.32 vs −0.07 mm, chaotic; the
-/// `sim` module docs, "Step-size convergence", judge it on neighbourhood means); run by hand
-/// with `-- --ignored`.
 #[test]
-#[ignore]
 fn reduced_set_is_converged_at_the_model_step() {
     use flik::sim::convergence::{compare, reduced_cases, reference_stepping, Robots};
     let stepping = Stepping::default();

@@ -71,10 +71,10 @@ fn case(gait: &str, label: &str, p: (f64, f64, f64, f64), slope_deg: f64) -> Cas
 /// [0.2, 1]²) at each end of the phase range (−π and π are the same controller, so the
 /// corners alternate them), its centre, and the best parameters the experiments found
 /// (walk_straight's fast gaits at 53–60 rad/s, curve's turning tripod, incline's climb), on the
-/// earlier model and, as "found", the medians over repeats of the best points of the re-run on
-/// this model (walk_straight per gait, curve, incline at 12°), from the paper runs with the kp
-/// 5e4 vertical motor (8513433). 12°: the median of the continued cBO's and BO's best points
-/// (one repeat each); curve: the median of the continued cBO's and BO's best points at the
+/// earlier model and, as "found", where the paper runs on this model (rotation-locked legs)
+/// went: per walk_straight gait the best point of the repeat whose best objective is the
+/// (lower) median of the 50; at 12°, the median of the continued cBO's and BO's best points
+/// (one repeat each); for curve, the median of the continued cBO's and BO's best points at the
 /// unseen target (10 repeats each).
 pub fn full_cases() -> Vec<Case> {
     let mut out = Vec::new();
@@ -91,10 +91,10 @@ pub fn full_cases() -> Vec<Case> {
         out.push(case(gait, "best walk", (53.0, -1.3, 1.0, 1.0), 0.0));
         out.push(case(gait, "best wave", (60.0, -1.0, 1.0, 1.0), 0.0));
         let found = match gait {
-            "tripod" => Some((58.1, -1.04, 1.0, 1.0)),
-            "ripple" => Some((41.0, -0.45, 1.0, 1.0)),
-            "wave" => Some((38.3, -0.44, 1.0, 1.0)),
-            "four_two" => Some((60.0, -0.54, 1.0, 1.0)),
+            "tripod" => Some((55.05, -1.10, 1.0, 1.0)),
+            "ripple" => Some((40.54, -0.57, 1.0, 1.0)),
+            "wave" => Some((36.79, -0.53, 1.0, 1.0)),
+            "four_two" => Some((60.0, -0.64, 1.0, 1.0)),
             _ => None,
         };
         if let Some(point) = found {
@@ -104,10 +104,10 @@ pub fn full_cases() -> Vec<Case> {
     out.push(case(
         "tripod",
         "found curve",
-        (37.4, -0.44, 0.57, 0.71),
+        (34.86, -0.49, 0.64, 0.78),
         0.0,
     ));
-    out.push(case("tripod", "found 12°", (57.9, -1.17, 1.0, 1.0), 12.0));
+    out.push(case("tripod", "found 12°", (57.69, -1.20, 1.0, 1.0), 12.0));
     out.push(case("tripod", "best turn", (45.0, -0.5, 1.0, 0.6), 0.0));
     out.push(case("tripod", "slow", (20.0, -1.5, 0.5, 0.5), 0.0));
     out.push(case("tripod", "incline 15°", (60.0, -1.0, 1.0, 1.0), 15.0));

@@ -14,15 +14,49 @@
 //!
 //! # The model and why
 //!
-//! ×100 scale, 7 rigid bodies: the chassis and one body per leg, each leg on one rapier
-//! impulse joint (a generic joint with the three rotations locked) whose free translations
-//! are driven by rapier's implicit force-based joint motors (`set_motor`, set-points
+//! ×100 scale, 7 rigid bodies: the chassis and one body per leg, each leg a point mass that
+//! never rotates (rapier's `LockedAxes::ROTATION_LOCKED`) on one rapier impulse joint with
+//! translations only, whose free translations are driven by rapier's implicit force-based joint motors (`set_motor`, set-points
 //! rate-limited 3 m/s extending / 10 m/s retracting, aimed per [`world::aim_lead`]; vertical
 //! kp 5e4 N/m, chosen for step-size convergence, below). Besides the vertical and horizontal
 //! DOFs, the front and back legs have a passive lateral spring (2e4 N/m, 2e3 N·s/m, a motor
 //! with a fixed zero set-point). It is what makes turning physical: a yawing body needs its
 //! stance feet to move sideways by `x_hip × Δyaw`; without the spring the only way is foot
 //! slip, which rapier resolves differently at each dt.
+//!
+//! Rotation-locked legs (issue 11, unreleased). Until this change each leg body had the
+//! chassis's orientation, held by a generic joint that locked the three relative rotations:
+//! six rows per leg (three angular, three linear), and the joints were about 45 % of a
+//! trial's instructions (building and solving them; the six share the chassis, so rapier
+//! solves them one lane at a time). A leg is a foot sphere whose orientation changes nothing
+//! in contact, so the leg body now cannot rotate at all and its joint has only the three
+//! translation rows. What a rotation lock did physically, carry the moment of the foot's
+//! forces to the chassis, is kept by putting both joint frames at the foot's lowest point
+//! (`robot::leg_joint`): rapier applies a free axis's force to the chassis at that point, so
+//! the lever arm is the one a rigid leg gives. What is dropped is the leg's own rotational
+//! inertia (a 5-kg ball of 3 cm radius, 0.002 kg·m² against the chassis's tens) and the lever
+//! of its weight and inertial force, which now act at the contact point rather than 3 cm
+//! above it. Measured (same build, the old and new model side by side on one sitting):
+//! - callgrind, `convergence --time 3` (three 1-s, 53-rad/s tripod trials with setup):
+//!   235.4 M instructions → 189.8 M (−19 %);
+//! - `convergence --time 100`, three interleaved pairs: medians 7.88 / 8.29 / 8.21 ms →
+//!   6.25 / 6.30 / 6.23 ms a 1-s trial (−23 %).
+//! - Convergence, full table at 1/480 × 2, `--average 2`: 5 of 64 fail, as before, but
+//!   every failure is now at a box corner (below): at every centre, best and found point
+//!   err/tol is at most 0.80 (was up to 1.17, four-two's best-wave point, and 1.01, free's
+//!   best walk), and the reduced set of tests/sim_robot.rs passes pointwise, so that test
+//!   runs (it was ignored).
+//! - The trial metrics at the 53-rad/s tripod point: 1.548 cm/s against 1.518, on its feet
+//!   throughout (every test of tests/sim_robot.rs holds).
+//!
+//! Contact recycling off (the same change). rapier reuses a contact pair's points without
+//! recomputing them while the pair's relative pose drifts less than 5 cm (its default
+//! `normalized_contact_recycle_distance` for a 1-m length unit), as much as a leg's vertical
+//! travel. With the rotation-locked legs that left a stepping foot's contact distance stale,
+//! and the feet-down reading fell to about one foot on average (supported 0.37 of a trial
+//! instead of 1.0). Recomputing every pair every step costs 7 % of the instructions
+//! (176.9 M → 189.8 M above); on the previous model it moved results in their last digits
+//! only (1.023 → 1.024 cm/s at 4 Hz) and 6 of 64 convergence cases failed instead of 5.
 //!
 //! Impulse joints, not a multibody (issue 11, unreleased). The legs were links of one
 //! reduced-coordinate multibody (22 DOFs) until the convergence study below: that model spent
@@ -64,13 +98,48 @@
 //! filtering them cut about 8 % of a trial's CPU time with the multibody (results change in
 //! the chaotic way described below, not systematically).
 //!
-//! # Step-size convergence (issue 11; 5 of 64 cases left)
+//! # Step-size convergence (issue 11; 5 of 64 cases left, all at box corners)
 //!
-//! Current model (vertical motor kp 5e4 / kd 700, set-points aimed per [`world::aim_lead`],
-//! dt 1/480 × 2, `--average 2`: means of 5 neighbouring points), full table against
-//! 1/1920 × 2, worst err/tol per gait: tripod 1.23 (1-rad/s corner energy), ripple 0.78
-//! (corner dx), wave 0.84 (corner dx), four-two 1.83 (60-rad/s corner speed), free 1.01 (best
-//! walk dy); 5 of 64 cases fail (37 with the earlier kp 1e6 / kd 1e4 and end-of-step aim):
+//! Current model (rotation-locked legs, vertical motor kp 5e4 / kd 700, set-points aimed per
+//! [`world::aim_lead`], dt 1/480 × 2, `--average 2`: means of 5 neighbouring points), full
+//! table against 1/1920 × 2, worst err/tol per gait: tripod 1.04 (1-rad/s corner energy),
+//! ripple 1.24 (60-rad/s corner dx), wave 1.84 (60-rad/s corner speed), four-two 2.72
+//! (60-rad/s corner dx), free 0.77 (corner dx); 5 of 64 cases fail (37 with the earlier
+//! kp 1e6 / kd 1e4 and end-of-step aim). Every centre, best and found point passes, the worst
+//! at 0.80 (four-two's centre energy).
+//!
+//! | case | err/tol | why (as far as measured) |
+//! |---|---|---|
+//! | tripod corner (1, −π, 0.2, 0.2) | 1.04 energy (3.39 vs 3.22 J) | a 3-J trial: the drop from the settled full extension to amplitude 0.2 is most of it, an impact |
+//! | ripple corner (60, π, 1, 1) | 1.24 dx (1.93 vs 1.69 mm) | the fast backward corner, below |
+//! | wave corner (60, π, 1, 1) | 1.84 speed (0.321 vs 0.284 cm/s) | the same |
+//! | four-two corner (60, π, 0.2, 0.2) | 1.23 energy | −6 % |
+//! | four-two corner (60, π, 1, 1) | 2.72 dx (3.73 vs 3.19 mm) | the same corner |
+//!
+//! The fast backward corner (60 rad/s, phase π, both amplitudes 1) is where the legs fight:
+//! a stance leg's horizontal set-point moves at the 3-m/s extension limit, and the
+//! horizontal motor's damping alone (kd 2e3 × 3 m/s) asks for more than its 1000-N cap, which
+//! is more than friction holds (about 400 N on a foot carrying a quarter of the weight), so
+//! the stance feet slide against each other and the body's speed is what is left of a
+//! friction-limited tug of war. It converges slowly in the step and has no well-defined
+//! limit within reach. On the previous model four-two's corner read 0.305, 0.296, 0.285 and
+//! 0.279 cm/s at 1/480 × 1, 2, 4 and 8 substeps; 0.296, 0.277, 0.260, 0.254 and 0.247 cm/s at
+//! 1/480, 1/960, 1/1920, 1/3840 and 1/7680 (× 2), still moving 3 % over the last halving;
+//! without warm starting the same sequence tends to about 0.22. With friction 2 (the feet
+//! hold) it converges: 0.208, 0.224, 0.215, 0.210, 0.208. With the horizontal kd at 500 it
+//! converges too (0.510, 0.511, 0.497, 0.497, 0.509 cm/s), but the full table then fails 11
+//! and the gaits change (not adopted; kd 632, 1000, 1400: 9, 7, 5 failing). Coulomb friction
+//! instead of rapier's simplified model, and 4 PGS iterations, left it unchanged to three
+//! digits. With the rotation-locked legs, 1/480 × 3 fails 3 (the wave and four-two fast
+//! backward corners, four-two's (60, π, 0.2, 0.2) energy) at the previous model's cost
+//! (231.7 M instructions against 235.4 M), 1/600 × 2 fails 4, 1/540 × 2 5, 1/400 × 3 5; the
+//! 1/480 × 2 step was kept for the speed.
+//!
+//! ## The previous (rigid-rotation legs) model's table
+//!
+//! Worst err/tol per gait: tripod 1.23 (1-rad/s corner energy), ripple 0.78 (corner dx), wave
+//! 0.84 (corner dx), four-two 1.83 (60-rad/s corner speed), free 1.01 (best walk dy); 5 of 64
+//! cases failed:
 //!
 //! | case | err/tol | why (as far as measured) |
 //! |---|---|---|
@@ -80,9 +149,9 @@
 //! | four-two best wave (60, −1, 1, 1) | 1.17 dx | the same four-two bias |
 //! | free best walk (53, −1.3, 1, 1) | 1.01 dy (−0.27 vs −0.07 mm) | chaotic dy (below); 0.8–1.3 over kd 600–850 |
 //!
-//! The same model at 1/480 × 3 substeps fails 4 (four-two's three and the free 60-rad/s
+//! That model at 1/480 × 3 substeps failed 4 (four-two's three and the free 60-rad/s
 //! corner), at 1/600 × 2 (against 1/2400) 3 (ripple corner dx 1.04, four-two corner energy
-//! 1.05 and speed 1.30). Pointwise (`--average 0`), the reduced set of tests/sim_robot.rs fails
+//! 1.05 and speed 1.30). Pointwise (`--average 0`), the reduced set of tests/sim_robot.rs failed
 //! only free best walk dy (−0.32 vs −0.07 mm).
 //!
 //! What fixed most of it, both on the full table (1/480 × 2 vs 1/1920 × 2, `--average 2`,

@@ -2,9 +2,9 @@
 //! named overrides a spec may apply, and the construction of the rapier bodies and joints.
 //!
 //! Geometry is at the paper's ×100 scale (metres in the simulation = 10 mm on the real robot).
-//! Frame: x forward, y left, z up; the chassis is a free rigid body and each leg is ONE body on
-//! ONE impulse joint to it with free translations (vertical, horizontal and, front and back, a
-//! lateral spring), so the robot is 7 bodies (7 bodies beat 13 on cost at equal accuracy; why
+//! Frame: x forward, y left, z up; the chassis is a free rigid body and each leg is ONE body
+//! that never rotates, on ONE impulse joint to it with translations only (vertical, horizontal
+//! and, front and back, a lateral spring), so the robot is 7 bodies (7 bodies beat 13 on cost at equal accuracy; why
 //! impulse joints and not a multibody: the `sim` module docs).
 
 use rapier3d::prelude::*;
@@ -235,20 +235,27 @@ pub const HORIZONTAL_AXIS: JointAxis = JointAxis::LinX;
 pub const LATERAL_AXIS: JointAxis = JointAxis::LinY;
 pub const VERTICAL_AXIS: JointAxis = JointAxis::LinZ;
 
-/// Leg `leg`'s joint to the chassis at `anchor`: rotations locked, the vertical and
-/// horizontal motors, and the lateral spring on the front and back legs (locked on the middle
-/// ones).
+/// Leg `leg`'s joint to the chassis at `anchor`: the vertical and horizontal motors, and the
+/// lateral spring on the front and back legs (locked on the middle ones). Only translations:
+/// the leg body cannot rotate at all ([`build_robot`]), so the joint needs no angular rows.
+///
+/// The joint's frames sit at the foot's lowest point, `foot_clearance` below the leg body's
+/// origin and below `anchor` (so the joint coordinate, and every set-point, is unchanged).
+/// rapier applies a free axis's force to the first body at the second frame's origin, so the
+/// chassis feels the foot's forces at the contact point, with the lever arm a rigid leg
+/// would give it.
 fn leg_joint(model: &RobotModel, leg: usize, anchor: Vector) -> GenericJoint {
     let f = |v: f64| v as f32;
-    let mut locked = JointAxesMask::ANG_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
+    let mut locked = JointAxesMask::empty();
     if !model.has_lateral_dof(leg) {
         locked |= JointAxesMask::LIN_Y;
     }
+    let foot = Vector::new(0.0, 0.0, -(model.foot_clearance as f32));
     // No joint limits: the set-points never leave [0, travel] and the stiff motors hold the
     // legs there (no self-collision with the chassis).
     let mut joint = GenericJointBuilder::new(locked)
-        .local_anchor1(anchor)
-        .local_anchor2(Vector::ZERO)
+        .local_anchor1(anchor + foot)
+        .local_anchor2(foot)
         .motor_model(HORIZONTAL_AXIS, MotorModel::ForceBased)
         .motor_model(VERTICAL_AXIS, MotorModel::ForceBased)
         .motor_position(
@@ -325,6 +332,9 @@ pub fn build_robot(
                     chassis_pose * anchor,
                     chassis_pose.rotation,
                 ))
+                // A leg is a point mass that carries its foot: it never rotates, so its joint
+                // has only the three translation rows (why: the `sim` module docs).
+                .locked_axes(LockedAxes::ROTATION_LOCKED)
                 .can_sleep(false),
         );
         // Foot sphere: its bottom is `foot_clearance` below the belly at zero extension.

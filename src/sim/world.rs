@@ -177,6 +177,10 @@ impl World {
         let params = IntegrationParameters {
             dt: stepping.dt as f32,
             num_solver_iterations: stepping.substeps.max(1),
+            // rapier keeps a pair's contacts unrecomputed while its relative pose drifts less
+            // than 5 cm (its default for a 1-m length unit): as much as a leg's vertical travel,
+            // so a stepping foot's contact distance went stale and feet-down was misread.
+            contact_recycling: false,
             ..IntegrationParameters::default()
         };
         let wall_touching = vec![false; terrain_handles.walls.len()];
