@@ -40,7 +40,11 @@
 //! - callgrind, `convergence --time 3` (three 1-s, 53-rad/s tripod trials with setup):
 //!   235.4 M instructions → 189.8 M (−19 %);
 //! - `convergence --time 100`, three interleaved pairs: medians 7.88 / 8.29 / 8.21 ms →
-//!   6.25 / 6.30 / 6.23 ms a 1-s trial (−23 %).
+//!   6.25 / 6.30 / 6.23 ms a 1-s trial (−23 %);
+//! - `cargo bench --bench sim` on the new model (the LTO build, the same sitting):
+//!   `trial_1s_dt480x2` 6.52 ms, `trial_1s_fast_tripod_dt480x2` 6.40 ms, at 1/240 × 2
+//!   3.67 ms, `trials_1s_on_2_threads_x8` 28.8 ms (278 trials/s on two threads; criterion put
+//!   it 33 % below its stored baseline of the previous model).
 //! - Convergence, full table at 1/480 × 2, `--average 2`: 5 of 64 fail, as before, but
 //!   every failure is now at a box corner (below): at every centre, best and found point
 //!   err/tol is at most 0.80 (was up to 1.17, four-two's best-wave point, and 1.01, free's
@@ -116,12 +120,14 @@
 //! | four-two corner (60, π, 0.2, 0.2) | 1.23 energy | −6 % |
 //! | four-two corner (60, π, 1, 1) | 2.72 dx (3.73 vs 3.19 mm) | the same corner |
 //!
-//! The fast backward corner (60 rad/s, phase π, both amplitudes 1) is where the legs fight:
-//! a stance leg's horizontal set-point moves at the 3-m/s extension limit, and the
-//! horizontal motor's damping alone (kd 2e3 × 3 m/s) asks for more than its 1000-N cap, which
-//! is more than friction holds (about 400 N on a foot carrying a quarter of the weight), so
-//! the stance feet slide against each other and the body's speed is what is left of a
-//! friction-limited tug of war. It converges slowly in the step and has no well-defined
+//! The fast backward corner (60 rad/s, phase π, both amplitudes 1) is where the feet slide: at
+//! phase π the horizontal strokes are out of step with the vertical ones, so strokes meant
+//! for the air (the 10-m/s return among them) happen with the foot down, and the horizontal
+//! motor (its damping alone, kd 2e3 times metres per second of stroke, reaches its 1000-N
+//! cap) pulls harder than friction holds (about 400 N on a foot carrying a quarter of the
+//! weight); that reading is from the phase and the force caps, not measured stroke by stroke.
+//! What was measured is that the feet's friction decides it (friction 2, below). The body's
+//! speed is what is left of a friction-limited tug of war. It converges slowly in the step and has no well-defined
 //! limit within reach. On the previous model four-two's corner read 0.305, 0.296, 0.285 and
 //! 0.279 cm/s at 1/480 × 1, 2, 4 and 8 substeps; 0.296, 0.277, 0.260, 0.254 and 0.247 cm/s at
 //! 1/480, 1/960, 1/1920, 1/3840 and 1/7680 (× 2), still moving 3 % over the last halving;
