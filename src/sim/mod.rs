@@ -16,8 +16,8 @@
 //!
 //! ×100 scale, 7 rigid bodies: the chassis and one body per leg, each leg a point mass that
 //! never rotates (rapier's `LockedAxes::ROTATION_LOCKED`) on one rapier impulse joint with
-//! translations only, whose free translations are driven by rapier's implicit force-based joint motors (`set_motor`, set-points
-//! rate-limited 3 m/s extending / 10 m/s retracting, aimed per [`world::aim_lead`]; vertical
+//! translations only, driven by rapier's implicit force-based joint motors (`set_motor`,
+//! set-points rate-limited 3 m/s extending / 10 m/s retracting, aimed per [`world::aim_lead`]; vertical
 //! kp 5e4 N/m, chosen for step-size convergence, below). Besides the vertical and horizontal
 //! DOFs, the front and back legs have a passive lateral spring (2e4 N/m, 2e3 N·s/m, a motor
 //! with a fixed zero set-point). It is what makes turning physical: a yawing body needs its
@@ -127,8 +127,8 @@
 //! cap) pulls harder than friction holds (about 400 N on a foot carrying a quarter of the
 //! weight); that reading is from the phase and the force caps, not measured stroke by stroke.
 //! What was measured is that the feet's friction decides it (friction 2, below). The body's
-//! speed is what is left of a friction-limited tug of war. It converges slowly in the step and has no well-defined
-//! limit within reach. On the previous model four-two's corner read 0.305, 0.296, 0.285 and
+//! speed is what is left of a friction-limited tug of war. It converges slowly in the step
+//! and has no well-defined limit within reach. On the previous model four-two's corner read 0.305, 0.296, 0.285 and
 //! 0.279 cm/s at 1/480 × 1, 2, 4 and 8 substeps; 0.296, 0.277, 0.260, 0.254 and 0.247 cm/s at
 //! 1/480, 1/960, 1/1920, 1/3840 and 1/7680 (× 2), still moving 3 % over the last halving;
 //! without warm starting the same sequence tends to about 0.22. With friction 2 (the feet

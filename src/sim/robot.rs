@@ -4,8 +4,9 @@
 //! Geometry is at the paper's ×100 scale (metres in the simulation = 10 mm on the real robot).
 //! Frame: x forward, y left, z up; the chassis is a free rigid body and each leg is ONE body
 //! that never rotates, on ONE impulse joint to it with translations only (vertical, horizontal
-//! and, front and back, a lateral spring), so the robot is 7 bodies (7 bodies beat 13 on cost at equal accuracy; why
-//! impulse joints and not a multibody: the `sim` module docs).
+//! and, front and back, a lateral spring), so the robot is 7 bodies (7 bodies beat 13 on cost
+//! at equal accuracy; why impulse joints and not a multibody, and why the legs do not
+//! rotate: the `sim` module docs).
 
 use rapier3d::prelude::*;
 use std::collections::BTreeMap;
