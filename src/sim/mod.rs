@@ -17,8 +17,8 @@
 //! ×100 scale, 7 rigid bodies: the chassis and one body per leg, each leg a point mass that
 //! never rotates (rapier's `LockedAxes::ROTATION_LOCKED`) on one rapier impulse joint with
 //! translations only, driven by rapier's implicit force-based joint motors (`set_motor`,
-//! set-points rate-limited 3 m/s extending / 10 m/s retracting, aimed per [`world::aim_lead`]; vertical
-//! kp 5e4 N/m, chosen for step-size convergence, below). Besides the vertical and horizontal
+//! set-points rate-limited 3 m/s extending / 10 m/s retracting, aimed per
+//! [`world::aim_lead`]; vertical kp 5e4 N/m, chosen for step-size convergence, below). Besides the vertical and horizontal
 //! DOFs, the front and back legs have a passive lateral spring (2e4 N/m, 2e3 N·s/m, a motor
 //! with a fixed zero set-point). It is what makes turning physical: a yawing body needs its
 //! stance feet to move sideways by `x_hip × Δyaw`; without the spring the only way is foot
