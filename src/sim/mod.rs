@@ -141,6 +141,17 @@
 //! (231.7 M instructions against 235.4 M), 1/600 × 2 fails 4, 1/540 × 2 5, 1/400 × 3 5; the
 //! 1/480 × 2 step was kept for the speed.
 //!
+//! rapier's solver settings on the rotation-locked legs (full table, 1/480 × 2, `--average 2`,
+//! measured 2026-12-24 through a throwaway environment override, not kept):
+//! `friction_in_bias_pass` fails 3 (wave's fast backward corner 1.48, four-two's 1.21 energy
+//! and 2.43 dx; the tripod's 1-rad/s corner and ripple's corner pass) at the same cost
+//! (190.6 M instructions against 189.8 M); 2 internal PGS iterations fail 3 (200.5 M), 3
+//! iterations 3 (212.1 M); both together 4 or 5; joint warm starting, contact damping
+//! ratio 1 and contact natural frequency 60 Hz 5 each, the same five. `friction_in_bias_pass`
+//! is the next candidate: it solves friction in the stabilisation pass too (rapier turns it
+//! off by default for tall stacks, which this robot is not), but adopting it changes every
+//! trajectory again, so it waits for the next re-run of every experiment.
+//!
 //! ## The previous (rigid-rotation legs) model's table
 //!
 //! Worst err/tol per gait: tripod 1.23 (1-rad/s corner energy), ripple 0.78 (corner dx), wave
