@@ -91,10 +91,10 @@ pub fn full_cases() -> Vec<Case> {
         out.push(case(gait, "best walk", (53.0, -1.3, 1.0, 1.0), 0.0));
         out.push(case(gait, "best wave", (60.0, -1.0, 1.0, 1.0), 0.0));
         let found = match gait {
-            "tripod" => Some((55.05, -1.10, 1.0, 1.0)),
-            "ripple" => Some((40.54, -0.57, 1.0, 1.0)),
-            "wave" => Some((36.79, -0.53, 1.0, 1.0)),
-            "four_two" => Some((60.0, -0.64, 1.0, 1.0)),
+            "tripod" => Some((56.04, -1.18, 1.0, 1.0)),
+            "ripple" => Some((39.58, -0.68, 1.0, 1.0)),
+            "wave" => Some((36.38, -0.43, 1.0, 1.0)),
+            "four_two" => Some((53.16, -0.45, 1.0, 1.0)),
             _ => None,
         };
         if let Some(point) = found {
@@ -104,10 +104,10 @@ pub fn full_cases() -> Vec<Case> {
     out.push(case(
         "tripod",
         "found curve",
-        (34.86, -0.49, 0.64, 0.78),
+        (40.12, -1.22, 0.58, 0.69),
         0.0,
     ));
-    out.push(case("tripod", "found 12°", (57.69, -1.20, 1.0, 1.0), 12.0));
+    out.push(case("tripod", "found 12°", (57.81, -1.18, 1.0, 1.0), 12.0));
     out.push(case("tripod", "best turn", (45.0, -0.5, 1.0, 0.6), 0.0));
     out.push(case("tripod", "slow", (20.0, -1.5, 0.5, 0.5), 0.0));
     out.push(case("tripod", "incline 15°", (60.0, -1.0, 1.0, 1.0), 15.0));

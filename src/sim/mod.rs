@@ -18,7 +18,8 @@
 //! never rotates (rapier's `LockedAxes::ROTATION_LOCKED`) on one rapier impulse joint with
 //! translations only, driven by rapier's implicit force-based joint motors (`set_motor`,
 //! set-points rate-limited 3 m/s extending / 10 m/s retracting, aimed per
-//! [`world::aim_lead`]; vertical kp 5e4 N/m, chosen for step-size convergence, below). Besides the vertical and horizontal
+//! [`world::aim_lead`]; vertical kp 5e4 N/m, chosen for step-size convergence, below).
+//! Besides the vertical and horizontal
 //! DOFs, the front and back legs have a passive lateral spring (2e4 N/m, 2e3 N·s/m, a motor
 //! with a fixed zero set-point). It is what makes turning physical: a yawing body needs its
 //! stance feet to move sideways by `x_hip × Δyaw`; without the spring the only way is foot
@@ -46,10 +47,11 @@
 //!   3.67 ms, `trials_1s_on_2_threads_x8` 28.8 ms (278 trials/s on two threads; criterion put
 //!   it 33 % below its stored baseline of the previous model).
 //! - Convergence, full table at 1/480 × 2, `--average 2`: 5 of 64 fail, as before, but
-//!   every failure is now at a box corner (below): at every centre, best and found point
-//!   err/tol is at most 0.80 (was up to 1.17, four-two's best-wave point, and 1.01, free's
-//!   best walk), and the reduced set of tests/sim_robot.rs passes pointwise, so that test
-//!   runs (it was ignored).
+//!   every failure is now at a box corner: at every centre, best and found point err/tol is
+//!   at most 0.80 (was up to 1.17, four-two's best-wave point, and 1.01, free's best walk),
+//!   and the reduced set of tests/sim_robot.rs passes pointwise, so that test runs (it was
+//!   ignored). With friction solved in the stabilisation pass as well (below, adopted with
+//!   it), 3 of 64 fail.
 //! - The trial metrics at the 53-rad/s tripod point: 1.548 cm/s against 1.518, on its feet
 //!   throughout (every test of tests/sim_robot.rs holds).
 //!
@@ -102,23 +104,26 @@
 //! filtering them cut about 8 % of a trial's CPU time with the multibody (results change in
 //! the chaotic way described below, not systematically).
 //!
-//! # Step-size convergence (issue 11; 5 of 64 cases left, all at box corners)
+//! # Step-size convergence (issue 11; 3 of 64 cases left, all at the fast backward corner)
 //!
-//! Current model (rotation-locked legs, vertical motor kp 5e4 / kd 700, set-points aimed per
-//! [`world::aim_lead`], dt 1/480 × 2, `--average 2`: means of 5 neighbouring points), full
-//! table against 1/1920 × 2, worst err/tol per gait: tripod 1.04 (1-rad/s corner energy),
-//! ripple 1.24 (60-rad/s corner dx), wave 1.84 (60-rad/s corner speed), four-two 2.72
-//! (60-rad/s corner dx), free 0.77 (corner dx); 5 of 64 cases fail (37 with the earlier
-//! kp 1e6 / kd 1e4 and end-of-step aim). Every centre, best and found point passes, the worst
-//! at 0.80 (four-two's centre energy).
+//! Current model (rotation-locked legs, friction in the stabilisation pass, vertical motor
+//! kp 5e4 / kd 700, set-points aimed per [`world::aim_lead`], dt 1/480 × 2, `--average 2`:
+//! means of 5 neighbouring points), full table against 1/1920 × 2, worst err/tol per gait:
+//! tripod 0.87 (corner energy), ripple 0.76 (corner energy), wave 1.48 (60-rad/s corner dx),
+//! four-two 2.43 (60-rad/s corner dx), free 0.97 (corner energy); 3 of 64 cases fail (37 with
+//! the earlier kp 1e6 / kd 1e4 and end-of-step aim). Every centre, best and found point
+//! passes, the worst at 0.92 (four-two's centre energy; its found point 0.84, speed).
 //!
 //! | case | err/tol | why (as far as measured) |
 //! |---|---|---|
-//! | tripod corner (1, −π, 0.2, 0.2) | 1.04 energy (3.39 vs 3.22 J) | a 3-J trial: the drop from the settled full extension to amplitude 0.2 is most of it, an impact |
-//! | ripple corner (60, π, 1, 1) | 1.24 dx (1.93 vs 1.69 mm) | the fast backward corner, below |
-//! | wave corner (60, π, 1, 1) | 1.84 speed (0.321 vs 0.284 cm/s) | the same |
-//! | four-two corner (60, π, 0.2, 0.2) | 1.23 energy | −6 % |
-//! | four-two corner (60, π, 1, 1) | 2.72 dx (3.73 vs 3.19 mm) | the same corner |
+//! | wave corner (60, π, 1, 1) | 1.48 dx (3.17 vs 2.87 mm) | the fast backward corner, below |
+//! | four-two corner (60, π, 0.2, 0.2) | 1.21 energy (1194 vs 1271 J) | −6 % |
+//! | four-two corner (60, π, 1, 1) | 2.43 dx (3.66 vs 3.17 mm) | the fast backward corner |
+//!
+//! Rotation-locked legs without friction in the stabilisation pass (5 of 64): tripod corner
+//! (1, −π, 0.2, 0.2) energy 1.04 (3.39 vs 3.22 J), ripple corner (60, π, 1, 1) dx 1.24, wave
+//! corner (60, π, 1, 1) speed 1.84, four-two (60, π, 0.2, 0.2) energy 1.23, four-two corner
+//! (60, π, 1, 1) dx 2.72; worst elsewhere 0.80.
 //!
 //! The fast backward corner (60 rad/s, phase π, both amplitudes 1) is where the feet slide: at
 //! phase π the horizontal strokes are out of step with the vertical ones, so strokes meant
@@ -136,21 +141,22 @@
 //! converges too (0.510, 0.511, 0.497, 0.497, 0.509 cm/s), but the full table then fails 11
 //! and the gaits change (not adopted; kd 632, 1000, 1400: 9, 7, 5 failing). Coulomb friction
 //! instead of rapier's simplified model, and 4 PGS iterations, left it unchanged to three
-//! digits. With the rotation-locked legs, 1/480 × 3 fails 3 (the wave and four-two fast
+//! digits. With the rotation-locked legs (before friction in the stabilisation pass),
+//! 1/480 × 3 fails 3 (the wave and four-two fast
 //! backward corners, four-two's (60, π, 0.2, 0.2) energy) at the previous model's cost
 //! (231.7 M instructions against 235.4 M), 1/600 × 2 fails 4, 1/540 × 2 5, 1/400 × 3 5; the
 //! 1/480 × 2 step was kept for the speed.
 //!
 //! rapier's solver settings on the rotation-locked legs (full table, 1/480 × 2, `--average 2`,
-//! measured 2026-12-24 through a throwaway environment override, not kept):
+//! measured 2026-12-24 through a throwaway environment override, before the adopted one):
 //! `friction_in_bias_pass` fails 3 (wave's fast backward corner 1.48, four-two's 1.21 energy
 //! and 2.43 dx; the tripod's 1-rad/s corner and ripple's corner pass) at the same cost
-//! (190.6 M instructions against 189.8 M); 2 internal PGS iterations fail 3 (200.5 M), 3
-//! iterations 3 (212.1 M); both together 4 or 5; joint warm starting, contact damping
-//! ratio 1 and contact natural frequency 60 Hz 5 each, the same five. `friction_in_bias_pass`
-//! is the next candidate: it solves friction in the stabilisation pass too (rapier turns it
-//! off by default for tall stacks, which this robot is not), but adopting it changes every
-//! trajectory again, so it waits for the next re-run of every experiment.
+//! (190.6 M instructions against 189.8 M), and is adopted (`World::new`): it solves friction
+//! in the stabilisation pass of each substep too; rapier leaves it out by default for tall
+//! stacks, which this robot is not. 2 internal PGS iterations fail 3 (200.5 M), 3 iterations
+//! 3 (212.1 M), either with friction in the stabilisation pass 4 or 5; joint warm starting,
+//! contact damping ratio 1 and contact natural frequency 60 Hz 5 each, the same five as
+//! without them.
 //!
 //! ## The previous (rigid-rotation legs) model's table
 //!

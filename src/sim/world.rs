@@ -181,6 +181,11 @@ impl World {
             // than 5 cm (its default for a 1-m length unit): as much as a leg's vertical travel,
             // so a stepping foot's contact distance went stale and feet-down was misread.
             contact_recycling: false,
+            // Friction solved in the stabilisation pass of each substep too, not only in the
+            // relax pass: rapier leaves it out by default for tall stacks, which this robot is
+            // not, and with it 3 of 64 convergence cases fail instead of 5 at the same cost
+            // (the `sim` module docs).
+            friction_in_bias_pass: true,
             ..IntegrationParameters::default()
         };
         let wall_touching = vec![false; terrain_handles.walls.len()];
