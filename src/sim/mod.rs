@@ -42,7 +42,8 @@
 //!   235.4 M instructions → 189.8 M (−19 %);
 //! - `convergence --time 100`, three interleaved pairs: medians 7.88 / 8.29 / 8.21 ms →
 //!   6.25 / 6.30 / 6.23 ms a 1-s trial (−23 %);
-//! - `cargo bench --bench sim` on the new model (the LTO build, the same sitting):
+//! - `cargo bench --bench sim` on the new model before the friction setting (which adds 0.4 %
+//!   of the instructions; the LTO build, the same sitting):
 //!   `trial_1s_dt480x2` 6.52 ms, `trial_1s_fast_tripod_dt480x2` 6.40 ms, at 1/240 × 2
 //!   3.67 ms, `trials_1s_on_2_threads_x8` 28.8 ms (278 trials/s on two threads; criterion put
 //!   it 33 % below its stored baseline of the previous model).
