@@ -71,7 +71,7 @@ fn case(gait: &str, label: &str, p: (f64, f64, f64, f64), slope_deg: f64) -> Cas
 /// [0.2, 1]²) at each end of the phase range (−π and π are the same controller, so the
 /// corners alternate them), its centre, and the best parameters the experiments found
 /// (walk_straight's fast gaits at 53–60 rad/s, curve's turning tripod, incline's climb), on the
-/// earlier model and, as "found", where the paper runs on this model (rotation-locked legs)
+/// earlier model and, as "found", where the paper runs on this model (horizontal kd 500)
 /// went: per walk_straight gait the best point of the repeat whose best objective is the
 /// (lower) median of the 50; at 12°, the median of the continued cBO's and BO's best points
 /// (one repeat each); for curve, the median of the continued cBO's and BO's best points at the
@@ -91,10 +91,10 @@ pub fn full_cases() -> Vec<Case> {
         out.push(case(gait, "best walk", (53.0, -1.3, 1.0, 1.0), 0.0));
         out.push(case(gait, "best wave", (60.0, -1.0, 1.0, 1.0), 0.0));
         let found = match gait {
-            "tripod" => Some((56.04, -1.18, 1.0, 1.0)),
-            "ripple" => Some((39.58, -0.68, 1.0, 1.0)),
-            "wave" => Some((36.38, -0.43, 1.0, 1.0)),
-            "four_two" => Some((53.16, -0.45, 1.0, 1.0)),
+            "tripod" => Some((42.15, -1.32, 1.0, 1.0)),
+            "ripple" => Some((36.12, -0.94, 1.0, 1.0)),
+            "wave" => Some((36.10, -0.46, 1.0, 1.0)),
+            "four_two" => Some((42.89, -1.69, 1.0, 1.0)),
             _ => None,
         };
         if let Some(point) = found {
@@ -104,10 +104,10 @@ pub fn full_cases() -> Vec<Case> {
     out.push(case(
         "tripod",
         "found curve",
-        (40.12, -1.22, 0.58, 0.69),
+        (28.75, -0.57, 0.58, 0.81),
         0.0,
     ));
-    out.push(case("tripod", "found 12°", (57.81, -1.18, 1.0, 1.0), 12.0));
+    out.push(case("tripod", "found 12°", (41.48, -1.34, 1.0, 1.0), 12.0));
     out.push(case("tripod", "best turn", (45.0, -0.5, 1.0, 0.6), 0.0));
     out.push(case("tripod", "slow", (20.0, -1.5, 0.5, 0.5), 0.0));
     out.push(case("tripod", "incline 15°", (60.0, -1.0, 1.0, 1.0), 15.0));

@@ -105,11 +105,77 @@
 //! filtering them cut about 8 % of a trial's CPU time with the multibody (results change in
 //! the chaotic way described below, not systematically).
 //!
-//! # Step-size convergence (issue 11; 3 of 64 cases left, all at the fast backward corner)
+//! # Step-size convergence (issue 11; every case passes)
 //!
 //! Current model (rotation-locked legs, friction in the stabilisation pass, vertical motor
-//! kp 5e4 / kd 700, set-points aimed per [`world::aim_lead`], dt 1/480 × 2, `--average 2`:
-//! means of 5 neighbouring points), full table against 1/1920 × 2, worst err/tol per gait:
+//! kp 5e4 / kd 700, horizontal kp 2e4 / kd 500, set-points aimed per [`world::aim_lead`],
+//! the trapezoidal motor work of `world`, dt 1/480 × 2), `cargo run --release --example
+//! convergence -- --average 2` (means of 5 neighbouring points), full table against
+//! 1/1920 × 2, found points from the paper re-run on this model (16.8 s): **0 of 64 cases
+//! fail**. Worst err/tol per gait: tripod 0.89 (best turn, dy), ripple 0.58 (found walk,
+//! dy), wave 0.69 (centre, energy), four-two 0.84 (best wave, dx), free 0.84 (1-rad/s
+//! corner, energy). At the found points (the optimizers now go to 36–43 rad/s, not 53–60)
+//! the worst is 0.58, and the speed at 1/480 × 2 is within 1.6 % of the reference for the
+//! walking gaits (tripod 1.612 vs 1.605 cm/s, four-two 1.136 vs 1.146), curve's turning
+//! tripod 0.883 vs 0.884 and the 12° climb +2.0 % (1.044 vs 1.024). The cases the previous
+//! model failed: wave (60, π, 1, 1) 0.42 (speed 0.468 vs 0.459), four-two (60, π, 1, 1)
+//! 0.11, four-two (60, π, 0.2, 0.2) 0.33 (energy 1230 vs 1251 J).
+//!
+//! Horizontal kd 500 and the trapezoidal work (issue 11, unreleased). The three cases the
+//! previous model failed (below) were both a damping and an energy-measure problem:
+//! - On a 5-kg leg the horizontal motor's kd 2e3 relaxes the leg's velocity in m/kd = 2.5 ms,
+//!   2.4 solver substeps at 1/480 × 2. rapier's motor is implicit Euler, stable there but
+//!   only first-order accurate, and at the fast backward corner, where the horizontal strokes
+//!   run with the foot down, that error is the body's speed. At kd 500 (10 ms; the leg's
+//!   mode damped at a ratio of 0.79, the vertical motor's 0.70) four-two's (60, π, 1, 1)
+//!   corner converges: 0.715 against 0.712 cm/s, 0.11 of its tolerance at worst (was 0.366
+//!   against 0.317, 2.43). The corner's gait changed with it (twice as fast): a damping
+//!   force of kd times a stroke's 3–10 m/s no longer sits at the 1000-N cap all stroke, so
+//!   it no longer out-pulls the stance feet's friction (a reading from the force law, not
+//!   measured stroke by stroke).
+//! - The energy was the set-point increment times the motor law's force at the step's END:
+//!   a one-sided Riemann sum, first order in dt. The trapezoidal mean of the law's force at
+//!   the step's start and end is second order where the step resolves the motor's dynamics.
+//!   At four-two's (60, π, 0.2, 0.2) corner, at kd 500, the energy read 1152 / 1203 / 1228 /
+//!   1239 / 1244 J at 1/480, 1/960, 1/1920, 1/3840 and 1/7680 s (× 2) with the end force,
+//!   1230 / 1247 / 1251 / 1251 / 1250 J with the mean.
+//!
+//! Neither alone passes (full table, 1/480 × 2, `--average 2`, the previous re-run's found
+//! points, cases failing of 64; measured 2026-12-24):
+//!
+//! | horizontal kd | end-of-step work | trapezoidal work |
+//! |---|---|---|
+//! | 2e3 (the previous model) | 3 | 7 (the 60-rad/s, amplitude-0.2 corners' energy, where the kd-2e3 leg is not resolved) |
+//! | 1400 | 4 | |
+//! | 1000 | 3 | |
+//! | 800 | | 2 |
+//! | 632 (critical damping) | 2 | 1 (wave's fast backward corner, speed 1.15) |
+//! | 600 | 2 | |
+//! | 550 | 2 | 1 (four-two's found point, speed 1.24) |
+//! | **500** | 1 (four-two (60, π, 0.2, 0.2) energy 1.23) | **0** |
+//! | 450 | 2 | 1 (four-two's best-wave point, speed 1.36) |
+//! | 400 | 4 | 3 |
+//! | 300 | 16 | |
+//!
+//! kd 500 was taken as the scan's minimum, as the vertical kd was. How much rests on the
+//! particular points: at kd 500 with the trapezoidal work, every case's freq shifted by
+//! −0.7 rad/s (`--perturb -0.7`) 1 of 64 fails (four-two's found point, dx 1.03), shifted by
+//! −3.1 none; 2-s trials (`--seconds 2`, not the criterion) fail 3 (dy of the tripod's turn
+//! and of free's best walk, 2.68 and 2.44: 2 s of chaotic drift against the same 0.2-mm
+//! floor; the slow tripod's dx), where the previous model failed 15 (every one at the
+//! 60-rad/s corners). Other settings measured on this path (previous model, found points of
+//! the previous re-run): 1/600 × 2 fails 2, 1/720 × 2 1 (four-two's fast backward corner,
+//! 1.69; 1.5 × the cost), 1/480 × 3 3; 2 and 3 internal PGS iterations 4 and 5; 2
+//! stabilisation iterations 16; static contact softness 120–1000 Hz at damping ratios 1–10
+//! 3 each (wave's and four-two's fast backward corners at 1.22–1.27 and 2.30–2.34); Coulomb
+//! friction and contact clustering off identical; no warm start 14; prediction distance
+//! 0.002 14; horizontal kp 1e4 and 4e4 3 each; horizontal max force 1500 and 2500 8 and 12.
+//!
+//! ## The previous model (horizontal kd 2e3, end-of-step work): 3 of 64 failed
+//!
+//! Rotation-locked legs, friction in the stabilisation pass, vertical motor kp 5e4 / kd 700,
+//! set-points aimed per [`world::aim_lead`], dt 1/480 × 2, `--average 2`, full table
+//! against 1/1920 × 2, worst err/tol per gait:
 //! tripod 0.87 (corner energy), ripple 0.76 (corner energy), wave 1.48 (60-rad/s corner dx),
 //! four-two 2.43 (60-rad/s corner dx), free 0.97 (corner energy); 3 of 64 cases fail (37 with
 //! the earlier kp 1e6 / kd 1e4 and end-of-step aim). Every centre, best and found point

@@ -52,8 +52,15 @@ pub struct RobotModel {
     pub vertical_kp: f64,
     pub vertical_kd: f64,
     pub vertical_max_force: f64,
-    /// Horizontal motor: compliant (design §3: kp 2e4, kd 2e3, 1000 N) so stance feet on two
-    /// sides with different strides do not fight each other through the rigid chassis.
+    /// Horizontal motor: compliant (design §3: kp 2e4, 1000 N) so stance feet on two sides with
+    /// different strides do not fight each other through the rigid chassis. kd 500 N·s/m
+    /// (design §3: 2e3) is the step-size convergence's (issue 11, the `sim` module docs): on a
+    /// 5-kg leg, kd 2e3 relaxes the leg's horizontal velocity in m/kd = 2.5 ms, 2.4 solver
+    /// substeps at 1/480 × 2, which rapier's implicit motor integrates to first order only;
+    /// at kd 500 that takes 10 ms, and the leg's mode is damped at a ratio of 0.79 (the
+    /// vertical motor's: 0.70). kd 500 had the fewest convergence failures (0 of 64) of the
+    /// scan 400–2000 with the trapezoidal motor work (`world`): 450, 550 and 632 (critical
+    /// damping) fail 1 each, 400 and 800 3 and 2, 2e3 7 (3 with the end-of-step work).
     pub horizontal_kp: f64,
     pub horizontal_kd: f64,
     pub horizontal_max_force: f64,
@@ -90,7 +97,7 @@ impl Default for RobotModel {
             vertical_kd: 700.0,
             vertical_max_force: 2000.0,
             horizontal_kp: 2e4,
-            horizontal_kd: 2e3,
+            horizontal_kd: 500.0,
             horizontal_max_force: 1000.0,
             extend_rate: 3.0,
             retract_rate: 10.0,

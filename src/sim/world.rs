@@ -3,9 +3,10 @@
 //!
 //! Motors are rapier's implicit impulse-joint motors (`set_motor`, force-based), their position
 //! set-point handed over a quarter of the way into the step at 2 substeps ([`aim_lead`], so the
-//! implicit spring is on time on average over the substeps). The work a
-//! motor does is reconstructed from the motor law it runs: `F = clamp(kp (target − x) + kd (v_target − v), ±max)`, times
-//! the positive increment of the commanded set-point (design §3: this "set-point work" is the
+//! implicit spring is on time on average over the substeps). The work a motor does is
+//! reconstructed from the motor law it runs, `F = clamp(kp (target − x) + kd (v_target − v),
+//! ±max)`: the positive increment of the commanded set-point times the mean of the law's
+//! positive force at the step's start and end (design §3: this "set-point work" is the
 //! energy measure that converges as dt shrinks; F × measured Δx did not).
 
 use rapier3d::prelude::*;
@@ -97,6 +98,9 @@ pub fn aim_lead(substeps: usize) -> f64 {
 /// step, m and m/s of extension.
 type Moves = [[(f64, f64, f64); 2]; 6];
 
+/// (extension, extension rate) of each leg's vertical and horizontal DOF, m and m/s.
+type Extensions = [[(f64, f64); 2]; 6];
+
 /// One robot in one terrain, ready to step.
 pub struct World {
     pub model: RobotModel,
@@ -183,8 +187,8 @@ impl World {
             contact_recycling: false,
             // Friction solved in the stabilisation pass of each substep too, not only in the
             // relax pass: rapier leaves it out by default for tall stacks, which this robot is
-            // not, and with it 3 of 64 convergence cases fail instead of 5 at the same cost
-            // (the `sim` module docs).
+            // not, and with it 3 of 64 convergence cases failed instead of 5 at the same cost
+            // (with the previous horizontal kd of 2e3; the `sim` module docs).
             friction_in_bias_pass: true,
             ..IntegrationParameters::default()
         };
@@ -234,6 +238,7 @@ impl World {
 
     /// One rapier step toward `commands` (fractions of travel, clamped to [0, 1]; NaN → 0).
     pub fn step(&mut self, commands: &[LegSetpoint; 6]) -> Result<StepReport, SimError> {
+        let before = self.leg_extensions()?;
         let moves = self.set_motors(commands)?;
         let dt = self.stepping.dt;
         self.pipeline.step(
@@ -252,7 +257,7 @@ impl World {
             &(),
         );
         self.time += dt;
-        let work = self.motor_work(&moves)?;
+        let work = self.motor_work(&moves, &before)?;
         let state = self.body_state()?;
         if state.speed > 1e3 {
             return Err(SimError::Diverged(format!(
@@ -355,42 +360,51 @@ impl World {
         (feet_down, chassis_on_ground, new_wall_contacts)
     }
 
-    /// Positive work of the step's set-point increments. rapier's motor is implicit: the force
-    /// it applied over the step is the motor law at the END of the step, so the post-step joint
-    /// state is used (the pre-step state adds a lag term `kp · v · dt` that does not vanish
-    /// as fast as dt).
-    fn motor_work(&self, moves: &Moves) -> Result<f64, SimError> {
+    /// Positive work of the step's set-point increments, `Δtarget × F⁺` with `F⁺` the mean of
+    /// the motor law's positive force at the step's start (pre-step joint state `before`, the
+    /// set-point where the ramp starts) and at its end (post-step state, the set-point reached).
+    ///
+    /// Within a step the set-point moves at the constant rate `Δtarget / dt`, so the work of the
+    /// step is exactly `Δtarget` times the mean of `F⁺` over it; the trapezoidal mean is second
+    /// order in dt where the end-of-step force alone (the rule until issue 11's last change) is
+    /// first order: at four-two's (60, π, 0.2, 0.2) corner the energy read 1152 / 1203 / 1228 /
+    /// 1239 / 1244 J from 1/480 to 1/7680 s with the end force, 1230 / 1247 / 1251 / 1251 /
+    /// 1250 J with the mean (the `sim` module docs).
+    fn motor_work(&self, moves: &Moves, before: &Extensions) -> Result<f64, SimError> {
         let m = &self.model;
+        let after = self.leg_extensions()?;
+        let gains = [
+            (m.vertical_kp, m.vertical_kd, m.vertical_max_force),
+            (m.horizontal_kp, m.horizontal_kd, m.horizontal_max_force),
+        ];
         let mut work = 0.0;
         for (leg, leg_moves) in moves.iter().enumerate() {
-            let [vertical, horizontal] = self.leg_extension(leg)?;
-            let state = [
-                (
-                    vertical.0,
-                    vertical.1,
-                    m.vertical_kp,
-                    m.vertical_kd,
-                    m.vertical_max_force,
-                ),
-                (
-                    horizontal.0,
-                    horizontal.1,
-                    m.horizontal_kp,
-                    m.horizontal_kd,
-                    m.horizontal_max_force,
-                ),
-            ];
-            for (&(increment, target, target_vel), &(pos, vel, kp, kd, max_force)) in
-                leg_moves.iter().zip(state.iter())
+            for (k, (&(increment, target, target_vel), &(kp, kd, max_force))) in
+                leg_moves.iter().zip(gains.iter()).enumerate()
             {
-                if increment > 0.0 {
-                    let force = (kp * (target - pos) + kd * (target_vel - vel))
-                        .clamp(-max_force, max_force);
-                    work += force.max(0.0) * increment;
+                if increment <= 0.0 {
+                    continue;
                 }
+                let law = |set_point: f64, (pos, vel): (f64, f64)| {
+                    (kp * (set_point - pos) + kd * (target_vel - vel))
+                        .clamp(-max_force, max_force)
+                        .max(0.0)
+                };
+                let start = law(target - increment, before[leg][k]);
+                let end = law(target, after[leg][k]);
+                work += 0.5 * (start + end) * increment;
             }
         }
         Ok(work)
+    }
+
+    /// [`World::leg_extension`] of every leg.
+    fn leg_extensions(&self) -> Result<Extensions, SimError> {
+        let mut all = [[(0.0, 0.0); 2]; 6];
+        for (leg, slot) in all.iter_mut().enumerate() {
+            *slot = self.leg_extension(leg)?;
+        }
+        Ok(all)
     }
 
     /// Extension (m) and extension rate (m/s) of leg `leg`'s vertical and horizontal DOFs.
