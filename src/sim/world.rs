@@ -122,6 +122,8 @@ pub struct World {
     /// Rate-limited set-points (extension, m): `[leg][0 vertical, 1 horizontal]`.
     targets: [[f64; 2]; 6],
     wall_touching: Vec<bool>,
+    /// Every leg's joint state now: the next step's start, for its motor work.
+    extensions: Extensions,
     /// Simulated time since the world was built, s.
     pub time: f64,
 }
@@ -148,6 +150,7 @@ impl Clone for World {
             terrain: self.terrain.clone(),
             targets: self.targets,
             wall_touching: self.wall_touching.clone(),
+            extensions: self.extensions,
             time: self.time,
         }
     }
@@ -193,7 +196,7 @@ impl World {
             ..IntegrationParameters::default()
         };
         let wall_touching = vec![false; terrain_handles.walls.len()];
-        Ok(World {
+        let mut world = World {
             model: model.clone(),
             stepping,
             gravity: gravity(terrain.slope, model.gravity),
@@ -212,8 +215,11 @@ impl World {
             terrain: terrain_handles,
             targets: [[0.0; 2]; 6],
             wall_touching,
+            extensions: [[(0.0, 0.0); 2]; 6],
             time: 0.0,
-        })
+        };
+        world.extensions = world.leg_extensions()?;
+        Ok(world)
     }
 
     /// Moves every leg from zero extension to `setpoint` along a linear ramp of `ramp`
@@ -238,7 +244,6 @@ impl World {
 
     /// One rapier step toward `commands` (fractions of travel, clamped to [0, 1]; NaN → 0).
     pub fn step(&mut self, commands: &[LegSetpoint; 6]) -> Result<StepReport, SimError> {
-        let before = self.leg_extensions()?;
         let moves = self.set_motors(commands)?;
         let dt = self.stepping.dt;
         self.pipeline.step(
@@ -257,7 +262,9 @@ impl World {
             &(),
         );
         self.time += dt;
-        let work = self.motor_work(&moves, &before)?;
+        let after = self.leg_extensions()?;
+        let work = self.motor_work(&moves, &after);
+        self.extensions = after;
         let state = self.body_state()?;
         if state.speed > 1e3 {
             return Err(SimError::Diverged(format!(
@@ -361,8 +368,9 @@ impl World {
     }
 
     /// Positive work of the step's set-point increments, `Δtarget × F⁺` with `F⁺` the mean of
-    /// the motor law's positive force at the step's start (pre-step joint state `before`, the
-    /// set-point where the ramp starts) and at its end (post-step state, the set-point reached).
+    /// the motor law's positive force at the step's start (the joint state before the step,
+    /// `self.extensions`, and the set-point where the ramp starts) and at its end (`after`,
+    /// the set-point reached).
     ///
     /// Within a step the set-point moves at the constant rate `Δtarget / dt`, so the work of the
     /// step is exactly `Δtarget` times the mean of `F⁺` over it; the trapezoidal mean is second
@@ -370,9 +378,9 @@ impl World {
     /// first order: at four-two's (60, π, 0.2, 0.2) corner the energy read 1152 / 1203 / 1228 /
     /// 1239 / 1244 J from 1/480 to 1/7680 s with the end force, 1230 / 1247 / 1251 / 1251 /
     /// 1250 J with the mean (the `sim` module docs).
-    fn motor_work(&self, moves: &Moves, before: &Extensions) -> Result<f64, SimError> {
+    fn motor_work(&self, moves: &Moves, after: &Extensions) -> f64 {
         let m = &self.model;
-        let after = self.leg_extensions()?;
+        let before = &self.extensions;
         let gains = [
             (m.vertical_kp, m.vertical_kd, m.vertical_max_force),
             (m.horizontal_kp, m.horizontal_kd, m.horizontal_max_force),
@@ -395,7 +403,7 @@ impl World {
                 work += 0.5 * (start + end) * increment;
             }
         }
-        Ok(work)
+        work
     }
 
     /// [`World::leg_extension`] of every leg.
