@@ -18,8 +18,8 @@
 //! never rotates (rapier's `LockedAxes::ROTATION_LOCKED`) on one rapier impulse joint with
 //! translations only, driven by rapier's implicit force-based joint motors (`set_motor`,
 //! set-points rate-limited 3 m/s extending / 10 m/s retracting, aimed per
-//! [`world::aim_lead`]; vertical kp 5e4 N/m, chosen for step-size convergence, below).
-//! Besides the vertical and horizontal
+//! [`world::aim_lead`]; vertical kp 5e4 N/m and horizontal kd 500 N·s/m, both chosen for
+//! step-size convergence, below). Besides the vertical and horizontal
 //! DOFs, the front and back legs have a passive lateral spring (2e4 N/m, 2e3 N·s/m, a motor
 //! with a fixed zero set-point). It is what makes turning physical: a yawing body needs its
 //! stance feet to move sideways by `x_hip × Δyaw`; without the spring the only way is foot
@@ -139,6 +139,14 @@
 //!   At four-two's (60, π, 0.2, 0.2) corner, at kd 500, the energy read 1152 / 1203 / 1228 /
 //!   1239 / 1244 J at 1/480, 1/960, 1/1920, 1/3840 and 1/7680 s (× 2) with the end force,
 //!   1230 / 1247 / 1251 / 1251 / 1250 J with the mean.
+//!
+//! Cost: 192.3 M instructions a 1-s trial against 190.2 M (callgrind, `convergence --time
+//! 3`, the previous model's non-LTO release build beside this one's); side by side, medians
+//! of `convergence --time 200` over four interleaved pairs, 6.05 / 5.96 / 6.20 / 5.94 ms
+//! before and 6.32 / 6.38 / 6.20 / 6.17 ms after (a noisy sitting; the instruction count is
+//! the better measure). `cargo bench --bench sim` on this model (LTO, 2026-12-24):
+//! `trial_1s_dt480x2` 5.82 ms, `trial_1s_fast_tripod_dt480x2` 5.92 ms, at 1/240 × 2
+//! 3.65 ms, `trials_1s_on_2_threads_x8` 24.5 ms (327 trials/s on two threads).
 //!
 //! Neither alone passes (full table, 1/480 × 2, `--average 2`, the previous re-run's found
 //! points, cases failing of 64; measured 2026-12-24):
